@@ -1,0 +1,24 @@
+cmake_minimum_required(VERSION 3.16)
+project(lnt_sim VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type: Release, Debug, RelWithDebInfo, Asan" FORCE)
+endif()
+# Asan: AddressSanitizer + UndefinedBehaviorSanitizer, for `cmake -DCMAKE_BUILD_TYPE=Asan`.
+set(CMAKE_CXX_FLAGS_ASAN "-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined")
+set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
+set(CMAKE_SHARED_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
+
+include(cmake/dependencies.cmake)
+include(cmake/testing.cmake)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+
+add_subdirectory(src)
+add_subdirectory(models)
+add_subdirectory(variants)
+add_subdirectory(testbenches)

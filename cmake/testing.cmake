@@ -1,0 +1,25 @@
+# Tests: GoogleTest cases discovered by CTest, each case its own process (SystemC cannot restart a
+# simulation in one process).
+enable_testing()
+include(GoogleTest)
+
+# lnt_add_gtest(<name> LABEL <label> SOURCES <files...> LIBS <targets...> [SYSTEMC])
+#   Builds test_<name>; CTest names each case <name>.<Suite>.<Case> and labels it <label>.
+#   SYSTEMC: link the SystemC test main (sc_main running the tests, SystemC warnings and errors
+#   turned into test failures) instead of gtest_main.
+function(lnt_add_gtest name)
+    cmake_parse_arguments(T "SYSTEMC" "LABEL" "SOURCES;LIBS" ${ARGN})
+    add_executable(test_${name} ${T_SOURCES})
+    if(T_SYSTEMC)
+        target_link_libraries(test_${name} PRIVATE lnt_sc_test_main ${T_LIBS})
+    else()
+        target_link_libraries(test_${name} PRIVATE GTest::gtest_main ${T_LIBS})
+    endif()
+    target_compile_definitions(test_${name} PRIVATE
+        LNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        LNT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    gtest_discover_tests(test_${name}
+        TEST_PREFIX "${name}."
+        PROPERTIES LABELS "${T_LABEL}" ENVIRONMENT "SC_COPYRIGHT_MESSAGE=DISABLE"
+        DISCOVERY_TIMEOUT 60)
+endfunction()

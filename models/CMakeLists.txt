@@ -1,0 +1,13 @@
+# The SystemC/TLM-2.0 component library: one folder per component family.
+file(GLOB_RECURSE LNT_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(LNT_MODEL_SOURCES)
+    add_library(lnt_models STATIC ${LNT_MODEL_SOURCES})
+else()
+    add_library(lnt_models INTERFACE)
+endif()
+get_target_property(lnt_models_type lnt_models TYPE)
+if(lnt_models_type STREQUAL "INTERFACE_LIBRARY")
+    target_link_libraries(lnt_models INTERFACE lnt_systemc lnt_config)
+else()
+    target_link_libraries(lnt_models PUBLIC lnt_systemc lnt_config)
+endif()

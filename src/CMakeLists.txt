@@ -1,0 +1,30 @@
+# Everything under src/ is plain C++17: no SystemC here.
+add_library(lnt_config STATIC config/params.cpp)
+target_include_directories(lnt_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+
+file(GLOB LNT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lnt/*.cpp)
+if(LNT_CORE_SOURCES)
+    add_library(lnt_core STATIC ${LNT_CORE_SOURCES})
+    target_link_libraries(lnt_core PUBLIC lnt_config Eigen3::Eigen)
+endif()
+
+file(GLOB LNT_STREAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/streams/*.cpp)
+if(LNT_STREAM_SOURCES)
+    add_library(lnt_streams STATIC ${LNT_STREAM_SOURCES})
+    target_link_libraries(lnt_streams PUBLIC lnt_core lnt_opencv)
+endif()
+
+file(GLOB LNT_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp)
+if(LNT_REPORT_SOURCES)
+    add_library(lnt_report STATIC ${LNT_REPORT_SOURCES})
+    target_link_libraries(lnt_report PUBLIC lnt_core lnt_streams nlohmann_json::nlohmann_json)
+endif()
+
+file(GLOB LNT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+if(LNT_CLI_SOURCES)
+    add_executable(lnt-sim ${LNT_CLI_SOURCES})
+    target_link_libraries(lnt-sim PRIVATE lnt_report lnt_streams lnt_core)
+    if(TARGET lnt_variants)
+        target_link_libraries(lnt-sim PRIVATE lnt_variants)
+    endif()
+endif()
