@@ -1,0 +1,303 @@
+#include "streams/streams.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+
+namespace lnt::streams {
+namespace {
+
+std::string lower_extension(const fs::path& p) {
+    std::string e = p.extension().string();
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+    return e;
+}
+bool is_image_name(const fs::path& p) {
+    static const char* exts[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".webp"};
+    const std::string e = lower_extension(p);
+    return std::any_of(std::begin(exts), std::end(exts), [&](const char* x) { return e == x; });
+}
+bool is_video_name(const fs::path& p) {
+    static const char* exts[] = {".avi", ".mp4", ".mkv", ".mov", ".webm", ".mpg", ".mpeg", ".m4v"};
+    const std::string e = lower_extension(p);
+    return std::any_of(std::begin(exts), std::end(exts), [&](const char* x) { return e == x; });
+}
+
+// Centre-crop to the target aspect ratio, then area-resize; or insist on the exact size.
+cv::Mat fit(const cv::Mat& img, int width, int height, bool resize, const std::string& name) {
+    if (img.cols == width && img.rows == height) return img;
+    if (!resize)
+        throw stream_error(name + ": frame is " + std::to_string(img.cols) + "x" +
+                           std::to_string(img.rows) + ", expected " + std::to_string(width) + "x" +
+                           std::to_string(height) + " (use --resize to crop and resize)");
+    cv::Rect crop(0, 0, img.cols, img.rows);
+    if (int64_t(img.cols) * height > int64_t(img.rows) * width) {
+        crop.width = int(int64_t(img.rows) * width / height);
+        crop.x = (img.cols - crop.width) / 2;
+    } else {
+        crop.height = int(int64_t(img.cols) * height / width);
+        crop.y = (img.rows - crop.height) / 2;
+    }
+    if (crop.width < 1 || crop.height < 1) throw stream_error(name + ": image too small to resize");
+    cv::Mat out;
+    cv::resize(img(crop), out, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+    return out;
+}
+
+rgb_image to_rgb(const cv::Mat& bgr) {
+    rgb_image f(bgr.cols, bgr.rows);
+    cv::Mat rgb(bgr.rows, bgr.cols, CV_8UC3, f.px.data());
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    return f;
+}
+
+// 8-bit colour or a clear error; BGRA loses its alpha.
+cv::Mat check_colour(const cv::Mat& img, const std::string& name) {
+    if (img.depth() != CV_8U)
+        throw stream_error(name + ": " + (img.depth() == CV_16U ? "16-bit" : "non-8-bit") +
+                           " image; lnt-sim takes 8-bit RGB");
+    if (img.channels() == 1 || img.channels() == 2)
+        throw stream_error(name + ": grayscale image; lnt-sim takes 8-bit RGB");
+    if (img.channels() == 4) {
+        cv::Mat bgr;
+        cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
+        return bgr;
+    }
+    if (img.channels() != 3) throw stream_error(name + ": unsupported channel count");
+    return img;
+}
+
+cv::Mat read_image(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw stream_error(path + ": no such file");
+    if (!fs::is_regular_file(path, ec)) throw stream_error(path + ": not a regular file");
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw stream_error(path + ": cannot be read");
+    cv::Mat img;
+    try {
+        img = cv::imread(path, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+        img.release();
+    }
+    if (img.empty()) throw stream_error(path + ": not an image (or a corrupt one)");
+    return img;
+}
+
+class image_list_stream : public frame_stream {
+  public:
+    image_list_stream(std::string description, std::vector<fs::path> files,
+                      const stream_options& o, std::string truth_dir)
+        : frame_stream(std::move(description)), files_(std::move(files)), opts_(o),
+          truth_dir_(std::move(truth_dir)) {}
+
+  protected:
+    bool read(frame& f) override {
+        if (next_ >= files_.size()) return false;
+        const fs::path& p = files_[next_++];
+        f.source = p.filename().string();
+        f.image = load_frame_file(p.string(), opts_);
+        f.truth.reset();
+        if (!truth_dir_.empty()) f.truth = load_truth_for(p);
+        return true;
+    }
+
+  private:
+    mask_image load_truth_for(const fs::path& image) const {
+        for (const auto& entry : fs::directory_iterator(truth_dir_))
+            if (entry.path().stem() == image.stem() && is_image_name(entry.path()))
+                return load_truth_file(entry.path().string(), opts_.width, opts_.height,
+                                       opts_.resize);
+        throw stream_error(truth_dir_ + ": no ground-truth mask for " + image.filename().string());
+    }
+
+    std::vector<fs::path> files_;
+    std::size_t next_ = 0;
+    stream_options opts_;
+    std::string truth_dir_;
+};
+
+class video_stream : public frame_stream {
+  public:
+    video_stream(const std::string& path, const stream_options& o)
+        : frame_stream("video " + path), path_(path), opts_(o) {
+        std::error_code ec;
+        if (!fs::exists(path, ec)) throw stream_error(path + ": no such file");
+        if (!cap_.open(path) || !cap_.isOpened())
+            throw stream_error(path + ": cannot be opened as a video");
+        const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+        declared_frames_ = n > 0 ? int64_t(n) : -1;
+    }
+
+  protected:
+    bool read(frame& f) override {
+        cv::Mat img;
+        if (!cap_.read(img) || img.empty()) {
+            if (declared_frames_ > 0 && read_ < declared_frames_)
+                throw stream_error(path_ + ": truncated video: decoded " + std::to_string(read_) +
+                                   " of " + std::to_string(declared_frames_) + " frames");
+            if (read_ == 0) throw stream_error(path_ + ": video has no decodable frame");
+            return false;
+        }
+        const std::string name = path_ + "#" + std::to_string(read_);
+        f.source = fs::path(path_).filename().string() + "#" + std::to_string(read_);
+        ++read_;
+        f.image = to_rgb(fit(check_colour(img, name), opts_.width, opts_.height, opts_.resize, name));
+        f.truth.reset();
+        return true;
+    }
+
+  private:
+    std::string path_;
+    stream_options opts_;
+    cv::VideoCapture cap_;
+    int64_t declared_frames_ = -1;
+    int64_t read_ = 0;
+};
+
+class synthetic_stream : public frame_stream {
+  public:
+    synthetic_stream(uint32_t seed, const stream_options& o)
+        : frame_stream("synthetic:" + std::to_string(seed)), seed_(seed), opts_(o) {}
+
+  protected:
+    bool read(frame& f) override {
+        const int limit = opts_.max_frames >= 0 ? opts_.max_frames : synthetic_default_frames;
+        if (index_ >= limit) return false;
+        synthetic_frame s = render_synthetic(seed_, index_, opts_.width, opts_.height);
+        f.source = description() + "#" + std::to_string(index_);
+        f.image = std::move(s.image);
+        f.truth = std::move(s.truth);
+        ++index_;
+        return true;
+    }
+
+  private:
+    uint32_t seed_;
+    stream_options opts_;
+    int index_ = 0;
+};
+
+uint32_t parse_seed(const std::string& source) {
+    const std::string digits = source.substr(std::string("synthetic:").size());
+    if (digits.empty() || digits.size() > 9 ||
+        !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); }))
+        throw stream_error(source + ": the seed must be a decimal number (synthetic:SEED)");
+    return uint32_t(std::stoul(digits));
+}
+
+} // namespace
+
+bool frame_stream::next(frame& f) {
+    if (max_frames_ >= 0 && produced_ >= max_frames_) return false;
+    if (!read(f)) return false;
+    f.index = produced_;
+    f.roi_valid = true;
+    if (!roi_valid_file_.empty()) {
+        if (std::size_t(produced_) >= roi_valid_.size())
+            throw stream_error(roi_valid_file_ + ": no ROI verdict for frame " +
+                               std::to_string(produced_) + " (the file has " +
+                               std::to_string(roi_valid_.size()) + ")");
+        f.roi_valid = roi_valid_[std::size_t(produced_)];
+    }
+    ++produced_;
+    return true;
+}
+
+rgb_image load_frame_file(const std::string& path, const stream_options& opts) {
+    return to_rgb(fit(check_colour(read_image(path), path), opts.width, opts.height, opts.resize,
+                      path));
+}
+
+mask_image load_truth_file(const std::string& path, int width, int height, bool resize) {
+    cv::Mat img = read_image(path);
+    if (img.depth() != CV_8U) throw stream_error(path + ": ground-truth mask must be 8-bit");
+    if (img.channels() == 3 || img.channels() == 4) {
+        cv::Mat grey;
+        cv::cvtColor(img, grey, img.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+        img = grey;
+    }
+    img = fit(img, width, height, resize, path);
+    mask_image m(width, height);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+            m.px[std::size_t(y) * width + x] = img.at<uint8_t>(y, x) >= 128 ? 255 : 0;
+    return m;
+}
+
+std::vector<bool> read_roi_validity(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw stream_error(path + ": cannot open the ROI-validity file");
+    std::vector<bool> v;
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        if (const auto h = line.find('#'); h != std::string::npos) line.erase(h);
+        line.erase(0, line.find_first_not_of(" \t\r"));
+        line.erase(line.find_last_not_of(" \t\r") + 1);
+        if (line.empty()) continue;
+        if (line == "1" || line == "valid")
+            v.push_back(true);
+        else if (line == "0" || line == "invalid")
+            v.push_back(false);
+        else
+            throw stream_error(path + ":" + std::to_string(number) + ": expected 1/0 or " +
+                               "valid/invalid, got '" + line + "'");
+    }
+    if (v.empty()) throw stream_error(path + ": the ROI-validity file lists no frame");
+    return v;
+}
+
+std::unique_ptr<frame_stream> open_stream(const std::string& source, const stream_options& opts) {
+    std::unique_ptr<frame_stream> s;
+    std::error_code ec;
+    if (source == "synthetic" || source.rfind("synthetic:", 0) == 0) {
+        const uint32_t seed = source == "synthetic" ? synthetic_default_seed : parse_seed(source);
+        if (!opts.truth_dir.empty())
+            throw stream_error("--truth: the synthetic stream brings its own ground truth");
+        s = std::make_unique<synthetic_stream>(seed, opts);
+    } else if (fs::is_directory(source, ec)) {
+        std::vector<fs::path> files;
+        for (const auto& entry : fs::directory_iterator(source, ec))
+            if (entry.is_regular_file() && is_image_name(entry.path())) files.push_back(entry.path());
+        if (ec) throw stream_error(source + ": cannot list the directory");
+        if (files.empty()) throw stream_error(source + ": directory holds no image");
+        std::sort(files.begin(), files.end(),
+                  [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+        std::string truth = opts.truth_dir;
+        const fs::path dir = fs::path(source).lexically_normal();
+        const fs::path base = dir.filename().empty() ? dir.parent_path() : dir;
+        if (truth.empty() && base.filename() == "input" &&
+            fs::is_directory(base.parent_path() / "truth", ec))
+            truth = (base.parent_path() / "truth").string();
+        if (!truth.empty() && !fs::is_directory(truth, ec))
+            throw stream_error(truth + ": ground-truth directory does not exist");
+        s = std::make_unique<image_list_stream>("directory " + source, std::move(files), opts,
+                                                truth);
+    } else if (is_video_name(source)) {
+        if (!opts.truth_dir.empty()) throw stream_error("--truth: only directory streams take it");
+        s = std::make_unique<video_stream>(source, opts);
+    } else {
+        read_image(source); // fail early, naming the file
+        std::string truth;
+        if (!opts.truth_dir.empty()) truth = opts.truth_dir;
+        s = std::make_unique<image_list_stream>("image " + source,
+                                                std::vector<fs::path>{fs::path(source)}, opts, truth);
+    }
+    s->max_frames_ = opts.max_frames;
+    if (!opts.roi_valid_file.empty()) {
+        s->roi_valid_ = read_roi_validity(opts.roi_valid_file);
+        s->roi_valid_file_ = opts.roi_valid_file;
+    }
+    return s;
+}
+
+} // namespace lnt::streams
