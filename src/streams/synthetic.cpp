@@ -3,8 +3,9 @@
 // Every frame: a sky gradient; a horizon that drifts and tilts; textured ground (two noise
 // octaves and grain) whose terrain type changes every few frames, with a slow colour drift
 // inside each type; rocks (not navigable) that grow as the rover approaches; and a shadow band
-// (navigable) sweeping across. Terrain changes every 6 frames so the LUT, N = 6 slots, fills
+// (navigable) sweeping across. Terrain changes every 5 frames so the LUT, N = 6 slots, fills
 // by addition, keeps updating within a terrain, and must replace or discard once full.
+// Rocks are dark and bluish, unlike every terrain, so no learned ground model claims them.
 #include "streams/streams.hpp"
 
 #include <algorithm>
@@ -55,10 +56,10 @@ struct terrain_type {
 // Sand, dry grass, grey gravel, red soil, dark loam, pale dust: distinct in the 5-bit space.
 constexpr terrain_type terrains[] = {
     {{176, 138, 96}, {150, 112, 78}, 10},  {{112, 128, 62}, {88, 104, 50}, 12},
-    {{128, 126, 122}, {98, 96, 94}, 14},   {{160, 84, 60}, {132, 66, 48}, 10},
+    {{152, 146, 136}, {126, 120, 112}, 12},   {{160, 84, 60}, {132, 66, 48}, 10},
     {{84, 66, 50}, {64, 50, 40}, 8},       {{204, 190, 168}, {180, 166, 146}, 9},
 };
-constexpr int terrain_frames = 6;
+constexpr int terrain_frames = 5;
 
 struct rock {
     double cx, cy, rx, ry;
@@ -75,7 +76,7 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
     // Horizon: y = base + tilt * (x - W/2), both drifting with the frame index.
     const double phase = unit(seed, 1) * 2 * pi;
     const double horizon_mid = h * (0.36 + 0.07 * std::sin(2 * pi * f / 23 + phase));
-    const double tilt = 0.10 * std::sin(2 * pi * f / 17 + phase * 0.5);
+    const double tilt = 0.035 * std::sin(2 * pi * f / 17 + phase * 0.5);
 
     const int type_count = int(sizeof(terrains) / sizeof(terrains[0]));
     const terrain_type& t = terrains[(index / terrain_frames + int(seed % type_count)) % type_count];
@@ -96,14 +97,14 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
         const double v = unit(seed, 402, uint64_t(period), uint64_t(i));
         const double cy = horizon_mid + (h - horizon_mid) * (0.15 + 0.75 * v) + step * 9.0;
         const double depth = (cy - horizon_mid) / (h - horizon_mid);
-        const double size = 6 + 46 * depth * (0.5 + unit(seed, 403, uint64_t(period), uint64_t(i)));
-        const double grey = 70 + 60 * unit(seed, 404, uint64_t(period), uint64_t(i));
-        rocks.push_back({w * u, cy, size * 1.5, size, {grey * 1.05, grey, grey * 0.92}});
+        const double size = 6 + 30 * depth * (0.5 + unit(seed, 403, uint64_t(period), uint64_t(i)));
+        const double grey = 40 + 40 * unit(seed, 404, uint64_t(period), uint64_t(i));
+        rocks.push_back({w * u, cy, size * 1.5, size, {grey * 0.9, grey * 0.95, grey * 1.15}});
     }
 
     // Shadow band: a slanted stripe sweeping across the ground.
     const double shadow_x = std::fmod(f * 53.0 + unit(seed, 500) * w, w * 1.6) - w * 0.3;
-    const double shadow_half = 40 + 30 * unit(seed, 501, uint64_t(index / 3));
+    const double shadow_half = 25 + 20 * unit(seed, 501, uint64_t(index / 3));
 
     for (int y = 0; y < height; ++y) {
         uint8_t* px = out.image.row(y);
@@ -135,7 +136,7 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
                 }
                 const double sx = x - (shadow_x + 0.6 * (y - h));
                 if (std::abs(sx) < shadow_half)
-                    for (double& v : c) v *= 0.55;
+                    for (double& v : c) v *= 0.7;
             }
             for (int k = 0; k < 3; ++k) px[k] = uint8_t(std::clamp(std::lround(c[k]), 0l, 255l));
             truth[x] = navigable ? 255 : 0;

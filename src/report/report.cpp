@@ -1,0 +1,164 @@
+#include "report/report.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace lnt::report {
+
+std::string mask_hash(const mask_image& m) {
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (uint8_t v : m.px) h = (h ^ v) * 0x100000001b3ull;
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
+nlohmann::json lut_json(const std::vector<learned_model>& lut) {
+    nlohmann::json slots = nlohmann::json::array();
+    for (const learned_model& l : lut) {
+        if (!l.used) {
+            slots.push_back(nullptr);
+            continue;
+        }
+        slots.push_back({{"mu", {l.mu[0], l.mu[1], l.mu[2]}},
+                         {"w", l.w},
+                         {"cms", l.cms.e},
+                         {"dcms", to_decimal(l.dcms)}});
+    }
+    return slots;
+}
+
+nlohmann::json frame_record(const frame_result& r, const std::string& source,
+                            const std::optional<frame_quality>& q) {
+    auto vec = [](const rgb3& v) { return nlohmann::json{v[0], v[1], v[2]}; };
+    nlohmann::json centroids = nlohmann::json::array();
+    for (const rgb3& c : r.kmeans.centroids) centroids.push_back(vec(c));
+    nlohmann::json j = {
+        {"frame", r.frame},
+        {"source", source},
+        {"roi_valid", r.roi_valid},
+        {"horizon", r.horizon},
+        {"roi_mean", vec(r.mu)},
+        {"roi_var", vec(r.var)},
+        {"roi_mean_shifted", vec(r.mu_shifted)},
+        {"roi_var_shifted", vec(r.var_shifted)},
+        {"hist_depth", r.work.hist_depth},
+        {"hist_probes", r.work.hist_probes},
+        {"kmeans_iters", r.work.kmeans_iters},
+        {"centroids", centroids},
+        {"navigable", r.navigable},
+        {"pixels_scored", r.work.pixels_scored},
+        {"model_tests", r.work.model_tests},
+        {"lut_actions",
+         {{"update", r.work.lut.updates},
+          {"addition", r.work.lut.additions},
+          {"replacement", r.work.lut.replacements},
+          {"discard", r.work.lut.discards},
+          {"halving", r.work.lut.halvings}}},
+        {"lut", lut_json(r.lut)},
+        {"mask_hash", mask_hash(r.mask)},
+    };
+    if (q) {
+        j["quality"] = {{"float_diff", q->float_diff}};
+        if (q->iou) j["quality"]["iou"] = *q->iou;
+        if (q->iou_float) j["quality"]["iou_float"] = *q->iou_float;
+    }
+    return j;
+}
+
+rgb_image overlay(const rgb_image& frame, const mask_image& mask, int horizon) {
+    rgb_image out = frame;
+    for (std::size_t i = 0; i < mask.px.size(); ++i) {
+        if (!mask.px[i]) continue;
+        uint8_t* p = &out.px[i * 3];
+        p[0] = uint8_t(p[0] / 2);
+        p[1] = uint8_t(p[1] / 2 + 127);
+        p[2] = uint8_t(p[2] / 2);
+    }
+    const int y = std::min(2 * horizon, out.height - 1);
+    for (int dy = 0; dy < 2 && y + dy < out.height; ++dy)
+        for (int x = 0; x < out.width; ++x) {
+            uint8_t* p = out.row(y + dy) + std::size_t(x) * 3;
+            p[0] = 255, p[1] = 0, p[2] = 0;
+        }
+    return out;
+}
+
+void write_mask_png(const std::string& path, const mask_image& m) {
+    const cv::Mat img(m.height, m.width, CV_8UC1, const_cast<uint8_t*>(m.px.data()));
+    if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the mask");
+}
+
+void write_rgb_png(const std::string& path, const rgb_image& f) {
+    const cv::Mat rgb(f.height, f.width, CV_8UC3, const_cast<uint8_t*>(f.px.data()));
+    cv::Mat bgr;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    if (!cv::imwrite(path, bgr)) throw std::runtime_error(path + ": cannot write the image");
+}
+
+staged_dir::staged_dir(const std::string& out_dir, const std::string& name) {
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir))
+        throw std::runtime_error(out_dir + ": cannot create the output directory");
+    final_ = (fs::path(out_dir) / name).string();
+    staging_ = (fs::path(out_dir) / ("." + name + ".partial-" + std::to_string(getpid()))).string();
+    fs::remove_all(staging_, ec);
+    if (!fs::create_directory(staging_, ec) || ec)
+        throw std::runtime_error(out_dir + ": output directory is not writable");
+}
+
+staged_dir::~staged_dir() {
+    if (committed_) return;
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+}
+
+std::string staged_dir::path(const std::string& relative) const {
+    return (fs::path(staging_) / relative).string();
+}
+
+void staged_dir::make_subdir(const std::string& relative) const {
+    std::error_code ec;
+    fs::create_directories(path(relative), ec);
+    if (ec) throw std::runtime_error(path(relative) + ": cannot create directory");
+}
+
+void staged_dir::commit() {
+    std::error_code ec;
+    const std::string old = final_ + ".old-" + std::to_string(getpid());
+    if (fs::exists(final_, ec)) fs::rename(final_, old, ec);
+    if (ec) throw std::runtime_error(final_ + ": cannot replace the previous output");
+    fs::rename(staging_, final_, ec);
+    if (ec) throw std::runtime_error(final_ + ": cannot move the output into place");
+    committed_ = true;
+    fs::remove_all(old, ec);
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+    const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.flush();
+        if (!out) {
+            std::remove(tmp.c_str());
+            throw std::runtime_error(path + ": cannot write");
+        }
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw std::runtime_error(path + ": cannot write");
+    }
+}
+
+} // namespace lnt::report
