@@ -1,0 +1,110 @@
+#include "models/fsl/fsl_link.hpp"
+
+namespace lnt::models {
+
+fsl_link::fsl_link(const sc_core::sc_module_name& name, const config::scope& params)
+    : component(name, params), depth_(static_cast<unsigned>(params.get_int(
+                                   "depth", 16, 1, 8192,
+                                   "FIFO depth in words (timing-facts.md: FSL fsl_v20, depth 16 "
+                                   "default)"))),
+      latency_(static_cast<unsigned>(params.get_int(
+          "latency_cycles", 1, 1, 2,
+          "cycles from the start of a put until the word can be read (timing-facts.md: FSL "
+          "write->read 1-2 cycles, estimate)"))),
+      put_cycles_(static_cast<unsigned>(params.get_int(
+          "put_cycles", 1, 1, 16,
+          "cycles of a blocking put when not full (timing-facts.md: MicroBlaze FSL put 1)"))),
+      get_cycles_(static_cast<unsigned>(params.get_int(
+          "get_cycles", 2, 1, 16,
+          "cycles of a blocking get with data present (timing-facts.md: MicroBlaze FSL get 2)"))),
+      nput_cycles_(static_cast<unsigned>(params.get_int(
+          "nput_cycles", 1, 1, 16,
+          "cycles of a non-blocking put, success or not (timing-facts.md: MicroBlaze nput 1)"))),
+      nget_cycles_(static_cast<unsigned>(params.get_int(
+          "nget_cycles", 2, 1, 16,
+          "cycles of a non-blocking get, success or not (timing-facts.md: MicroBlaze nget 1-2; "
+          "the upper value)"))),
+      words_(counter("words")), full_stall_(counter("full_stall_cycles")),
+      empty_stall_(counter("empty_stall_cycles")), nput_fail_(counter("nput_failures")),
+      nget_fail_(counter("nget_failures")) {}
+
+sc_core::sc_time fsl_link::slot_free() const {
+    // Put number k reuses the slot that get number k - depth freed.
+    return puts_ >= depth_ ? freed_.front() : sc_core::SC_ZERO_TIME;
+}
+
+void fsl_link::push(const fsl_word& w, const sc_core::sc_time& start,
+                    const sc_core::sc_time& asked) {
+    if (puts_ >= depth_) freed_.pop_front();
+    ++puts_;
+    fifo_.push_back({w, start + cycles(latency_)});
+    ++words_;
+    count_transaction(4);
+    const uint64_t stall = cycles_in(start - asked);
+    full_stall_ += stall;
+    add_stall_cycles(stall);
+    written_.notify();
+}
+
+fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
+    const fsl_word w = fifo_.front().word;
+    fifo_.pop_front();
+    freed_.push_back(start + cycles(1)); // the read edge frees the slot
+    const uint64_t stall = cycles_in(start - asked);
+    empty_stall_ += stall;
+    add_stall_cycles(stall);
+    read_.notify();
+    return w;
+}
+
+void fsl_link::wait_for(const sc_core::sc_event& e, timeline& t) {
+    // Catch SystemC time up first; the partner may have acted meanwhile, so the caller
+    // re-checks before it really waits.
+    if (t.offset() != sc_core::SC_ZERO_TIME)
+        t.sync();
+    else
+        sc_core::wait(e);
+}
+
+void fsl_link::put(const fsl_word& w, timeline& t) {
+    const sc_core::sc_time asked = t.now();
+    while (fifo_.size() >= depth_) wait_for(read_, t);
+    const sc_core::sc_time start = std::max(t.now(), slot_free());
+    push(w, start, asked);
+    t.advance_to(start + cycles(put_cycles_));
+}
+
+fsl_word fsl_link::get(timeline& t) {
+    const sc_core::sc_time asked = t.now();
+    while (fifo_.empty()) wait_for(written_, t);
+    const sc_core::sc_time start = std::max(t.now(), fifo_.front().readable);
+    const fsl_word w = pop(start, asked);
+    t.advance_to(start + cycles(get_cycles_));
+    return w;
+}
+
+bool fsl_link::nput(const fsl_word& w, timeline& t) {
+    if (fifo_.size() >= depth_) t.sync(); // let a reader behind us in time catch up
+    const sc_core::sc_time now = t.now();
+    const bool ok = fifo_.size() < depth_ && slot_free() <= now;
+    if (ok)
+        push(w, now, now);
+    else
+        ++nput_fail_;
+    t.advance_to(now + cycles(nput_cycles_));
+    return ok;
+}
+
+bool fsl_link::nget(fsl_word& w, timeline& t) {
+    if (fifo_.empty()) t.sync(); // let a writer behind us in time catch up
+    const sc_core::sc_time now = t.now();
+    const bool ok = !fifo_.empty() && fifo_.front().readable <= now;
+    if (ok)
+        w = pop(now, now);
+    else
+        ++nget_fail_;
+    t.advance_to(now + cycles(nget_cycles_));
+    return ok;
+}
+
+} // namespace lnt::models

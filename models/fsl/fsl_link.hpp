@@ -1,0 +1,93 @@
+// FSL link (fsl_v20): a unidirectional FIFO of 32-bit words with a control bit, between a master
+// (writer) and a slave (reader), e.g. a MicroBlaze and a co-processor.
+//
+// Time under temporal decoupling. The link has no process of its own; each side calls it from
+// its thread with its `timeline`, whose local time may be ahead of SystemC time. Every word
+// carries the time it becomes readable (put time + write-to-read latency) and every slot the
+// time it was freed (get time + 1 cycle), so:
+//   - get number k starts at max(reader's local time, readable time of word k);
+//   - put number k starts at max(writer's local time, free time of the slot get k-depth left).
+// These hold whichever side runs first in simulation order, so blocking transfers cost no
+// context switch. Only when the FIFO is empty (get) or full (put) in simulation order does the
+// caller sync its timeline and wait for the other side's event. Non-blocking nget/nput first
+// sync when the FIFO looks empty/full, so that a partner running behind in time has done its
+// transfers up to the caller's time; they then fail if the word is not yet readable (or the slot
+// not yet free) at the caller's time. Results depend only on call order and times: deterministic.
+#pragma once
+
+#include "config/params.hpp"
+#include "models/common/component.hpp"
+#include "models/common/initiator.hpp"
+
+#include <cstdint>
+#include <deque>
+#include <systemc>
+
+namespace lnt::models {
+
+struct fsl_word {
+    uint32_t data = 0;
+    bool control = false; // the FSL control bit (cput/cget)
+    bool operator==(const fsl_word& o) const { return data == o.data && control == o.control; }
+};
+
+class fsl_link : public component {
+  public:
+    // Parameters under `params`: depth, latency_cycles, put_cycles, get_cycles, nput_cycles,
+    // nget_cycles (and clock_mhz from component).
+    fsl_link(const sc_core::sc_module_name& name, const config::scope& params);
+
+    // Blocking put: stalls (local time, and SystemC time if full in simulation order) until a
+    // slot is free; `t` ends after the put's cycles.
+    void put(const fsl_word& w, timeline& t);
+    // Blocking get: stalls until a word is readable.
+    fsl_word get(timeline& t);
+    // Non-blocking: false (FIFO full / no readable word at the caller's time) leaves the FIFO
+    // unchanged; either way `t` advances by the instruction's cycles. This is MicroBlaze's
+    // nput/nget with the carry bit (MSR[C]) set on failure.
+    bool nput(const fsl_word& w, timeline& t);
+    bool nget(fsl_word& w, timeline& t);
+
+    unsigned depth() const { return depth_; }
+    // Words in the FIFO in simulation order (some may not be readable yet at a reader's time).
+    std::size_t size() const { return fifo_.size(); }
+    // Notified when a word is put / got, for models that wait for the other side.
+    const sc_core::sc_event& written_event() const { return written_; }
+    const sc_core::sc_event& read_event() const { return read_; }
+
+    unsigned put_cycles() const { return put_cycles_; }
+    unsigned get_cycles() const { return get_cycles_; }
+    unsigned latency_cycles() const { return latency_; }
+
+    // Statistics: transactions/bytes (words put), "words", "full_stall_cycles",
+    // "empty_stall_cycles", "nput_failures", "nget_failures"; stall_cycles is the sum.
+    uint64_t words() const { return stat("words"); }
+    uint64_t full_stall_cycles() const { return stat("full_stall_cycles"); }
+    uint64_t empty_stall_cycles() const { return stat("empty_stall_cycles"); }
+
+  private:
+    struct entry {
+        fsl_word word;
+        sc_core::sc_time readable;
+    };
+    // Earliest start of the next put: the free time of the slot it takes.
+    sc_core::sc_time slot_free() const;
+    void push(const fsl_word& w, const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    fsl_word pop(const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    void wait_for(const sc_core::sc_event& e, timeline& t);
+
+    unsigned depth_;
+    unsigned latency_;
+    unsigned put_cycles_, get_cycles_, nput_cycles_, nget_cycles_;
+    std::deque<entry> fifo_;
+    std::deque<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
+    uint64_t puts_ = 0;
+    sc_core::sc_event written_, read_;
+    uint64_t& words_;
+    uint64_t& full_stall_;
+    uint64_t& empty_stall_;
+    uint64_t& nput_fail_;
+    uint64_t& nget_fail_;
+};
+
+} // namespace lnt::models
