@@ -59,10 +59,14 @@ options parse(int argc, char** argv) {
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
         const bool takes_stream = o.command != "params";
-        if (a == "--config") o.config_file = value(i);
-        else if (a == "--set") o.sets.push_back(value(i));
-        else if (takes_stream && a == "--variant") o.variant = value(i);
-        else if (takes_stream && a == "--input") o.input = value(i);
+        if (a == "--config")
+            o.config_file = value(i);
+        else if (a == "--set")
+            o.sets.push_back(value(i));
+        else if (takes_stream && a == "--variant")
+            o.variant = value(i);
+        else if (takes_stream && a == "--input")
+            o.input = value(i);
         else if (takes_stream && a == "--frames") {
             const std::string v = value(i);
             char* end = nullptr;
@@ -70,12 +74,18 @@ options parse(int argc, char** argv) {
             if (*end || end == v.c_str() || n < 1 || n > 10000000)
                 throw usage_error("--frames '" + v + "': expected a whole number >= 1");
             o.stream.max_frames = int(n);
-        } else if (takes_stream && a == "--resize") o.stream.resize = true;
-        else if (takes_stream && a == "--roi-valid") o.stream.roi_valid_file = value(i);
-        else if (o.command == "run" && a == "--overlay") o.overlay = true;
-        else if (o.command == "run" && a == "--truth") o.stream.truth_dir = value(i);
-        else if (o.command == "run" && a == "--out") o.out = value(i);
-        else throw usage_error("unknown option '" + a + "' for '" + o.command + "'");
+        } else if (takes_stream && a == "--resize")
+            o.stream.resize = true;
+        else if (takes_stream && a == "--roi-valid")
+            o.stream.roi_valid_file = value(i);
+        else if (o.command == "run" && a == "--overlay")
+            o.overlay = true;
+        else if (o.command == "run" && a == "--truth")
+            o.stream.truth_dir = value(i);
+        else if (o.command == "run" && a == "--out")
+            o.out = value(i);
+        else
+            throw usage_error("unknown option '" + a + "' for '" + o.command + "'");
     }
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
     if (o.command != "params" && o.variant != "golden")
@@ -111,7 +121,8 @@ int run(const options& o) {
     golden_model model(p);
     float_model reference(p);
     const bool tty = isatty(STDERR_FILENO);
-    std::ostringstream jsonl;
+    std::ostringstream jsonl, table;
+    table << "frame  horizon  depth  iters  navigable  add upd rep dis  float_diff  IoU\n";
     double diff_sum = 0, iou_sum = 0, iou_float_sum = 0;
     int frames = 0, with_truth = 0;
     const auto start = std::chrono::steady_clock::now();
@@ -129,6 +140,14 @@ int run(const options& o) {
             ++with_truth;
         }
         diff_sum += q.float_diff;
+        char row[160];
+        std::snprintf(
+            row, sizeof row, "%5d  %7d  %5u  %5d  %8.2f%%  %3d %3d %3d %3d  %9.3f%%  %s\n", r.frame,
+            r.horizon, r.work.hist_depth, r.work.kmeans_iters,
+            100.0 * double(r.navigable) / double(r.mask.px.size()), r.work.lut.additions,
+            r.work.lut.updates, r.work.lut.replacements, r.work.lut.discards, 100.0 * q.float_diff,
+            q.iou ? std::to_string(*q.iou).substr(0, 6).c_str() : "-");
+        table << row;
         jsonl << report::frame_record(r, f.source, q).dump() << "\n";
         report::write_mask_png(out.path("masks/" + frame_name(r.frame) + ".png"), r.mask);
         if (o.overlay)
@@ -143,6 +162,7 @@ int run(const options& o) {
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
+    std::fputs(table.str().c_str(), stdout);
     std::printf("lnt-sim run: %s, %d frame%s of %s in %.2f s\n", o.variant.c_str(), frames,
                 frames == 1 ? "" : "s", stream->description().c_str(), secs);
     std::printf("  quality: integer and float masks differ on %.3f%% of pixels (mean)\n",
@@ -168,7 +188,8 @@ int bench(const options& o) {
     golden_model model(p);
     uint64_t checksum = 0;
     const auto start = std::chrono::steady_clock::now();
-    for (const streams::frame& f : frames) checksum += model.process(f.image, f.roi_valid).navigable;
+    for (const streams::frame& f : frames)
+        checksum += model.process(f.image, f.roi_valid).navigable;
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("{\"variant\":\"%s\",\"frames\":%zu,\"wall_s\":%.6f,\"fps\":%.2f,"

@@ -19,8 +19,8 @@ std::string trim(const std::string& s) {
 bool valid_key(const std::string& key) {
     if (key.empty() || key.front() == '.' || key.back() == '.') return false;
     for (char c : key) {
-        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                        c == '_' || c == '.';
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '_' || c == '.';
         if (!ok) return false;
     }
     return key.find("..") == std::string::npos;
@@ -61,8 +61,7 @@ void registry::load_file(const std::string& path) {
 
 void registry::set_override(const std::string& assignment) {
     const auto eq = assignment.find('=');
-    if (eq == std::string::npos)
-        throw error("--set '" + assignment + "': expected KEY=VALUE");
+    if (eq == std::string::npos) throw error("--set '" + assignment + "': expected KEY=VALUE");
     set(trim(assignment.substr(0, eq)), trim(assignment.substr(eq + 1)), "--set");
 }
 
@@ -109,8 +108,9 @@ int64_t registry::get_int(const std::string& key, int64_t def, int64_t lo, int64
             throw error(where(key, raw->text, raw->origin) + ": out of range [" +
                         std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
-    record({key, "int", std::to_string(def), "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
-            description, std::to_string(value), origin});
+    record({key, "int", std::to_string(def),
+            "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", description,
+            std::to_string(value), origin});
     return value;
 }
 
@@ -127,8 +127,8 @@ double registry::get_real(const std::string& key, double def, double lo, double 
             throw error(where(key, raw->text, raw->origin) + ": not a number");
         origin = raw->origin;
         if (value < lo || value > hi)
-            throw error(where(key, raw->text, raw->origin) + ": out of range [" +
-                        format_real(lo) + ", " + format_real(hi) + "]");
+            throw error(where(key, raw->text, raw->origin) + ": out of range [" + format_real(lo) +
+                        ", " + format_real(hi) + "]");
     }
     record({key, "real", format_real(def), "[" + format_real(lo) + ", " + format_real(hi) + "]",
             description, format_real(value), origin});
@@ -179,8 +179,8 @@ void registry::check_all_used() const {
         unused += (unused.empty() ? "" : ", ") + ("'" + key + "' (from " + raw.origin + ")");
     }
     if (!unused.empty())
-        throw error("unknown or unused parameter" + std::string(unused.find(", '") != std::string::npos ? "s " : " ") +
-                    unused);
+        throw error("unknown or unused parameter" +
+                    std::string(unused.find(", '") != std::string::npos ? "s " : " ") + unused);
 }
 
 std::string registry::describe() const {

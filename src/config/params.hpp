@@ -46,8 +46,7 @@ class registry {
                     const std::string& description);
     bool get_bool(const std::string& key, bool def, const std::string& description);
     std::string get_string(const std::string& key, const std::string& def,
-                           const std::vector<std::string>& allowed,
-                           const std::string& description);
+                           const std::vector<std::string>& allowed, const std::string& description);
 
     // Throws naming every key that was set but never declared.
     void check_all_used() const;

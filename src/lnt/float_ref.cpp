@@ -35,11 +35,15 @@ std::vector<Vector3d> decimate_double(const rgb_image& f) {
     return out;
 }
 
-double l1(const Vector3d& a, const Vector3d& b) { return (a - b).cwiseAbs().sum(); }
+double l1(const Vector3d& a, const Vector3d& b) {
+    return (a - b).cwiseAbs().sum();
+}
 
 } // namespace
 
-float_model::float_model(const lnt_params& p) : p_(p), lut_(std::size_t(p.n)) { validate(p_); }
+float_model::float_model(const lnt_params& p) : p_(p), lut_(std::size_t(p.n)) {
+    validate(p_);
+}
 
 void float_model::update_lut(const std::vector<model>& training) {
     std::vector<std::size_t> aside;
@@ -205,7 +209,8 @@ double mask_difference(const mask_image& a, const mask_image& b) {
 }
 
 double mask_iou(const mask_image& a, const mask_image& b) {
-    if (a.px.size() != b.px.size()) throw std::invalid_argument("mask_iou: masks of different sizes");
+    if (a.px.size() != b.px.size())
+        throw std::invalid_argument("mask_iou: masks of different sizes");
     std::size_t inter = 0, uni = 0;
     for (std::size_t i = 0; i < a.px.size(); ++i) {
         const bool x = a.px[i] != 0, y = b.px[i] != 0;

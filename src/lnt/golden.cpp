@@ -28,12 +28,11 @@ rgb_image decimate(const rgb_image& frame) {
     std::vector<uint16_t> vsum(std::size_t(frame.width) * 3);
     free_ctx ctx;
     for (int i = 0; i < out.height; ++i) {
-        const direct_view<const uint8_t> rows[5] = {
-            {frame.row(clamp101(2 * i - 2, frame.height))},
-            {frame.row(clamp101(2 * i - 1, frame.height))},
-            {frame.row(2 * i)},
-            {frame.row(clamp101(2 * i + 1, frame.height))},
-            {frame.row(clamp101(2 * i + 2, frame.height))}};
+        const direct_view<const uint8_t> rows[5] = {{frame.row(clamp101(2 * i - 2, frame.height))},
+                                                    {frame.row(clamp101(2 * i - 1, frame.height))},
+                                                    {frame.row(2 * i)},
+                                                    {frame.row(clamp101(2 * i + 1, frame.height))},
+                                                    {frame.row(clamp101(2 * i + 2, frame.height))}};
         decimate_row(ctx, rows, frame.width, direct_view<uint16_t>{vsum.data()},
                      direct_view<uint8_t>{out.row(i)});
     }
@@ -50,7 +49,9 @@ std::vector<uint8_t> extract_roi(const rgb_image& decimated, const lnt_params& p
     return roi;
 }
 
-golden_model::golden_model(const lnt_params& p) : p_(p), lut_(std::size_t(p.n)) { validate(p_); }
+golden_model::golden_model(const lnt_params& p) : p_(p), lut_(std::size_t(p.n)) {
+    validate(p_);
+}
 
 frame_result golden_model::process(const rgb_image& frame, bool roi_valid) {
     if (frame.width != p_.width || frame.height != p_.height)
@@ -102,8 +103,8 @@ frame_result golden_model::process(const rgb_image& frame, bool roi_valid) {
         r.row_sums.resize(std::size_t(dh));
         for (int y = 0; y < dh; ++y)
             r.row_sums[std::size_t(y)] =
-                nonground_row_sum(ctx, direct_view<const uint8_t>{r.decimated.row(y)}, dw,
-                                  p_.shift, r.mu_shifted, r.var_shifted);
+                nonground_row_sum(ctx, direct_view<const uint8_t>{r.decimated.row(y)}, dw, p_.shift,
+                                  r.mu_shifted, r.var_shifted);
         r.horizon = horizon_from_row_sums(ctx, direct_view<const uint32_t>{r.row_sums.data()}, dh);
     }
 
@@ -127,8 +128,8 @@ frame_result golden_model::process(const rgb_image& frame, bool roi_valid) {
             const uint8_t* px = frame.row(y);
             uint8_t* m = r.mask.px.data() + std::size_t(y) * p_.width;
             for (int x = 0; x < p_.width; ++x, px += 3) {
-                const uint32_t key = pack_key(px[0] >> p_.shift, px[1] >> p_.shift,
-                                              px[2] >> p_.shift, p_.shift);
+                const uint32_t key =
+                    pack_key(px[0] >> p_.shift, px[1] >> p_.shift, px[2] >> p_.shift, p_.shift);
                 m[x] = nav[key];
                 r.work.model_tests += tests[key];
             }

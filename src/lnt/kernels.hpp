@@ -21,9 +21,13 @@
 namespace lnt {
 
 // Reflect-101 border indexing: -1 -> 1, -2 -> 2, n -> n-2, n+1 -> n-3.
-constexpr int clamp101(int i, int n) { return i < 0 ? -i : (i >= n ? 2 * n - 2 - i : i); }
+constexpr int clamp101(int i, int n) {
+    return i < 0 ? -i : (i >= n ? 2 * n - 2 - i : i);
+}
 
-inline uint32_t key_bits(int shift) { return uint32_t(8 - shift); }
+inline uint32_t key_bits(int shift) {
+    return uint32_t(8 - shift);
+}
 inline uint32_t pack_key(uint32_t r, uint32_t g, uint32_t b, int shift) {
     const uint32_t bits = key_bits(shift);
     return (r << (2 * bits)) | (g << bits) | b;
@@ -355,8 +359,8 @@ lut_actions update_lut(Ctx& ctx, std::vector<learned_model>& lut,
             learned_model& l = lut[slot];
             const int64_t wsum = l.w + t.w;
             for (int c = 0; c < 3; ++c)
-                l.mu[c] = int32_t((int64_t(l.mu[c]) * l.w + int64_t(t.mu[c]) * t.w + (wsum >> 1)) /
-                                  wsum);
+                l.mu[c] =
+                    int32_t((int64_t(l.mu[c]) * l.w + int64_t(t.mu[c]) * t.w + (wsum >> 1)) / wsum);
             for (int i = 0; i < 6; ++i) l.cms.e[i] += t.cms.e[i];
             l.w = wsum;
             ctx.charge(mix_update_model);
@@ -436,7 +440,8 @@ int horizon_from_row_sums(Ctx& ctx, Sums sums, int rows) {
     int best = 0;
     int64_t best_d = 0;
     for (int r = 1; r < rows; ++r) {
-        const int64_t d = int64_t(sums.load(std::size_t(r) - 1)) - int64_t(sums.load(std::size_t(r)));
+        const int64_t d =
+            int64_t(sums.load(std::size_t(r) - 1)) - int64_t(sums.load(std::size_t(r)));
         if (d > best_d) best_d = d, best = r;
     }
     ctx.charge(mix_horizon_row, uint64_t(rows > 0 ? rows - 1 : 0));

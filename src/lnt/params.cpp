@@ -28,8 +28,9 @@ lnt_params read_params(const config::scope& s) {
                            "Mahalanobis threshold matching a training to a learned model (eq. 13)");
     p.th_score = s.get_int("th_score", p.th_score, 0, 4096,
                            "Mahalanobis threshold scoring a pixel navigable (eq. 19/25)");
-    p.w_cap = s.get_int("w_cap", p.w_cap, 1, int64_t(1) << 24,
-                        "a learned model's weight and CMS are halved while the weight exceeds this");
+    p.w_cap =
+        s.get_int("w_cap", p.w_cap, 1, int64_t(1) << 24,
+                  "a learned model's weight and CMS are halved while the weight exceeds this");
     try {
         validate(p);
     } catch (const config::error& e) {
@@ -51,8 +52,9 @@ void validate(const lnt_params& p) {
              ") lies outside the decimated frame " + std::to_string(p.dec_height()) + "x" +
              std::to_string(p.dec_width()));
     if (p.roi_rows_log2 + p.roi_cols_log2 > 13)
-        fail("ROI of 2^" + std::to_string(p.roi_rows_log2 + p.roi_cols_log2) +
-             " pixels exceeds the histogram capacity of 8192 (lnt.roi.rows_log2 + cols_log2 <= 13)");
+        fail(
+            "ROI of 2^" + std::to_string(p.roi_rows_log2 + p.roi_cols_log2) +
+            " pixels exceeds the histogram capacity of 8192 (lnt.roi.rows_log2 + cols_log2 <= 13)");
     if (p.dec_width() < 5 || p.dec_height() < 5) fail("frame too small for the 5-tap decimation");
 }
 

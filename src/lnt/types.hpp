@@ -45,7 +45,9 @@ struct sym3 {
 constexpr int sym_index(int a, int b) {
     return a > b ? sym_index(b, a) : (a == 0 ? b : (a == 1 ? 2 + b : 5));
 }
-inline int64_t sym3::at(int a, int b) const { return e[sym_index(a, b)]; }
+inline int64_t sym3::at(int a, int b) const {
+    return e[sym_index(a, b)];
+}
 
 // Sparse histogram of the shifted ROI (S2): entries in order of first appearance.
 struct histogram {
@@ -68,7 +70,7 @@ struct learned_model {
     rgb3 mu{};
     sym3 cms;
     int64_t w = 0;
-    sym3 acms;   // adj(cms), cached for scoring
+    sym3 acms;     // adj(cms), cached for scoring
     i128 dcms = 0; // det(cms)
     bool operator==(const learned_model& o) const {
         return used == o.used && mu == o.mu && cms == o.cms && w == o.w && acms == o.acms &&

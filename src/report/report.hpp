@@ -12,9 +12,9 @@
 namespace lnt::report {
 
 struct frame_quality {
-    double float_diff = 0;            // fraction of pixels where integer and float masks differ
-    std::optional<double> iou;        // integer mask vs ground truth
-    std::optional<double> iou_float;  // float mask vs ground truth
+    double float_diff = 0;           // fraction of pixels where integer and float masks differ
+    std::optional<double> iou;       // integer mask vs ground truth
+    std::optional<double> iou_float; // float mask vs ground truth
 };
 
 // FNV-1a over the mask bytes: a compact fingerprint for regression baselines.

@@ -93,8 +93,8 @@ cv::Mat read_image(const std::string& path) {
 
 class image_list_stream : public frame_stream {
   public:
-    image_list_stream(std::string description, std::vector<fs::path> files,
-                      const stream_options& o, std::string truth_dir)
+    image_list_stream(std::string description, std::vector<fs::path> files, const stream_options& o,
+                      std::string truth_dir)
         : frame_stream(std::move(description)), files_(std::move(files)), opts_(o),
           truth_dir_(std::move(truth_dir)) {}
 
@@ -149,7 +149,8 @@ class video_stream : public frame_stream {
         const std::string name = path_ + "#" + std::to_string(read_);
         f.source = fs::path(path_).filename().string() + "#" + std::to_string(read_);
         ++read_;
-        f.image = to_rgb(fit(check_colour(img, name), opts_.width, opts_.height, opts_.resize, name));
+        f.image =
+            to_rgb(fit(check_colour(img, name), opts_.width, opts_.height, opts_.resize, name));
         f.truth.reset();
         return true;
     }
@@ -212,8 +213,8 @@ bool frame_stream::next(frame& f) {
 }
 
 rgb_image load_frame_file(const std::string& path, const stream_options& opts) {
-    return to_rgb(fit(check_colour(read_image(path), path), opts.width, opts.height, opts.resize,
-                      path));
+    return to_rgb(
+        fit(check_colour(read_image(path), path), opts.width, opts.height, opts.resize, path));
 }
 
 mask_image load_truth_file(const std::string& path, int width, int height, bool resize) {
@@ -267,7 +268,8 @@ std::unique_ptr<frame_stream> open_stream(const std::string& source, const strea
     } else if (fs::is_directory(source, ec)) {
         std::vector<fs::path> files;
         for (const auto& entry : fs::directory_iterator(source, ec))
-            if (entry.is_regular_file() && is_image_name(entry.path())) files.push_back(entry.path());
+            if (entry.is_regular_file() && is_image_name(entry.path()))
+                files.push_back(entry.path());
         if (ec) throw stream_error(source + ": cannot list the directory");
         if (files.empty()) throw stream_error(source + ": directory holds no image");
         std::sort(files.begin(), files.end(),
@@ -289,8 +291,8 @@ std::unique_ptr<frame_stream> open_stream(const std::string& source, const strea
         read_image(source); // fail early, naming the file
         std::string truth;
         if (!opts.truth_dir.empty()) truth = opts.truth_dir;
-        s = std::make_unique<image_list_stream>("image " + source,
-                                                std::vector<fs::path>{fs::path(source)}, opts, truth);
+        s = std::make_unique<image_list_stream>(
+            "image " + source, std::vector<fs::path>{fs::path(source)}, opts, truth);
     }
     s->max_frames_ = opts.max_frames;
     if (!opts.roi_valid_file.empty()) {

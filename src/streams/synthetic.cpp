@@ -32,7 +32,8 @@ class value_noise {
         : cell_(cell), cols_(width / cell + 2), rows_(height / cell + 2),
           grid_(std::size_t(cols_) * rows_) {
         for (int r = 0; r < rows_; ++r)
-            for (int c = 0; c < cols_; ++c) grid_[std::size_t(r) * cols_ + c] = unit(seed, salt, r, c);
+            for (int c = 0; c < cols_; ++c)
+                grid_[std::size_t(r) * cols_ + c] = unit(seed, salt, r, c);
     }
     double at(int x, int y) const {
         const double fx = double(x) / cell_, fy = double(y) / cell_;
@@ -55,9 +56,9 @@ struct terrain_type {
 };
 // Sand, dry grass, grey gravel, red soil, dark loam, pale dust: distinct in the 5-bit space.
 constexpr terrain_type terrains[] = {
-    {{176, 138, 96}, {150, 112, 78}, 10},  {{112, 128, 62}, {88, 104, 50}, 12},
-    {{152, 146, 136}, {126, 120, 112}, 12},   {{160, 84, 60}, {132, 66, 48}, 10},
-    {{84, 66, 50}, {64, 50, 40}, 8},       {{204, 190, 168}, {180, 166, 146}, 9},
+    {{176, 138, 96}, {150, 112, 78}, 10},   {{112, 128, 62}, {88, 104, 50}, 12},
+    {{152, 146, 136}, {126, 120, 112}, 12}, {{160, 84, 60}, {132, 66, 48}, 10},
+    {{84, 66, 50}, {64, 50, 40}, 8},        {{204, 190, 168}, {180, 166, 146}, 9},
 };
 constexpr int terrain_frames = 5;
 
@@ -79,7 +80,8 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
     const double tilt = 0.035 * std::sin(2 * pi * f / 17 + phase * 0.5);
 
     const int type_count = int(sizeof(terrains) / sizeof(terrains[0]));
-    const terrain_type& t = terrains[(index / terrain_frames + int(seed % type_count)) % type_count];
+    const terrain_type& t =
+        terrains[(index / terrain_frames + int(seed % type_count)) % type_count];
     // Slow drift inside a terrain period: the learned models keep updating.
     const double drift = 6.0 * std::sin(2 * pi * f / 7 + phase);
     const double sun = 1.0 + 0.05 * std::sin(2 * pi * f / 11);
@@ -111,7 +113,8 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
         uint8_t* truth = out.truth.px.data() + std::size_t(y) * width;
         for (int x = 0; x < width; ++x, px += 3) {
             const double hy = horizon_mid + tilt * (x - w / 2);
-            const double grain = (unit(seed, uint64_t(index) * 7919 + 11, uint64_t(y), uint64_t(x)) - 0.5);
+            const double grain =
+                (unit(seed, uint64_t(index) * 7919 + 11, uint64_t(y), uint64_t(x)) - 0.5);
             double c[3];
             bool navigable = false;
             if (y < hy) {
@@ -120,7 +123,8 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
                 const double sky[3] = {110 + 60 * s, 150 + 45 * s, 215 + 25 * s};
                 for (int k = 0; k < 3; ++k) c[k] = sky[k] * (1 - cl) + 235 * cl + grain * 4;
             } else {
-                const double blend = std::clamp(coarse.at(x, y) * 0.7 + fine.at(x, y) * 0.3, 0.0, 1.0);
+                const double blend =
+                    std::clamp(coarse.at(x, y) * 0.7 + fine.at(x, y) * 0.3, 0.0, 1.0);
                 for (int k = 0; k < 3; ++k)
                     c[k] = (t.base[k] * (1 - blend) + t.second[k] * blend + drift) * sun +
                            grain * 2 * t.grain;

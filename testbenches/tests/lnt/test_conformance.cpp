@@ -71,6 +71,12 @@ void check_vector_set(const std::string& set) {
 
 } // namespace
 
-TEST(conformance, real) { check_vector_set("real"); }
-TEST(conformance, synthetic_s1) { check_vector_set("synthetic-s1"); }
-TEST(conformance, deep_roi) { check_vector_set("deep-roi"); }
+TEST(conformance, real) {
+    check_vector_set("real");
+}
+TEST(conformance, synthetic_s1) {
+    check_vector_set("synthetic-s1");
+}
+TEST(conformance, deep_roi) {
+    check_vector_set("deep-roi");
+}
