@@ -12,6 +12,8 @@ function(lnt_add_gtest name)
     add_executable(test_${name} ${T_SOURCES})
     if(T_SYSTEMC)
         target_link_libraries(test_${name} PRIVATE lnt_sc_test_main ${T_LIBS})
+        # sc_main lives in a static library that nothing references before libsystemc does.
+        target_link_options(test_${name} PRIVATE "LINKER:--undefined=sc_main")
     else()
         target_link_libraries(test_${name} PRIVATE GTest::gtest_main ${T_LIBS})
     endif()

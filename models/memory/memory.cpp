@@ -39,6 +39,15 @@ void memory::poke(uint64_t offset, const void* data, uint64_t len) {
     store_.write(offset, data, len);
 }
 
+unsigned char* memory::direct_pointer(uint64_t offset, uint64_t len) {
+    if (offset > size() || len > size() - offset)
+        throw std::out_of_range(outside("direct access", offset, len));
+    const storage::page_view page = store_.page(offset);
+    if (offset + len > page.start + page.length)
+        throw std::out_of_range(outside("direct access across a storage page", offset, len));
+    return page.bytes + (offset - page.start);
+}
+
 void memory::invalidate_dmi() {
     for (auto& s : sockets_) (*s)->invalidate_direct_mem_ptr(0, ~sc_dt::uint64{0});
 }

@@ -34,6 +34,10 @@ class memory : public component {
     void poke(uint64_t offset, const void* data, uint64_t len);
     // Withdraws every DMI pointer handed out (e.g. before the testbench rewrites contents).
     void invalidate_dmi();
+    // The bytes of [offset, offset+len), for a unit wired to this memory's port that reads and
+    // writes it directly (what DMI hands out); the range must lie inside one storage page.
+    // Throws std::out_of_range naming the memory.
+    unsigned char* direct_pointer(uint64_t offset, uint64_t len);
 
   protected:
     // Declares `<params>.size_bytes` with `default_size`, creates one socket per port name.

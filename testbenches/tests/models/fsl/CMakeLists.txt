@@ -1,3 +1,2 @@
 lnt_add_gtest(fsl LABEL models SOURCES test_fsl.cpp LIBS lnt_models SYSTEMC)
 # sc_main sits in a static library that nothing before libsystemc references: pull it in.
-target_link_options(test_fsl PRIVATE "LINKER:--undefined=sc_main")
