@@ -1,0 +1,421 @@
+#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
+#include "models/microblaze/microblaze.hpp"
+
+#include "models/common/tlm_error.hpp"
+#include "models/common/trace.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace lnt::models {
+namespace {
+
+constexpr uint64_t milli = 1000;
+
+const char* class_name(lnt::op o) {
+    switch (o) {
+    case lnt::op::alu:
+        return "alu";
+    case lnt::op::load:
+        return "load";
+    case lnt::op::store:
+        return "store";
+    case lnt::op::mul:
+        return "mul";
+    case lnt::op::bshift:
+        return "bshift";
+    case lnt::op::div:
+        return "div";
+    case lnt::op::branch_taken:
+        return "branch_taken";
+    case lnt::op::branch_not_taken:
+        return "branch_not_taken";
+    case lnt::op::fsl_put:
+        return "fsl_put";
+    case lnt::op::fsl_get:
+        return "fsl_get";
+    }
+    return "?";
+}
+
+uint64_t to_milli(double cycles) {
+    return static_cast<uint64_t>(std::llround(cycles * milli));
+}
+
+microblaze::config_values read_params(const config::scope& p) {
+    microblaze::config_values c{};
+    c.pipeline = static_cast<unsigned>(
+        p.get_int("pipeline", 5, 3, 5,
+                  "pipeline stages: 5 (C_AREA_OPTIMIZED=0) or 3 (=1); instruction costs from "
+                  "timing-facts.md MicroBlaze table"));
+    if (c.pipeline != 3 && c.pipeline != 5)
+        throw config::error("parameter '" + p.key("pipeline") + "' must be 3 or 5");
+    c.use_hw_mul = p.get_bool("use_hw_mul", true,
+                              "hardware multiplier (C_USE_HW_MUL); timing-facts.md mul 1 / 3");
+    c.use_barrel = p.get_bool("use_barrel", true,
+                              "barrel shifter (C_USE_BARREL); timing-facts.md barrel shift 1 / 2");
+    c.use_div =
+        p.get_bool("use_div", false, "hardware divider (C_USE_DIV); timing-facts.md idiv 34 / 35");
+    c.load_use_stall = p.get_real(
+        "load_use_stall", 0.5, 0.0, 1.0,
+        "average stall cycles per LMB load in the 5-stage pipeline (timing-facts.md: +1 if "
+        "the next instruction uses it; estimate: half of the loads do)");
+    c.mul_use_stall = p.get_real(
+        "mul_use_stall", 1.0, 0.0, 2.0,
+        "average stall cycles per hardware mul in the 5-stage pipeline (timing-facts.md: "
+        "+1-2 if used next; estimate: 1)");
+    c.soft_shift_amount = p.get_real(
+        "soft_shift_amount", 4.0, 0.0, 31.0,
+        "average shift amount, in single-bit shifts, of a shift without the barrel shifter "
+        "(timing-facts.md: a shift by n costs n instructions; estimate of n)");
+    c.soft_mul_cycles = static_cast<uint64_t>(
+        p.get_int("soft_mul_cycles", 40, 1, 10000,
+                  "cycles of the software multiply routine without C_USE_HW_MUL (timing-facts.md: "
+                  "tens of cycles, estimate)"));
+    c.soft_div_cycles = static_cast<uint64_t>(
+        p.get_int("soft_div_cycles", 100, 1, 10000,
+                  "cycles of the software divide routine without C_USE_DIV (estimate: 32-step "
+                  "shift-subtract loop, ~3 cycles a step, plus call and return)"));
+    c.axi_issue_cycles = static_cast<uint64_t>(p.get_int(
+        "axi_issue_cycles", 2, 0, 100,
+        "cycles from the load/store instruction to its address on M_AXI_DP (estimate, so that "
+        "a single access through the crossbar lands in timing-facts.md M_AXI_DP 6-9 cycles)"));
+    c.axi_response_cycles = static_cast<uint64_t>(
+        p.get_int("axi_response_cycles", 1, 0, 100,
+                  "cycles from the AXI response to the instruction completing (estimate, as "
+                  "axi_issue_cycles)"));
+    c.irq_entry_cycles = static_cast<uint64_t>(p.get_int(
+        "irq_entry_cycles", 3, 0, 1000,
+        "cycles from the interrupt to the handler: the taken branch to the vector "
+        "(timing-facts.md branch taken 3); the handler's own code is the firmware's charge"));
+    return c;
+}
+
+} // namespace
+
+microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope& params)
+    : component(name, params), irq("irq"), cfg_(read_params(params)),
+      lmb_("lmb", params.sub("lmb")), lmb_port_("lmb_port", *this), dp_("M_AXI_DP", *this),
+      instructions_(counter("instructions")), lmb_accesses_(counter("lmb_accesses")),
+      axi_reads_(counter("axi_reads")), axi_writes_(counter("axi_writes")),
+      axi_cycles_(counter("axi_cycles")), axi_stall_(counter("axi_stall_cycles")),
+      fsl_stall_(counter("fsl_stall_cycles")), hazard_stall_(counter("hazard_stall_cycles")),
+      irq_waits_(counter("irq_waits")), wait_cycles_(counter("wait_cycles")),
+      end_cycles_(counter("cycles")) {
+    using lnt::op;
+    const bool five = cfg_.pipeline == 5;
+    const auto set = [&](op o, double cycles) {
+        cost_[static_cast<std::size_t>(o)] = to_milli(cycles);
+    };
+    // timing-facts.md "MicroBlaze": 5-stage / 3-stage.
+    set(op::alu, 1);
+    set(op::load, five ? 1 + cfg_.load_use_stall : 2);
+    set(op::store, five ? 1 : 2);
+    if (cfg_.use_hw_mul)
+        set(op::mul, five ? 1 + cfg_.mul_use_stall : 3);
+    else
+        set(op::mul, static_cast<double>(cfg_.soft_mul_cycles));
+    // Without the barrel shifter: that many single-bit shifts, one ALU cycle each.
+    set(op::bshift, cfg_.use_barrel ? (five ? 1 : 2) : cfg_.soft_shift_amount);
+    set(op::div, cfg_.use_div ? (five ? 34 : 35) : static_cast<double>(cfg_.soft_div_cycles));
+    set(op::branch_taken, 3);
+    set(op::branch_not_taken, 1);
+    set(op::fsl_put, 1);
+    set(op::fsl_get, 2);
+    for (std::size_t i = 0; i < lnt::op_count; ++i) {
+        const std::string n = class_name(static_cast<op>(i));
+        instr_[i] = &counter("instr." + n);
+        op_cycles_[i] = &counter("cycles." + n);
+    }
+    // The pipeline's memory stage hides the LMB's first cycle; a slower LMB adds the rest.
+    lmb_extra_milli_ = (lmb_.timing().latency_cycles - 1) * milli;
+    lmb_port_.socket.bind(lmb_.socket());
+    lmb_port_.enable_dmi(true);
+
+    sc_core::sc_spawn_options thread_opts;
+    sc_core::sc_spawn([this] { thread(); }, "firmware", &thread_opts);
+    sc_core::sc_spawn_options method_opts;
+    method_opts.spawn_method();
+    method_opts.dont_initialize();
+    method_opts.set_sensitivity(&irq_event_);
+    sc_core::sc_spawn([this] { latch_irq(); }, "irq_latch", &method_opts);
+}
+
+void microblaze::run(firmware fw) {
+    if (fw_) throw firmware_error(std::string(name()) + ": firmware already given");
+    fw_ = std::move(fw);
+    start_event_.notify(sc_core::SC_ZERO_TIME);
+}
+
+void microblaze::thread() {
+    if (!fw_) sc_core::wait(start_event_);
+    fw_(*this);
+    end_cycles_ = cycle();
+    time_.sync(); // SystemC time reaches the end of the firmware
+    finished_ = true;
+    finished_event_.notify(sc_core::SC_ZERO_TIME);
+}
+
+void microblaze::connect_fsl_master(unsigned i, fsl_link& link) {
+    fsl_masters_.at(i) = &link;
+}
+void microblaze::connect_fsl_slave(unsigned i, fsl_link& link) {
+    fsl_slaves_.at(i) = &link;
+}
+
+void microblaze::raise_interrupt(const sc_core::sc_time& delay) {
+    irq_event_.notify(delay);
+}
+
+void microblaze::latch_irq() {
+    irq_pending_ = true;
+    irq_latched_event_.notify();
+}
+
+uint64_t microblaze::cycle() const {
+    return time_.now().value() / clock_period().value();
+}
+
+void microblaze::spend(uint64_t m) {
+    milli_ += m;
+    const uint64_t whole = milli_ / milli;
+    milli_ %= milli;
+    if (whole) {
+        add_busy_cycles(whole);
+        time_.advance(cycles(whole));
+    }
+}
+
+void microblaze::advance_to(const sc_core::sc_time& t) {
+    if (t > time_.now()) add_busy_cycles(cycles_in(t - time_.now()));
+    time_.advance_to(t);
+}
+
+void microblaze::count(lnt::op o, uint64_t n, uint64_t m) {
+    const auto i = static_cast<std::size_t>(o);
+    *instr_[i] += n;
+    instructions_ += n;
+    class_milli_[i] += m * n;
+    *op_cycles_[i] = class_milli_[i] / milli;
+}
+
+void microblaze::add_hazard(uint64_t m) {
+    hazard_milli_ += m;
+    hazard_stall_ = hazard_milli_ / milli;
+}
+
+void microblaze::charge(const lnt::op_mix& mix, uint64_t times) {
+    uint64_t total = 0;
+    for (std::size_t i = 0; i < lnt::op_count; ++i) {
+        const uint64_t n = uint64_t{mix.n[i]} * times;
+        if (!n) continue;
+        count(static_cast<lnt::op>(i), n, cost_[i]);
+        total += n * cost_[i];
+    }
+    if (cfg_.pipeline == 5) {
+        const uint64_t loads = uint64_t{mix[lnt::op::load]} * times;
+        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[lnt::op::mul]} * times : 0;
+        add_hazard(loads * to_milli(cfg_.load_use_stall) + muls * to_milli(cfg_.mul_use_stall));
+    }
+    spend(total);
+}
+
+void microblaze::charge(lnt::op o, uint64_t n) {
+    lnt::op_mix mix;
+    mix.n[static_cast<std::size_t>(o)] = 1;
+    charge(mix, n);
+}
+
+void microblaze::charge_shift(unsigned amount, uint64_t n) {
+    const uint64_t each = cfg_.use_barrel ? cost_[static_cast<std::size_t>(lnt::op::bshift)]
+                                          : uint64_t{amount} * milli;
+    count(lnt::op::bshift, n, each);
+    spend(each * n);
+}
+
+void microblaze::charge_cycles(uint64_t n) {
+    spend(n * milli);
+}
+
+void microblaze::access_lmb(tlm::tlm_command cmd, uint32_t addr, void* data, unsigned len) {
+    if (addr % len)
+        throw firmware_error(std::string(name()) + ": unaligned " + std::to_string(len * 8) +
+                             "-bit LMB access at " + hex(addr));
+    // DMI answers at once with the LMB's latency; the instruction's cost replaces it.
+    lmb_port_.issue(cmd, addr, data, len, sc_core::sc_time_stamp());
+    ++lmb_accesses_;
+    const lnt::op o = cmd == tlm::TLM_READ_COMMAND ? lnt::op::load : lnt::op::store;
+    const uint64_t m = cost_[static_cast<std::size_t>(o)] + lmb_extra_milli_;
+    count(o, 1, m);
+    if (o == lnt::op::load && cfg_.pipeline == 5) add_hazard(to_milli(cfg_.load_use_stall));
+    spend(m);
+}
+
+void microblaze::access_axi(tlm::tlm_command cmd, uint32_t addr, void* data, unsigned len) {
+    if (addr % len)
+        throw firmware_error(std::string(name()) + ": unaligned " + std::to_string(len * 8) +
+                             "-bit M_AXI_DP access at " + hex(addr));
+    // A target may wait inside b_transport (the crossbar synchronises every transaction to its
+    // arrival); the timeline cannot absorb a wait made while it holds an offset, so catch up
+    // first. The access then starts exactly at the local time.
+    if (time_.offset() != sc_core::SC_ZERO_TIME) time_.sync();
+    const sc_core::sc_time start = time_.now();
+    const sc_core::sc_time issue = start + cycles(cfg_.axi_issue_cycles);
+    // One outstanding transaction: the instruction completes only with the response.
+    const sc_core::sc_time response = dp_.issue(cmd, addr, data, len, issue);
+    advance_to(response + cycles(cfg_.axi_response_cycles));
+    const uint64_t took = cycles_in(time_.now() - start);
+    const bool read = cmd == tlm::TLM_READ_COMMAND;
+    ++(read ? axi_reads_ : axi_writes_);
+    axi_cycles_ += took;
+    // The instruction's own cycle is not a stall.
+    const uint64_t stall = took > 0 ? took - 1 : 0;
+    axi_stall_ += stall;
+    add_stall_cycles(stall);
+    count(read ? lnt::op::load : lnt::op::store, 1, took * milli);
+}
+
+void microblaze::axi_read_block(uint32_t addr, void* dst, uint32_t bytes, unsigned width) {
+    auto* out = static_cast<unsigned char*>(dst);
+    for (uint32_t off = 0; off < bytes; off += width) {
+        uint32_t v = 0;
+        access_axi(tlm::TLM_READ_COMMAND, addr + off, &v, width);
+        std::memcpy(out + off, &v, width);
+        charge(block_loop_mix);
+    }
+}
+
+void microblaze::axi_write_block(uint32_t addr, const void* src, uint32_t bytes, unsigned width) {
+    const auto* in = static_cast<const unsigned char*>(src);
+    for (uint32_t off = 0; off < bytes; off += width) {
+        uint32_t v = 0;
+        std::memcpy(&v, in + off, width);
+        access_axi(tlm::TLM_WRITE_COMMAND, addr + off, &v, width);
+        charge(block_loop_mix);
+    }
+}
+
+void microblaze::axi_to_lmb(uint32_t axi_addr, uint32_t lmb_addr, uint32_t bytes, unsigned width) {
+    for (uint32_t off = 0; off < bytes; off += width) {
+        uint32_t v = 0;
+        access_axi(tlm::TLM_READ_COMMAND, axi_addr + off, &v, width);
+        access_lmb(tlm::TLM_WRITE_COMMAND, lmb_addr + off, &v, width);
+        charge(block_loop_mix);
+    }
+}
+
+void microblaze::lmb_to_axi(uint32_t lmb_addr, uint32_t axi_addr, uint32_t bytes, unsigned width) {
+    for (uint32_t off = 0; off < bytes; off += width) {
+        uint32_t v = 0;
+        access_lmb(tlm::TLM_READ_COMMAND, lmb_addr + off, &v, width);
+        access_axi(tlm::TLM_WRITE_COMMAND, axi_addr + off, &v, width);
+        charge(block_loop_mix);
+    }
+}
+
+uint32_t microblaze::poll32(uint32_t addr, uint32_t mask, uint32_t want) {
+    for (;;) {
+        const uint32_t v = axi_load32(addr);
+        charge(poll_loop_mix);
+        if ((v & mask) == want) return v;
+    }
+}
+
+fsl_link& microblaze::fsl_port(std::array<fsl_link*, 16>& ports, unsigned i, const char* kind) {
+    if (i >= ports.size() || !ports[i])
+        throw firmware_error(std::string(name()) + ": FSL " + kind + " port " + std::to_string(i) +
+                             " is not connected");
+    return *ports[i];
+}
+
+void microblaze::after_fsl(const sc_core::sc_time& start, unsigned nominal_cycles) {
+    const uint64_t took = cycles_in(time_.now() - start);
+    const uint64_t stall = took > nominal_cycles ? took - nominal_cycles : 0;
+    fsl_stall_ += stall;
+    add_stall_cycles(stall);
+    add_busy_cycles(took);
+}
+
+void microblaze::put(unsigned port, uint32_t data, bool control) {
+    fsl_link& link = fsl_port(fsl_masters_, port, "master");
+    const sc_core::sc_time start = time_.now();
+    link.put({data, control}, time_);
+    count(lnt::op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
+    after_fsl(start, link.put_cycles());
+}
+
+fsl_word microblaze::get(unsigned port) {
+    fsl_link& link = fsl_port(fsl_slaves_, port, "slave");
+    const sc_core::sc_time start = time_.now();
+    const fsl_word w = link.get(time_);
+    count(lnt::op::fsl_get, 1, cycles_in(time_.now() - start) * milli);
+    after_fsl(start, link.get_cycles());
+    return w;
+}
+
+bool microblaze::nput(unsigned port, uint32_t data, bool control) {
+    fsl_link& link = fsl_port(fsl_masters_, port, "master");
+    const sc_core::sc_time start = time_.now();
+    const bool ok = link.nput({data, control}, time_);
+    const uint64_t took = cycles_in(time_.now() - start);
+    count(lnt::op::fsl_put, 1, took * milli);
+    add_busy_cycles(took);
+    return ok;
+}
+
+bool microblaze::nget(unsigned port, fsl_word& w) {
+    fsl_link& link = fsl_port(fsl_slaves_, port, "slave");
+    const sc_core::sc_time start = time_.now();
+    const bool ok = link.nget(w, time_);
+    const uint64_t took = cycles_in(time_.now() - start);
+    count(lnt::op::fsl_get, 1, took * milli);
+    add_busy_cycles(took);
+    return ok;
+}
+
+void microblaze::waited(const sc_core::sc_time& from) {
+    wait_cycles_ += cycles_in(time_.now() - from);
+}
+
+uint64_t microblaze::wait_interrupt() {
+    time_.sync();
+    const sc_core::sc_time from = time_.now();
+    const auto level = [&] { return irq.size() > 0 && irq->read(); };
+    while (!irq_pending_ && !level()) {
+        if (irq.size() > 0)
+            sc_core::wait(irq_latched_event_ | irq->posedge_event());
+        else
+            sc_core::wait(irq_latched_event_);
+    }
+    irq_pending_ = false;
+    ++irq_waits_;
+    waited(from);
+    charge_cycles(cfg_.irq_entry_cycles);
+    return cycle();
+}
+
+void microblaze::wait_event(const sc_core::sc_event& e) {
+    time_.sync();
+    const sc_core::sc_time from = time_.now();
+    sc_core::wait(e);
+    waited(from);
+}
+
+uint64_t microblaze::begin_span(const std::string& span_name) {
+    open_spans_.push_back({span_name, cycle(), 0});
+    return open_spans_.back().start_cycle;
+}
+
+span_record microblaze::end_span() {
+    if (open_spans_.empty())
+        throw firmware_error(std::string(name()) + ": end_span without begin_span");
+    span_record s = open_spans_.back();
+    open_spans_.pop_back();
+    s.end_cycle = cycle();
+    spans_.push_back(s);
+    if (trace::enabled())
+        trace::global().add(name(), s.name, cycles(s.start_cycle), cycles(s.end_cycle));
+    return s;
+}
+
+} // namespace lnt::models
