@@ -37,8 +37,6 @@
 
 namespace lnt::models {
 
-class microblaze;
-
 // A firmware span (a stage, a task): cycle numbers of this PU's clock.
 struct span_record {
     std::string name;
@@ -82,7 +80,8 @@ class microblaze : public component {
     // Level-sensitive Interrupt input (optional): bind to a sc_signal<bool>.
     sc_core::sc_port<sc_core::sc_signal_in_if<bool>, 1, sc_core::SC_ZERO_OR_MORE_BOUND> irq;
     // Edge-style interrupt from a model: latched until the firmware's next wait_interrupt().
-    // `delay` is the raiser's local offset, so a decoupled raiser is seen at its own time.
+    // `delay` is the raiser's local offset, so a decoupled raiser is seen at its own time
+    // (raises pending at once merge into the earliest, as sc_event notifications do).
     void raise_interrupt(const sc_core::sc_time& delay = sc_core::SC_ZERO_TIME);
     // The firmware, started at time 0 (or at once if given during the simulation).
     void run(firmware fw);
@@ -146,7 +145,8 @@ class microblaze : public component {
     bool nget(unsigned port, fsl_word& w);
 
     // Sleeps until an interrupt (the irq input high, or a latched raise_interrupt), then pays
-    // the interrupt entry. Returns the cycle the PU woke at.
+    // the interrupt entry. Returns the cycle the PU woke at. The irq input is a level: while
+    // the device holds it high every wait returns at once, so the firmware clears the device.
     uint64_t wait_interrupt();
     // Syncs and waits for `e` (a model's completion event).
     void wait_event(const sc_core::sc_event& e);
@@ -242,18 +242,14 @@ struct axi_view {
 
 // ---- Template members ------------------------------------------------------------------------
 
-namespace detail {
+// MicroBlaze loads and stores move 8, 16 or 32 bits.
 template <class T>
-constexpr lnt::op width_check() {
-    static_assert(std::is_integral_v<T> && (sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4),
-                  "MicroBlaze loads and stores are 8, 16 or 32 bits");
-    return lnt::op::load;
-}
-} // namespace detail
+inline constexpr bool hal_width = std::is_integral_v<T> &&
+                                  (sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4);
 
 template <class T>
 T microblaze::lmb_load(uint32_t addr) {
-    detail::width_check<T>();
+    static_assert(hal_width<T>, "MicroBlaze loads and stores are 8, 16 or 32 bits");
     T v{};
     access_lmb(tlm::TLM_READ_COMMAND, addr, &v, sizeof(T));
     return v;
@@ -261,13 +257,13 @@ T microblaze::lmb_load(uint32_t addr) {
 
 template <class T>
 void microblaze::lmb_store(uint32_t addr, T v) {
-    detail::width_check<T>();
+    static_assert(hal_width<T>, "MicroBlaze loads and stores are 8, 16 or 32 bits");
     access_lmb(tlm::TLM_WRITE_COMMAND, addr, &v, sizeof(T));
 }
 
 template <class T>
 T microblaze::axi_load(uint32_t addr) {
-    detail::width_check<T>();
+    static_assert(hal_width<T>, "MicroBlaze loads and stores are 8, 16 or 32 bits");
     T v{};
     access_axi(tlm::TLM_READ_COMMAND, addr, &v, sizeof(T));
     return v;
@@ -275,7 +271,7 @@ T microblaze::axi_load(uint32_t addr) {
 
 template <class T>
 void microblaze::axi_store(uint32_t addr, T v) {
-    detail::width_check<T>();
+    static_assert(hal_width<T>, "MicroBlaze loads and stores are 8, 16 or 32 bits");
     access_axi(tlm::TLM_WRITE_COMMAND, addr, &v, sizeof(T));
 }
 

@@ -38,7 +38,7 @@ void spawn(const char* name, F f) {
     sc_core::sc_spawn(f, name);
 }
 
-TEST(fsl, order_and_control_bit_across_more_than_depth) {
+TEST(link, order_and_control_bit_across_more_than_depth) {
     bench b;
     fsl_link link("link", b.scope());
     std::vector<fsl_word> got;
@@ -61,7 +61,7 @@ TEST(fsl, order_and_control_bit_across_more_than_depth) {
     b.reg.check_all_used();
 }
 
-TEST(fsl, blocking_get_on_empty_waits_for_the_put) {
+TEST(link, blocking_get_on_empty_waits_for_the_put) {
     bench b;
     fsl_link link("link", b.scope());
     sc_time done;
@@ -85,7 +85,7 @@ TEST(fsl, blocking_get_on_empty_waits_for_the_put) {
     EXPECT_EQ(link.full_stall_cycles(), 0u);
 }
 
-TEST(fsl, blocking_put_on_full_waits_for_a_get) {
+TEST(link, blocking_put_on_full_waits_for_a_get) {
     bench b({{"fsl.depth", "4"}});
     fsl_link link("link", b.scope());
     sc_time done;
@@ -106,7 +106,7 @@ TEST(fsl, blocking_put_on_full_waits_for_a_get) {
     EXPECT_EQ(link.size(), 4u);
 }
 
-TEST(fsl, non_blocking_fails_when_empty_full_or_not_yet_readable) {
+TEST(link, non_blocking_fails_when_empty_full_or_not_yet_readable) {
     bench b({{"fsl.depth", "4"}, {"fsl.latency_cycles", "2"}});
     fsl_link link("link", b.scope());
     spawn("cpu", [&] {
@@ -134,7 +134,7 @@ TEST(fsl, non_blocking_fails_when_empty_full_or_not_yet_readable) {
     EXPECT_EQ(link.stat("nget_failures"), 1u);
 }
 
-TEST(fsl, non_blocking_get_before_the_word_is_readable_fails) {
+TEST(link, non_blocking_get_before_the_word_is_readable_fails) {
     bench b({{"fsl.latency_cycles", "2"}});
     fsl_link link("link", b.scope());
     spawn("writer", [&] {
@@ -152,7 +152,7 @@ TEST(fsl, non_blocking_get_before_the_word_is_readable_fails) {
     sc_core::sc_start();
 }
 
-TEST(fsl, back_to_back_timing_follows_the_parameters) {
+TEST(link, back_to_back_timing_follows_the_parameters) {
     bench b;
     fsl_link link("link", b.scope());
     sc_time wdone, rdone;
@@ -173,7 +173,7 @@ TEST(fsl, back_to_back_timing_follows_the_parameters) {
     EXPECT_DOUBLE_EQ(in_cycles(rdone), 1.0 + 2.0 * n);
 }
 
-TEST(fsl, slower_parameters_slow_the_transfer) {
+TEST(link, slower_parameters_slow_the_transfer) {
     bench b({{"fsl.latency_cycles", "2"}, {"fsl.get_cycles", "3"}, {"fsl.put_cycles", "4"}});
     fsl_link link("link", b.scope());
     sc_time wdone, rdone;
@@ -194,7 +194,7 @@ TEST(fsl, slower_parameters_slow_the_transfer) {
     EXPECT_DOUBLE_EQ(in_cycles(rdone), 4.0 * (n - 1) + 2 + 3);
 }
 
-TEST(fsl, decoupled_reader_ahead_of_writer_keeps_its_local_time) {
+TEST(link, decoupled_reader_ahead_of_writer_keeps_its_local_time) {
     bench b;
     fsl_link link("link", b.scope());
     sc_time rdone, wdone;
@@ -216,7 +216,7 @@ TEST(fsl, decoupled_reader_ahead_of_writer_keeps_its_local_time) {
     EXPECT_EQ(link.empty_stall_cycles(), 0u);
 }
 
-TEST(fsl, decoupled_writer_ahead_of_reader_delays_the_get) {
+TEST(link, decoupled_writer_ahead_of_reader_delays_the_get) {
     bench b;
     fsl_link link("link", b.scope());
     sc_time rdone;
