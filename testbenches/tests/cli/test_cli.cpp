@@ -1,0 +1,471 @@
+// The lnt-sim command line, run as users run it: the real binary, its exit code, stdout and
+// stderr, and the files it leaves behind. Errors must be one line on stderr starting with
+// "lnt-sim:", naming the input; usage errors exit 2 and print the usage after that line.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class temp_dir {
+  public:
+    temp_dir() {
+        std::string tmpl = (fs::temp_directory_path() / "lnt_cli_XXXXXX").string();
+        if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+        path_ = tmpl;
+    }
+    ~temp_dir() {
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+    }
+    temp_dir(const temp_dir&) = delete;
+    temp_dir& operator=(const temp_dir&) = delete;
+    std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+    std::string str() const { return path_.string(); }
+
+  private:
+    fs::path path_;
+};
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_file(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    ASSERT_TRUE(out.good()) << path;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    return lines;
+}
+
+std::string shell_quote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+struct result {
+    int code = -1;
+    std::string out, err;
+};
+
+// Runs lnt-sim with `args` in `cwd` (the test's own directory when empty).
+result lnt_sim(const std::vector<std::string>& args, const std::string& cwd = "") {
+    const temp_dir io;
+    std::string cmd;
+    if (!cwd.empty()) cmd = "cd " + shell_quote(cwd) + " && ";
+    cmd += shell_quote(LNT_SIM_BINARY);
+    for (const std::string& a : args) cmd += " " + shell_quote(a);
+    cmd += " >" + shell_quote(io / "out") + " 2>" + shell_quote(io / "err") + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = read_file(io / "out");
+    r.err = read_file(io / "err");
+    return r;
+}
+
+std::string describe(const result& r) {
+    return "exit " + std::to_string(r.code) + "\n--- stdout:\n" + r.out + "--- stderr:\n" + r.err;
+}
+
+::testing::AssertionResult mentions_all(const std::string& text,
+                                        const std::vector<std::string>& needles) {
+    for (const std::string& n : needles)
+        if (text.find(n) == std::string::npos)
+            return ::testing::AssertionFailure() << "'" << n << "' missing from: " << text;
+    return ::testing::AssertionSuccess();
+}
+
+// A runtime error: exit 1, nothing on stdout, exactly one stderr line naming every needle.
+void expect_error(const result& r, const std::vector<std::string>& needles) {
+    EXPECT_EQ(r.code, 1) << describe(r);
+    EXPECT_EQ(r.out, "") << describe(r);
+    const auto lines = lines_of(r.err);
+    ASSERT_EQ(lines.size(), 1u) << describe(r);
+    EXPECT_EQ(r.err.back(), '\n');
+    EXPECT_EQ(lines[0].rfind("lnt-sim: error: ", 0), 0u) << lines[0];
+    EXPECT_TRUE(mentions_all(lines[0], needles));
+}
+
+// The usage text (src/cli/main.cpp); Help checks `help` prints exactly this.
+const std::string& usage_text() {
+    static const std::string text = R"(usage:
+  lnt-sim run   [--variant golden] [--input SRC] [--frames N] [--resize] [--overlay]
+                [--truth DIR] [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]... --out DIR
+  lnt-sim bench [--variant golden] [--input SRC] [--frames N] [--resize]
+                [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
+  lnt-sim params [--config FILE] [--set KEY=VALUE]...   list every parameter
+  lnt-sim help
+
+SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
+(the default: procedural terrain with ground truth, 30 frames unless --frames says).
+)";
+    return text;
+}
+
+// A usage error: exit 2, one line naming every needle, then the usage text.
+void expect_usage_error(const result& r, const std::vector<std::string>& needles) {
+    const std::string& usage = usage_text();
+    EXPECT_EQ(r.code, 2) << describe(r);
+    EXPECT_EQ(r.out, "") << describe(r);
+    const auto nl = r.err.find('\n');
+    ASSERT_NE(nl, std::string::npos) << describe(r);
+    const std::string first = r.err.substr(0, nl);
+    EXPECT_EQ(first.rfind("lnt-sim: ", 0), 0u) << first;
+    EXPECT_TRUE(mentions_all(first, needles));
+    EXPECT_EQ(r.err.substr(nl + 1), usage);
+}
+
+std::vector<std::string> entries(const std::string& dir) {
+    std::vector<std::string> names;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+// After a failed run: no DIR/golden, no staging or backup directory, no file at all.
+void expect_no_output(const std::string& out_dir) {
+    EXPECT_FALSE(fs::exists(fs::path(out_dir) / "golden")) << out_dir;
+    for (const std::string& name : entries(out_dir))
+        ADD_FAILURE() << out_dir << " holds '" << name << "' after a failed run";
+}
+
+std::vector<nlohmann::json> read_jsonl(const std::string& path) {
+    std::vector<nlohmann::json> records;
+    for (const std::string& l : lines_of(read_file(path)))
+        records.push_back(nlohmann::json::parse(l));
+    return records;
+}
+
+cv::Mat solid(int width, int height, int r, int g, int b) {
+    return cv::Mat(height, width, CV_8UC3, cv::Scalar(b, g, r));
+}
+
+// A directory of `count` 640x480 ground-like frames with a little texture.
+void write_frames(const std::string& dir, int count) {
+    fs::create_directories(dir);
+    for (int i = 0; i < count; ++i) {
+        cv::Mat img = solid(640, 480, 150, 120, 90);
+        img.rowRange(0, 150).setTo(cv::Scalar(230, 180, 120)); // sky
+        cv::Mat noise(480, 640, CV_8UC3);
+        cv::randu(noise, 0, 20);
+        img += noise;
+        ASSERT_TRUE(cv::imwrite(dir + "/" + std::to_string(i) + ".png", img));
+    }
+}
+
+// --- run ---------------------------------------------------------------------------------
+
+TEST(Run, WritesMasksAndFrameRecords) {
+    temp_dir d;
+    const result r = lnt_sim({"run", "--frames", "3", "--out", d.str()});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "") << "stderr is not a terminal: no progress output";
+    EXPECT_TRUE(mentions_all(r.out, {"3 frames of synthetic:1", d / "golden"}));
+    EXPECT_EQ(entries(d.str()), std::vector<std::string>{"golden"});
+    EXPECT_EQ(entries(d / "golden"), (std::vector<std::string>{"frames.jsonl", "masks"}));
+    EXPECT_EQ(entries(d / "golden/masks"),
+              (std::vector<std::string>{"0000.png", "0001.png", "0002.png"}));
+
+    const auto records = read_jsonl(d / "golden/frames.jsonl");
+    ASSERT_EQ(records.size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+        const nlohmann::json& j = records[i];
+        SCOPED_TRACE("frame " + std::to_string(i));
+        for (const char* key : {"frame", "source", "horizon", "roi_mean", "roi_var", "hist_depth",
+                                "kmeans_iters", "navigable", "lut"})
+            EXPECT_TRUE(j.contains(key)) << key;
+        EXPECT_EQ(j["frame"], i);
+        EXPECT_EQ(j["source"], "synthetic:1#" + std::to_string(i));
+        EXPECT_EQ(j["roi_mean"].size(), 3u);
+        EXPECT_EQ(j["roi_var"].size(), 3u);
+        EXPECT_GE(j["kmeans_iters"].get<int>(), 1);
+        EXPECT_GT(j["horizon"].get<int>(), 0);
+        EXPECT_LT(j["horizon"].get<int>(), 240) << "horizon is a decimated row";
+        ASSERT_TRUE(j["lut"].is_array());
+        ASSERT_EQ(j["lut"].size(), 6u) << "lnt.n = 6 slots";
+        int used = 0;
+        for (const nlohmann::json& slot : j["lut"]) {
+            if (slot.is_null()) continue;
+            ++used;
+            ASSERT_TRUE(slot.is_object()) << slot;
+            EXPECT_EQ(slot["mu"].size(), 3u) << slot;
+            EXPECT_TRUE(slot["w"].is_number_integer()) << slot;
+            EXPECT_EQ(slot["cms"].size(), 6u) << slot;
+            ASSERT_TRUE(slot["dcms"].is_string()) << slot;
+            EXPECT_FALSE(slot["dcms"].get<std::string>().empty());
+        }
+        EXPECT_GE(used, 1) << "the first frame adds a model";
+
+        // The mask: 8-bit, 640x480, only 0 and 255, and as many 255s as `navigable` says.
+        char name[32];
+        std::snprintf(name, sizeof name, "golden/masks/%04d.png", i);
+        const cv::Mat m = cv::imread(d / name, cv::IMREAD_UNCHANGED);
+        ASSERT_FALSE(m.empty()) << name;
+        EXPECT_EQ(m.type(), CV_8UC1);
+        EXPECT_EQ(m.cols, 640);
+        EXPECT_EQ(m.rows, 480);
+        const int on = cv::countNonZero(m == 255), off = cv::countNonZero(m == 0);
+        EXPECT_EQ(on + off, 640 * 480) << "values other than 0/255";
+        EXPECT_GT(on, 0);
+        EXPECT_GT(off, 0);
+        EXPECT_EQ(on, j["navigable"].get<int>());
+    }
+}
+
+TEST(Run, OverlayRoiValidityAndRerun) {
+    temp_dir d;
+    write_file(d / "roi.txt", "1\ninvalid\n");
+    const result r = lnt_sim(
+        {"run", "--frames", "2", "--overlay", "--roi-valid", d / "roi.txt", "--out", d / "out"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_TRUE(mentions_all(r.out, {"overlay/"}));
+    EXPECT_EQ(entries(d / "out/golden/overlay"),
+              (std::vector<std::string>{"0000.png", "0001.png"}));
+    const auto records = read_jsonl(d / "out/golden/frames.jsonl");
+    ASSERT_EQ(records.size(), 2u);
+    EXPECT_EQ(records[0]["roi_valid"], true);
+    EXPECT_EQ(records[1]["roi_valid"], false) << "the second verdict is 'invalid'";
+    const cv::Mat o = cv::imread(d / "out/golden/overlay/0001.png", cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(o.empty());
+    EXPECT_EQ(o.type(), CV_8UC3);
+    EXPECT_EQ(o.cols, 640);
+    EXPECT_EQ(o.rows, 480);
+    // The horizon (a decimated row) is drawn in red at twice its row.
+    const int y = 2 * records[1]["horizon"].get<int>();
+    for (int x = 0; x < 640; x += 7) EXPECT_EQ(o.at<cv::Vec3b>(y, x), cv::Vec3b(0, 0, 255)) << x;
+
+    // A rerun replaces the output whole: no stale masks or overlay, no backup left over.
+    const result again = lnt_sim({"run", "--frames", "1", "--out", d / "out"});
+    ASSERT_EQ(again.code, 0) << describe(again);
+    EXPECT_EQ(entries(d / "out"), std::vector<std::string>{"golden"});
+    EXPECT_EQ(entries(d / "out/golden/masks"), std::vector<std::string>{"0000.png"});
+    EXPECT_FALSE(fs::exists(d / "out/golden/overlay"));
+    EXPECT_EQ(read_jsonl(d / "out/golden/frames.jsonl").size(), 1u);
+}
+
+TEST(Run, GroundTruthBesideInputIsScored) {
+    temp_dir d;
+    write_frames(d / "data/input", 2);
+    fs::create_directories(d / "data/truth");
+    for (const char* n : {"0.png", "1.png"}) {
+        cv::Mat t(480, 640, CV_8UC1, cv::Scalar(0));
+        t.rowRange(150, 480).setTo(255);
+        ASSERT_TRUE(cv::imwrite(d / ("data/truth/" + std::string(n)), t));
+    }
+    const result r = lnt_sim({"run", "--input", d / "data/input", "--out", d / "out"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_TRUE(mentions_all(r.out, {"2 frames of directory", "IoU vs ground truth (2 frames)"}));
+    const auto records = read_jsonl(d / "out/golden/frames.jsonl");
+    ASSERT_EQ(records.size(), 2u);
+    EXPECT_EQ(records[0]["source"], "0.png");
+    EXPECT_TRUE(records[1]["quality"].contains("iou")) << records[1]["quality"];
+}
+
+TEST(Run, RealImagesWithResize) {
+    const std::string data = std::string(LNT_SHARED_DIR) + "/data/orfd_seq";
+    if (!fs::is_directory(data)) GTEST_SKIP() << data << " is not there";
+    temp_dir d;
+    const result r =
+        lnt_sim({"run", "--input", data, "--resize", "--frames", "2", "--out", d.str()});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(entries(d / "golden/masks"), (std::vector<std::string>{"0000.png", "0001.png"}));
+    const auto records = read_jsonl(d / "golden/frames.jsonl");
+    ASSERT_EQ(records.size(), 2u);
+    EXPECT_EQ(records[0]["source"], "1623721491895.png") << "sorted by name";
+    const cv::Mat m = cv::imread(d / "golden/masks/0001.png", cv::IMREAD_UNCHANGED);
+    EXPECT_EQ(m.cols, 640);
+    EXPECT_EQ(m.rows, 480);
+
+    // Without --resize the 1280x720 frames are refused, naming the file and the fix.
+    const result no = lnt_sim({"run", "--input", data, "--frames", "1", "--out", d / "no"});
+    expect_error(no, {"1623721491895.png", "1280x720", "640x480", "--resize"});
+    // The size is checked on the first frame, after the output directory was made: it stays,
+    // empty.
+    expect_no_output(d / "no");
+}
+
+// --- bench, params, help ----------------------------------------------------------------
+
+TEST(Bench, PrintsOneJsonLineAndWritesNothing) {
+    temp_dir d;
+    const result r = lnt_sim({"bench", "--frames", "2"}, d.str());
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "");
+    const auto lines = lines_of(r.out);
+    ASSERT_EQ(lines.size(), 1u) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(lines[0]);
+    EXPECT_EQ(j["variant"], "golden");
+    EXPECT_EQ(j["frames"], 2);
+    EXPECT_GE(j["wall_s"].get<double>(), 0.0);
+    EXPECT_GE(j["fps"].get<double>(), 0.0);
+    EXPECT_TRUE(entries(d.str()).empty()) << "bench wrote into its working directory";
+}
+
+TEST(Params, ListsEveryParameterWithItsOrigin) {
+    temp_dir d;
+    write_file(d / "lnt.cfg", "# tuning\nlnt.shift = 2\n");
+    const result r = lnt_sim({"params", "--config", d / "lnt.cfg", "--set", "lnt.k=4"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "");
+    const std::string out = "\n" + r.out;
+    for (const char* key : {"lnt.width", "lnt.height", "lnt.roi.row", "lnt.roi.col", "lnt.n",
+                            "lnt.th_match", "lnt.th_score", "lnt.w_cap", "lnt.kmeans_max_iters"})
+        EXPECT_NE(out.find(std::string("\n") + key + " = "), std::string::npos) << key;
+    EXPECT_NE(out.find("\nlnt.k = 4  (int [2, 16], default 3, from --set)"), std::string::npos)
+        << r.out;
+    EXPECT_NE(out.find("\nlnt.shift = 2  (int [0, 7], default 3, from " + (d / "lnt.cfg") + ":2)"),
+              std::string::npos)
+        << r.out;
+    // Stream options are refused: params reads no stream.
+    expect_usage_error(lnt_sim({"params", "--frames", "3"}), {"'--frames'", "'params'"});
+}
+
+TEST(Help, PrintsTheUsageThatErrorsPrint) {
+    const result r = lnt_sim({"help"});
+    EXPECT_EQ(r.code, 0);
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(r.out, usage_text());
+    expect_usage_error(lnt_sim({"frobnicate"}), {"unknown command 'frobnicate'"});
+    expect_usage_error(lnt_sim({}), {"no command"});
+}
+
+// --- parameter errors --------------------------------------------------------------------
+
+TEST(ParamErrors, EachBadParameterIsNamed) {
+    temp_dir d;
+    // N > K: both named, with their values.
+    expect_error(lnt_sim({"bench", "--frames", "1", "--set", "lnt.k=9"}),
+                 {"lnt.n (6)", "lnt.k (9)", "exceed"});
+    expect_error(lnt_sim({"params", "--set", "lnt.shift=8"}), {"lnt.shift", "8", "out of range"});
+    // An unknown key fails the run before any output exists.
+    expect_error(lnt_sim({"run", "--frames", "1", "--set", "lnt.nope=1", "--out", d / "out"}),
+                 {"'lnt.nope'", "--set"});
+    EXPECT_FALSE(fs::exists(d / "out"));
+    expect_error(lnt_sim({"params", "--set", "lnt.k"}), {"--set 'lnt.k'", "KEY=VALUE"});
+    // The ROI (64 decimated rows) at row 200 runs past the 240-row decimated frame.
+    expect_error(lnt_sim({"run", "--frames", "1", "--set", "lnt.roi.row=200", "--out", d / "roi"}),
+                 {"ROI", "(200, 96)", "outside"});
+    EXPECT_FALSE(fs::exists(d / "roi"));
+}
+
+TEST(ParamErrors, ConfigFileErrorsNameFileAndLine) {
+    temp_dir d;
+    write_file(d / "bad.cfg", "lnt.k = 3\n# fine\nthis line has no equals sign\n");
+    expect_error(lnt_sim({"params", "--config", d / "bad.cfg"}),
+                 {d / "bad.cfg" + ":3", "this line has no equals sign"});
+    write_file(d / "range.cfg", "\nlnt.shift = 9\n");
+    expect_error(lnt_sim({"params", "--config", d / "range.cfg"}),
+                 {"lnt.shift", d / "range.cfg" + ":2"});
+    expect_error(lnt_sim({"params", "--config", d / "none.cfg"}), {d / "none.cfg"});
+}
+
+// --- usage errors ------------------------------------------------------------------------
+
+TEST(UsageErrors, ExitTwoNamingTheArgument) {
+    temp_dir d;
+    expect_usage_error(lnt_sim({"run", "--variant", "v9", "--out", d / "out"}),
+                       {"unknown variant 'v9'"});
+    EXPECT_FALSE(fs::exists(d / "out"));
+    expect_usage_error(lnt_sim({"run", "--bogus", "--out", d / "out"}),
+                       {"unknown option '--bogus' for 'run'"});
+    expect_usage_error(lnt_sim({"run", "--frames", "1"}), {"run needs --out"});
+    expect_usage_error(lnt_sim({"bench", "--frames", "0"}), {"--frames '0'", ">= 1"});
+    EXPECT_TRUE(entries(d.str()).empty());
+}
+
+// --- input and output errors -------------------------------------------------------------
+
+TEST(IoErrors, BadInputOrOutputIsNamed) {
+    temp_dir d;
+    // Input errors found on opening the stream come before any output is created.
+    expect_error(lnt_sim({"run", "--input", d / "nowhere.png", "--out", d / "out"}),
+                 {d / "nowhere.png", "no such file"});
+    EXPECT_FALSE(fs::exists(d / "out"));
+    // An output directory under a regular file cannot be created.
+    write_file(d / "file.txt", "x");
+    expect_error(lnt_sim({"run", "--frames", "1", "--out", d / "file.txt/out"}),
+                 {d / "file.txt/out", "cannot create"});
+    EXPECT_EQ(read_file(d / "file.txt"), "x");
+}
+
+// Known bug: OpenCV's videoio logs its backends' failures (GStreamer, CAP_IMAGES: about ten
+// lines) on stderr before lnt-sim's own error. Enable once they are silenced.
+TEST(IoErrors, DISABLED_UnopenableVideoErrorIsOneLine) {
+    temp_dir d;
+    write_file(d / "bogus.avi", "not a video");
+    expect_error(lnt_sim({"bench", "--input", d / "bogus.avi"}),
+                 {d / "bogus.avi", "cannot be opened as a video"});
+}
+
+// Frames 0 and 1 are good, frame 2 is `bad`; the run must fail naming it and leave nothing.
+void expect_mid_stream_failure_leaves_nothing(const std::string& bad) {
+    temp_dir d;
+    write_frames(d / "in", 3);
+    write_file(d / "in/2.png", bad);
+    const result r = lnt_sim({"run", "--input", d / "in", "--overlay", "--out", d / "out"});
+    EXPECT_EQ(r.code, 1) << describe(r);
+    EXPECT_EQ(r.out, "");
+    const auto lines = lines_of(r.err);
+    ASSERT_FALSE(lines.empty()) << describe(r);
+    EXPECT_EQ(lines.back().rfind("lnt-sim: error: ", 0), 0u) << describe(r);
+    EXPECT_TRUE(mentions_all(lines.back(), {d / "in/2.png", "not an image"}));
+    // libpng prints "libpng error: ..." itself before OpenCV gives up; nothing else may.
+    for (std::size_t i = 0; i + 1 < lines.size(); ++i)
+        EXPECT_EQ(lines[i].rfind("libpng error", 0), 0u) << "unexpected stderr line: " << lines[i];
+    // Whatever the run created is gone (staging directory included); the directory itself
+    // may remain, empty.
+    expect_no_output(d / "out");
+}
+
+TEST(IoErrors, CorruptThirdImageLeavesNoOutput) {
+    {
+        SCOPED_TRACE("text named .png");
+        expect_mid_stream_failure_leaves_nothing("this is not a PNG");
+    }
+    {
+        SCOPED_TRACE("PNG cut in half");
+        cv::Mat noise(480, 640, CV_8UC3);
+        cv::randu(noise, 0, 256);
+        std::vector<uchar> png;
+        ASSERT_TRUE(cv::imencode(".png", noise, png));
+        expect_mid_stream_failure_leaves_nothing(
+            std::string(png.begin(), png.begin() + png.size() / 2));
+    }
+}
+
+TEST(IoErrors, FailedRunKeepsThePreviousOutput) {
+    temp_dir d;
+    ASSERT_EQ(lnt_sim({"run", "--frames", "2", "--out", d.str()}).code, 0);
+    const std::string before = read_file(d / "golden/frames.jsonl");
+    write_file(d / "roi.txt", "1\n1\n");
+    // Three frames, two verdicts: the third frame fails after two were written.
+    expect_error(lnt_sim({"run", "--frames", "3", "--roi-valid", d / "roi.txt", "--out", d.str()}),
+                 {d / "roi.txt", "frame 2"});
+    EXPECT_EQ(entries(d.str()), (std::vector<std::string>{"golden", "roi.txt"}));
+    EXPECT_EQ(read_file(d / "golden/frames.jsonl"), before);
+    EXPECT_EQ(entries(d / "golden/masks"), (std::vector<std::string>{"0000.png", "0001.png"}));
+}
+
+} // namespace
