@@ -24,7 +24,5 @@ file(GLOB LNT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cp
 if(LNT_CLI_SOURCES)
     add_executable(lnt-sim ${LNT_CLI_SOURCES})
     target_link_libraries(lnt-sim PRIVATE lnt_report lnt_streams lnt_core)
-    if(TARGET lnt_variants)
-        target_link_libraries(lnt-sim PRIVATE lnt_variants)
-    endif()
+    # lnt_testbench (testbenches/) is linked from the top-level CMakeLists, once it exists.
 endif()

@@ -1,3 +1,8 @@
+# The image-stream testbench (shared by every variant), then the tests.
+add_library(lnt_testbench STATIC testbench/testbench.cpp)
+target_include_directories(lnt_testbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lnt_testbench PUBLIC lnt_variants lnt_streams lnt_core)
+
 add_library(lnt_sc_test_main STATIC tests/support/sc_test_main.cpp)
 target_link_libraries(lnt_sc_test_main PUBLIC GTest::gtest lnt_systemc)
 add_subdirectory(tests)

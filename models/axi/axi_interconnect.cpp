@@ -74,6 +74,14 @@ void axi_interconnect::end_of_elaboration() {
         if (!slaves_[j].mapped)
             throw std::logic_error(std::string(name()) + ": slave port " + std::to_string(j) +
                                    " has no address range");
+    // Ports are named by now: bind each port's counters once (map entries do not move).
+    auto bind = [this](port_counters& c, const std::string& label) {
+        c.transactions = &counter(label + ".transactions");
+        c.bytes = &counter(label + ".bytes");
+        c.wait_cycles = &counter(label + ".wait_cycles");
+    };
+    for (auto& ms : masters_) bind(ms.counters, ms.label);
+    for (auto& ss : slaves_) bind(ss.counters, ss.label);
 }
 
 axi_interconnect::slave_state* axi_interconnect::decode(uint64_t addr) {
@@ -116,15 +124,17 @@ void axi_interconnect::b_transport(int master, tlm::tlm_generic_payload& trans,
     const uint64_t addr = trans.get_address();
     const unsigned len = trans.get_data_length();
     const bool reading = trans.is_read();
-    const std::string who = std::string(name()) + ": " + masters_[m].label + " " +
-                            (reading ? "read" : "write") + " of " + std::to_string(len) +
-                            " bytes at " + hex(addr);
+    // Built only on the error paths: this runs for every bus transaction.
+    const auto who = [&] {
+        return std::string(name()) + ": " + masters_[m].label + " " + (reading ? "read" : "write") +
+               " of " + std::to_string(len) + " bytes at " + hex(addr);
+    };
     const uint64_t response = reading ? timing_.r_cycles : timing_.b_cycles;
     slave_state* s = decode(addr);
     if (!s) {
         ++counter(masters_[m].label + ".decode_errors");
         delay += cycles(timing_.addr_cycles + response);
-        fail(trans, tlm::TLM_ADDRESS_ERROR_RESPONSE, who + ": no slave decodes it (DECERR)");
+        fail(trans, tlm::TLM_ADDRESS_ERROR_RESPONSE, who() + ": no slave decodes it (DECERR)");
         return;
     }
     const unsigned n = beats(len);
@@ -132,7 +142,7 @@ void axi_interconnect::b_transport(int master, tlm::tlm_generic_payload& trans,
         len > s->size - (addr - s->base)) {
         delay += cycles(timing_.addr_cycles + response);
         fail(trans, tlm::TLM_BURST_ERROR_RESPONSE,
-             who + ": bursts take 1-" + std::to_string(timing_.max_burst_beats) +
+             who() + ": bursts take 1-" + std::to_string(timing_.max_burst_beats) +
                  " beats inside one 4 KB page and one slave ('" + s->label + "')");
         return;
     }
@@ -154,10 +164,10 @@ void axi_interconnect::b_transport(int master, tlm::tlm_generic_payload& trans,
     count_transaction(len);
     add_busy_cycles(timing_.arbitration_cycles + n);
     add_stall_cycles(waited);
-    for (const std::string& port : {masters_[m].label, s->label}) {
-        ++counter(port + ".transactions");
-        counter(port + ".bytes") += len;
-        counter(port + ".wait_cycles") += waited;
+    for (port_counters* c : {&masters_[m].counters, &s->counters}) {
+        ++*c->transactions;
+        *c->bytes += len;
+        *c->wait_cycles += waited;
     }
 }
 

@@ -64,9 +64,15 @@ class axi_interconnect : public component {
     }
 
   private:
+    struct port_counters {
+        uint64_t* transactions = nullptr;
+        uint64_t* bytes = nullptr;
+        uint64_t* wait_cycles = nullptr;
+    };
     struct master_state {
         std::unique_ptr<target_socket_type> socket;
         std::string label;
+        port_counters counters;
     };
     struct slave_state {
         std::unique_ptr<initiator_socket_type> socket;
@@ -77,6 +83,7 @@ class axi_interconnect : public component {
         std::vector<unsigned> waiting; // masters requesting, in arrival order
         unsigned last_granted = ~0u;
         sc_core::sc_event granted;
+        port_counters counters;
     };
 
     void b_transport(int master, tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);

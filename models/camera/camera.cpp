@@ -70,7 +70,7 @@ void camera::run() {
                                    static_cast<unsigned>(n_bytes), at);
             off += n_bytes;
         }
-        tl.advance_to(bus_free);
+        tl.resume_at(bus_free);
         tl.sync();
         last_ = {n, address, start, bus_free};
         ++written_;

@@ -109,14 +109,15 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
         uint64_t offset;
         unsigned bytes;
         sc_core::sc_time ready; // data read, ready to write
-        std::vector<unsigned char> data;
     };
+    // The data in flight, one buffer for the whole copy (reused across copies).
+    staging_.resize(len);
     // Bursts in order, each fitting the burst length and no 4 KB page on either side.
     std::vector<burst> plan;
     for (uint64_t off = 0; off < len;) {
         const uint64_t n =
             std::min({len - off, uint64_t{burst_bytes()}, room(src + off), room(dst + off)});
-        plan.push_back({off, static_cast<unsigned>(n), {}, {}});
+        plan.push_back({off, static_cast<unsigned>(n), {}});
         off += n;
     }
 
@@ -125,13 +126,12 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
     const auto transfer = [&](tlm::tlm_command cmd, burst& b, const sc_core::sc_time& at) {
         sc_core::sc_time end;
         const uint64_t addr = (cmd == tlm::TLM_READ_COMMAND ? src : dst) + b.offset;
-        const auto status = m_axi.try_issue(cmd, addr, b.data.data(), b.bytes, at, end);
+        const auto status = m_axi.try_issue(cmd, addr, staging_.data() + b.offset, b.bytes, at, end);
         if (status != tlm::TLM_OK_RESPONSE)
             failed = status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? SR_DMA_DEC_ERR : SR_DMA_SLV_ERR;
         return end;
     };
     const auto read = [&](size_t k) {
-        plan[k].data.resize(plan[k].bytes);
         plan[k].ready = read_free = transfer(tlm::TLM_READ_COMMAND, plan[k], read_free);
     };
     if (!plan.empty()) read(0);
@@ -139,11 +139,10 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
         if (k + 1 < plan.size()) read(k + 1); // read-ahead overlaps this burst's write
         if (failed) break;
         write_free = transfer(tlm::TLM_WRITE_COMMAND, plan[k], std::max(plan[k].ready, write_free));
-        plan[k].data = {};
         ++counter("bursts");
     }
     const sc_core::sc_time end = std::max(read_free, write_free);
-    tl.advance_to(end);
+    tl.resume_at(end);
     tl.sync();
 
     add_busy_cycles(cycles_in(end - begin));

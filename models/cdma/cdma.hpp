@@ -26,6 +26,7 @@
 #include "models/common/register_bank.hpp"
 
 #include <systemc>
+#include <vector>
 #include <tlm_utils/simple_target_socket.h>
 
 namespace lnt::models {
@@ -58,7 +59,7 @@ class cdma : public component {
     initiator_port m_axi{"m_axi", *this};
 
     // Interrupt output (level). Wait on irq().posedge_event() after timeline::sync().
-    const sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS>& irq() const { return irq_; }
+    const sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>& irq() const { return irq_; }
     // Notified when a transfer ends (done or error), at its end time.
     const sc_core::sc_event& done_event() const { return done_; }
     bool idle() const { return (regs_["CDMASR"].value & SR_IDLE) != 0; }
@@ -79,9 +80,10 @@ class cdma : public component {
     uint64_t lite_cycles_;
     bool abort_ = false;
     sc_core::sc_time access_time_; // absolute time of the register access being served
+    std::vector<unsigned char> staging_; // data of the copy in flight
     sc_core::sc_event start_;
     sc_core::sc_event done_;
-    sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS> irq_{"irq"};
+    sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS> irq_{"irq"};
 };
 
 } // namespace lnt::models

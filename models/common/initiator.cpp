@@ -30,8 +30,15 @@ void timeline::advance_to(const sc_core::sc_time& t) {
     if (keeper_.need_sync()) keeper_.sync();
 }
 
+void timeline::resume_at(const sc_core::sc_time& t) {
+    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    keeper_.set(t > now ? t - now : sc_core::SC_ZERO_TIME);
+    if (keeper_.need_sync()) keeper_.sync();
+}
+
 initiator_port::initiator_port(const char* name, component& owner)
-    : socket(name), owner_(owner), name_(name), track_(std::string(owner.name()) + "." + name) {
+    : socket(name), owner_(owner), name_(name), track_(std::string(owner.name()) + "." + name),
+      bus_cycles_(owner.counter(name_ + ".bus_cycles")) {
     apply_global_quantum(owner.params().reg());
     socket.register_invalidate_direct_mem_ptr(this, &initiator_port::invalidate_direct_mem_ptr);
 }
@@ -72,7 +79,7 @@ tlm::tlm_response_status initiator_port::try_issue(tlm::tlm_command cmd, uint64_
     completion = sc_core::sc_time_stamp() + delay;
 
     owner_.count_transaction(len);
-    owner_.counter(name_ + ".bus_cycles") += owner_.cycles_in(completion - start);
+    bus_cycles_ += owner_.cycles_in(completion - start);
     if (trace::enabled())
         trace::global().add(track_, cmd == tlm::TLM_READ_COMMAND ? "read" : "write", start,
                             completion, {{"addr", hex(addr)}, {"len", std::to_string(len)}});
@@ -98,7 +105,7 @@ sc_core::sc_time initiator_port::issue(tlm::tlm_command cmd, uint64_t addr, void
 void initiator_port::blocking(tlm::tlm_command cmd, uint64_t addr, void* data, unsigned len,
                               timeline* t) {
     timeline& tl = t ? *t : own_time_;
-    tl.advance_to(issue(cmd, addr, data, len, tl.now()));
+    tl.resume_at(issue(cmd, addr, data, len, tl.now()));
 }
 
 void initiator_port::read(uint64_t addr, void* data, unsigned len, timeline* t) {

@@ -33,7 +33,13 @@ class timeline {
     // Adds `t` (compute time, a stall); yields to SystemC when a quantum ahead.
     void advance(const sc_core::sc_time& t);
     // Moves local time forward to absolute `t` (no-op if already later); yields when needed.
+    // For compute time only: after a transaction use resume_at.
     void advance_to(const sc_core::sc_time& t);
+    // After a transaction completing at absolute `t`: the local time becomes `t`. A target may
+    // have waited inside b_transport (the crossbar synchronises to the arrival time), so
+    // SystemC time may have moved while the old offset was held; the offset is therefore set
+    // from `t` rather than added to. Yields when a quantum ahead.
+    void resume_at(const sc_core::sc_time& t);
     // Catches SystemC time up with local time. Required before waiting on an event, so that
     // the wait starts at the thread's real local time.
     void sync() { keeper_.sync(); }
@@ -104,6 +110,7 @@ class initiator_port {
     component& owner_;
     std::string name_;
     std::string track_;
+    uint64_t& bus_cycles_; // owner's `<port>.bus_cycles`, looked up once
     timeline own_time_;
     bool dmi_enabled_ = false;
     std::vector<tlm::tlm_dmi> dmi_granted_;

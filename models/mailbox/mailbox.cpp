@@ -72,7 +72,7 @@ mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& param
 
         sockets_[i] = std::make_unique<socket_type>(side.c_str());
         sockets_[i]->register_b_transport(this, &mailbox::b_transport, static_cast<int>(i));
-        irq_[i] = std::make_unique<sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS>>(
+        irq_[i] = std::make_unique<sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>>(
             (side + "_irq").c_str());
         last_status_[i] = status(i);
     }

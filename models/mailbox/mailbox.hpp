@@ -53,7 +53,7 @@ class mailbox : public component {
     mailbox(const sc_core::sc_module_name& name, const config::scope& params);
 
     socket_type& side(unsigned i) { return *sockets_[i]; }
-    const sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS>& irq(unsigned i) const {
+    const sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>& irq(unsigned i) const {
         return *irq_[i];
     }
     // Notified when side `i` gets a word to read / room to write.
@@ -77,7 +77,7 @@ class mailbox : public component {
     std::deque<uint32_t> fifo_[2]; // fifo_[i]: written by side i, read by side 1-i
     std::unique_ptr<register_bank> regs_[2];
     std::unique_ptr<socket_type> sockets_[2];
-    std::unique_ptr<sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS>> irq_[2];
+    std::unique_ptr<sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>> irq_[2];
     uint32_t last_status_[2] = {0, 0};
     sc_core::sc_event data_[2], space_[2];
 };

@@ -255,16 +255,14 @@ void microblaze::access_axi(tlm::tlm_command cmd, uint32_t addr, void* data, uns
     if (addr % len)
         throw firmware_error(std::string(name()) + ": unaligned " + std::to_string(len * 8) +
                              "-bit M_AXI_DP access at " + hex(addr));
-    // A target may wait inside b_transport (the crossbar synchronises every transaction to its
-    // arrival); the timeline cannot absorb a wait made while it holds an offset, so catch up
-    // first. The access then starts exactly at the local time.
-    if (time_.offset() != sc_core::SC_ZERO_TIME) time_.sync();
     const sc_core::sc_time start = time_.now();
     const sc_core::sc_time issue = start + cycles(cfg_.axi_issue_cycles);
     // One outstanding transaction: the instruction completes only with the response.
     const sc_core::sc_time response = dp_.issue(cmd, addr, data, len, issue);
-    advance_to(response + cycles(cfg_.axi_response_cycles));
+    // The crossbar may have waited inside b_transport: resume from the absolute response time.
+    time_.resume_at(response + cycles(cfg_.axi_response_cycles));
     const uint64_t took = cycles_in(time_.now() - start);
+    add_busy_cycles(took); // waiting for the response is not idle time
     const bool read = cmd == tlm::TLM_READ_COMMAND;
     ++(read ? axi_reads_ : axi_writes_);
     axi_cycles_ += took;

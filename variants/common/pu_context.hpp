@@ -1,0 +1,86 @@
+// Running the LNT kernels (src/lnt/kernels.hpp) as MicroBlaze firmware.
+//
+// `pu_ctx` is the kernels' execution context on a PU: instruction mixes go to the PU's cost
+// model. `local_view` is a kernel view over an array in a BRAM on the PU's data LMB (its own
+// local memory, or port A of a dual-port PS buffer): every element access is one load or store
+// instruction. Because those memories are private to the PU (no other master contends on that
+// port), each access costs exactly its instruction's cycles, so the accesses are counted during
+// a kernel and charged when it returns (flush), which is the same local time as charging one
+// by one, at a fraction of the simulation cost. The data are the memory's own bytes (a DMI
+// pointer), so what the kernels compute really flows through the modelled memories.
+#pragma once
+
+#include "lnt/exec.hpp"
+#include "models/memory/memory.hpp"
+#include "models/microblaze/microblaze.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+namespace lnt::variants {
+
+struct access_counter {
+    uint64_t loads = 0;
+    uint64_t stores = 0;
+};
+
+// A region of a memory as seen from a PU's LMB: the memory's bytes, bounds-checked.
+class local_region {
+  public:
+    local_region(models::memory& mem, uint64_t offset, uint64_t bytes);
+    unsigned char* bytes() const { return bytes_; }
+    uint64_t size() const { return size_; }
+    const std::string& name() const { return name_; }
+    [[noreturn]] void out_of_range(uint64_t index, uint64_t width) const;
+
+  private:
+    unsigned char* bytes_;
+    uint64_t size_;
+    std::string name_;
+};
+
+template <class T>
+struct local_view {
+    const local_region* region;
+    uint64_t offset; // bytes into the region
+    access_counter* counter;
+
+    T* at(std::size_t i) const {
+        const uint64_t pos = offset + uint64_t(i) * sizeof(T);
+        if (pos + sizeof(T) > region->size()) region->out_of_range(pos, sizeof(T));
+        return reinterpret_cast<T*>(region->bytes() + pos);
+    }
+    T load(std::size_t i) const {
+        ++counter->loads;
+        return *at(i);
+    }
+    void store(std::size_t i, T v) const {
+        ++counter->stores;
+        *at(i) = v;
+    }
+};
+
+class pu_ctx {
+  public:
+    explicit pu_ctx(models::microblaze& pu) : pu_(pu) {}
+    void charge(const op_mix& mix, uint64_t times = 1) { pu_.charge(mix, times); }
+    template <class T>
+    local_view<T> view(const local_region& r, uint64_t offset = 0) {
+        return {&r, offset, &counter_};
+    }
+    // Charges the counted loads and stores; call after each kernel, before the PU interacts.
+    void flush() {
+        if (counter_.loads) pu_.charge(op::load, counter_.loads);
+        if (counter_.stores) pu_.charge(op::store, counter_.stores);
+        counter_ = {};
+    }
+    models::microblaze& pu() { return pu_; }
+
+  private:
+    models::microblaze& pu_;
+    access_counter counter_;
+};
+
+} // namespace lnt::variants

@@ -1,0 +1,49 @@
+// What a variant's units report while they run: per frame and stage, which unit ran it from
+// which cycle to which, and the per-frame data that drive timing. The reports (stages.csv,
+// frames.csv, summary) are computed from this log, never from expected values.
+#pragma once
+
+#include "lnt/types.hpp"
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace lnt::variants {
+
+struct stage_record {
+    int frame = 0;
+    std::string stage; // "S1" .. "S10"
+    std::string unit;  // "pu0", "pu1", ...
+    uint64_t start_cycle = 0;
+    uint64_t end_cycle = 0;
+};
+
+struct frame_timing {
+    uint64_t written_cycle = 0; // the camera's frame-ready
+    uint64_t mask_cycle = 0;    // the mask is in DDR
+    uint32_t hist_depth = 0;
+    int kmeans_iters = 0;
+    int horizon = 0;
+    bool roi_valid = true;
+    rgb3 roi_mean{}, roi_var{}; // as the unit computed them (S2, S3)
+    lut_actions lut;
+};
+
+class stage_log {
+  public:
+    void add(int frame, const std::string& stage, const std::string& unit, uint64_t start,
+             uint64_t end) {
+        records_.push_back({frame, stage, unit, start, end});
+    }
+    frame_timing& frame(int n) { return frames_[n]; }
+    const std::vector<stage_record>& records() const { return records_; }
+    const std::map<int, frame_timing>& frames() const { return frames_; }
+
+  private:
+    std::vector<stage_record> records_;
+    std::map<int, frame_timing> frames_;
+};
+
+} // namespace lnt::variants
