@@ -1,7 +1,7 @@
 # The image-stream testbench (shared by every variant), then the tests.
-add_library(lnt_testbench STATIC testbench/testbench.cpp)
+add_library(lnt_testbench STATIC testbench/testbench.cpp testbench/reports.cpp)
 target_include_directories(lnt_testbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(lnt_testbench PUBLIC lnt_variants lnt_streams lnt_core)
+target_link_libraries(lnt_testbench PUBLIC lnt_variants lnt_streams lnt_core nlohmann_json::nlohmann_json)
 
 add_library(lnt_sc_test_main STATIC tests/support/sc_test_main.cpp)
 target_link_libraries(lnt_sc_test_main PUBLIC GTest::gtest lnt_systemc)

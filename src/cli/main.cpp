@@ -2,13 +2,19 @@
 #include "config/params.hpp"
 #include "lnt/float_ref.hpp"
 #include "lnt/golden.hpp"
+#include "models/common/trace.hpp"
+#include "report/compare.hpp"
 #include "report/report.hpp"
 #include "streams/streams.hpp"
+#include "testbench/reports.hpp"
+#include "testbench/testbench.hpp"
 
+#include <opencv2/core/utils/logger.hpp>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
-#include <iostream>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -19,15 +25,18 @@ namespace {
 using namespace lnt;
 
 const char* usage_text = R"(usage:
-  lnt-sim run   [--variant golden] [--input SRC] [--frames N] [--resize] [--overlay]
-                [--truth DIR] [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]... --out DIR
-  lnt-sim bench [--variant golden] [--input SRC] [--frames N] [--resize]
+  lnt-sim run   [--variant golden|v1|all] [--input SRC] [--frames N] [--resize] [--overlay]
+                [--trace] [--truth DIR] [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
+                --out DIR
+  lnt-sim bench [--variant golden|v1] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
-  lnt-sim params [--config FILE] [--set KEY=VALUE]...   list every parameter
+  lnt-sim compare OLD NEW [--tolerance PERCENT]
+  lnt-sim params [--variant golden|v1|all] [--config FILE] [--set KEY=VALUE]...
   lnt-sim help
 
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
+OLD, NEW: run directories (their summary.json) or summary.json files.
 )";
 
 struct usage_error : std::runtime_error {
@@ -41,45 +50,68 @@ struct options {
     std::string out;
     std::string config_file;
     std::vector<std::string> sets;
+    std::vector<std::string> positional;
     streams::stream_options stream;
     bool overlay = false;
+    bool trace = false;
+    double tolerance = 0;
 };
+
+const std::vector<std::string>& known_variants() {
+    static const std::vector<std::string> v = [] {
+        std::vector<std::string> names = {"golden"};
+        for (const std::string& s : testbench::simulated_variants()) names.push_back(s);
+        return names;
+    }();
+    return v;
+}
 
 options parse(int argc, char** argv) {
     if (argc < 2) throw usage_error("no command given");
     options o;
     o.command = argv[1];
     if (o.command == "help" || o.command == "--help" || o.command == "-h") return o;
-    if (o.command != "run" && o.command != "bench" && o.command != "params")
+    if (o.command != "run" && o.command != "bench" && o.command != "params" &&
+        o.command != "compare")
         throw usage_error("unknown command '" + o.command + "'");
     auto value = [&](int& i) -> std::string {
         if (i + 1 >= argc) throw usage_error(std::string(argv[i]) + " needs a value");
         return argv[++i];
     };
+    const bool streams = o.command == "run" || o.command == "bench";
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
-        const bool takes_stream = o.command != "params";
-        if (a == "--config")
+        if (o.command == "compare" && a == "--tolerance") {
+            const std::string v = value(i);
+            char* end = nullptr;
+            o.tolerance = std::strtod(v.c_str(), &end);
+            if (*end || end == v.c_str() || !(o.tolerance >= 0))
+                throw usage_error("--tolerance '" + v + "': expected a percentage >= 0");
+        } else if (o.command == "compare" && a.rfind("--", 0) != 0)
+            o.positional.push_back(a);
+        else if (o.command != "compare" && a == "--config")
             o.config_file = value(i);
-        else if (a == "--set")
+        else if (o.command != "compare" && a == "--set")
             o.sets.push_back(value(i));
-        else if (takes_stream && a == "--variant")
+        else if (o.command != "compare" && a == "--variant")
             o.variant = value(i);
-        else if (takes_stream && a == "--input")
+        else if (streams && a == "--input")
             o.input = value(i);
-        else if (takes_stream && a == "--frames") {
+        else if (streams && a == "--frames") {
             const std::string v = value(i);
             char* end = nullptr;
             const long n = std::strtol(v.c_str(), &end, 10);
             if (*end || end == v.c_str() || n < 1 || n > 10000000)
                 throw usage_error("--frames '" + v + "': expected a whole number >= 1");
             o.stream.max_frames = int(n);
-        } else if (takes_stream && a == "--resize")
+        } else if (streams && a == "--resize")
             o.stream.resize = true;
-        else if (takes_stream && a == "--roi-valid")
+        else if (streams && a == "--roi-valid")
             o.stream.roi_valid_file = value(i);
         else if (o.command == "run" && a == "--overlay")
             o.overlay = true;
+        else if (o.command == "run" && a == "--trace")
+            o.trace = true;
         else if (o.command == "run" && a == "--truth")
             o.stream.truth_dir = value(i);
         else if (o.command == "run" && a == "--out")
@@ -88,17 +120,45 @@ options parse(int argc, char** argv) {
             throw usage_error("unknown option '" + a + "' for '" + o.command + "'");
     }
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
-    if (o.command != "params" && o.variant != "golden")
-        throw usage_error("unknown variant '" + o.variant + "' (implemented: golden)");
+    if (o.command == "compare" && o.positional.size() != 2)
+        throw usage_error("compare needs two runs: OLD NEW");
+    const auto& names = known_variants();
+    const bool all_ok = o.command == "run" || o.command == "params";
+    if (o.command != "compare" && !(all_ok && o.variant == "all") &&
+        std::find(names.begin(), names.end(), o.variant) == names.end()) {
+        std::string list;
+        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+        throw usage_error("unknown variant '" + o.variant + "' (implemented: " + list +
+                          (all_ok ? ", or all" : "") + ")");
+    }
     return o;
 }
 
+std::vector<std::string> simulated(const options& o) {
+    if (o.variant == "all") return testbench::simulated_variants();
+    if (o.variant == "golden") return {};
+    return {o.variant};
+}
+
+// Parameters from the config file and --set; the algorithm's are read (and checked) here, the
+// variant's when its platform is elaborated. Unused keys are checked then, or here for golden.
 lnt_params load_params(const options& o, config::registry& reg) {
     if (!o.config_file.empty()) reg.load_file(o.config_file);
     for (const std::string& s : o.sets) reg.set_override(s);
     const lnt_params p = read_params(config::scope(reg, "lnt"));
-    reg.check_all_used();
+    if (simulated(o).empty()) reg.check_all_used();
     return p;
+}
+
+std::vector<streams::frame> load_frames(const options& o, const lnt_params& p, std::string& desc) {
+    streams::stream_options so = o.stream;
+    so.width = p.width;
+    so.height = p.height;
+    auto stream = streams::open_stream(o.input, so);
+    desc = stream->description();
+    std::vector<streams::frame> frames;
+    for (streams::frame f; stream->next(f);) frames.push_back(std::move(f));
+    return frames;
 }
 
 std::string frame_name(int index) {
@@ -107,120 +167,265 @@ std::string frame_name(int index) {
     return buf;
 }
 
-int run(const options& o) {
-    config::registry reg;
-    const lnt_params p = load_params(o, reg);
-    streams::stream_options so = o.stream;
-    so.width = p.width;
-    so.height = p.height;
-    auto stream = streams::open_stream(o.input, so);
+class progress_line {
+  public:
+    progress_line(std::string what, std::size_t total)
+        : what_(std::move(what)), total_(total), tty_(isatty(STDERR_FILENO)) {}
+    ~progress_line() {
+        if (tty_ && shown_) std::fprintf(stderr, "\r\033[K");
+    }
+    void operator()(int done) {
+        if (!tty_) return;
+        shown_ = true;
+        std::fprintf(stderr, "\r  %s: frame %d/%zu", what_.c_str(), done, total_);
+    }
 
-    report::staged_dir out(o.out, o.variant);
-    out.make_subdir("masks");
-    if (o.overlay) out.make_subdir("overlay");
+  private:
+    std::string what_;
+    std::size_t total_;
+    bool tty_, shown_ = false;
+};
+
+// Golden results with the float reference's quality figures, per frame.
+struct golden_run {
+    std::vector<frame_result> results;
+    std::vector<report::frame_quality> quality;
+    double wall_s = 0;
+};
+
+golden_run run_golden(const lnt_params& p, const std::vector<streams::frame>& frames) {
+    golden_run g;
     golden_model model(p);
     float_model reference(p);
-    const bool tty = isatty(STDERR_FILENO);
-    std::ostringstream jsonl, table;
-    table << "frame  horizon  depth  iters  navigable  add upd rep dis  float_diff  IoU\n";
-    double diff_sum = 0, iou_sum = 0, iou_float_sum = 0;
-    int frames = 0, with_truth = 0;
+    progress_line progress("golden", frames.size());
     const auto start = std::chrono::steady_clock::now();
-    streams::frame f;
-    while (stream->next(f)) {
-        const frame_result r = model.process(f.image, f.roi_valid);
+    for (const streams::frame& f : frames) {
+        g.results.push_back(model.process(f.image, f.roi_valid));
         const float_result fr = reference.process(f.image, f.roi_valid);
         report::frame_quality q;
-        q.float_diff = mask_difference(r.mask, fr.mask);
+        q.float_diff = mask_difference(g.results.back().mask, fr.mask);
         if (f.truth) {
-            q.iou = mask_iou(r.mask, *f.truth);
+            q.iou = mask_iou(g.results.back().mask, *f.truth);
             q.iou_float = mask_iou(fr.mask, *f.truth);
-            iou_sum += *q.iou;
-            iou_float_sum += *q.iou_float;
-            ++with_truth;
         }
-        diff_sum += q.float_diff;
-        char row[160];
-        std::snprintf(
-            row, sizeof row, "%5d  %7d  %5u  %5d  %8.2f%%  %3d %3d %3d %3d  %9.3f%%  %s\n", r.frame,
-            r.horizon, r.work.hist_depth, r.work.kmeans_iters,
-            100.0 * double(r.navigable) / double(r.mask.px.size()), r.work.lut.additions,
-            r.work.lut.updates, r.work.lut.replacements, r.work.lut.discards, 100.0 * q.float_diff,
-            q.iou ? std::to_string(*q.iou).substr(0, 6).c_str() : "-");
-        table << row;
-        jsonl << report::frame_record(r, f.source, q).dump() << "\n";
+        g.quality.push_back(q);
+        progress(int(g.results.size()));
+    }
+    g.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return g;
+}
+
+void write_golden(const options& o, const std::vector<streams::frame>& frames,
+                  const golden_run& g) {
+    report::staged_dir out(o.out, "golden");
+    out.make_subdir("masks");
+    if (o.overlay) out.make_subdir("overlay");
+    std::ostringstream jsonl;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const frame_result& r = g.results[i];
+        jsonl << report::frame_record(r, frames[i].source, g.quality[i]).dump() << "\n";
         report::write_mask_png(out.path("masks/" + frame_name(r.frame) + ".png"), r.mask);
         if (o.overlay)
             report::write_rgb_png(out.path("overlay/" + frame_name(r.frame) + ".png"),
-                                  report::overlay(f.image, r.mask, r.horizon));
-        ++frames;
-        if (tty) std::fprintf(stderr, "\r  %s: frame %d", o.variant.c_str(), frames);
+                                  report::overlay(frames[i].image, r.mask, r.horizon));
     }
-    if (tty) std::fprintf(stderr, "\r\033[K");
     report::write_text_atomic(out.path("frames.jsonl"), jsonl.str());
     out.commit();
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
-    std::fputs(table.str().c_str(), stdout);
-    std::printf("lnt-sim run: %s, %d frame%s of %s in %.2f s\n", o.variant.c_str(), frames,
-                frames == 1 ? "" : "s", stream->description().c_str(), secs);
+// A variant's frames.jsonl record: what the variant's own units produced.
+nlohmann::json variant_record(const testbench::variant_frame& v, const variants::frame_timing& t) {
+    uint64_t navigable = 0;
+    for (uint8_t b : v.mask.px) navigable += b != 0;
+    return {{"frame", v.frame},
+            {"source", v.source},
+            {"roi_valid", t.roi_valid},
+            {"horizon", v.horizon},
+            {"roi_mean", {t.roi_mean[0], t.roi_mean[1], t.roi_mean[2]}},
+            {"roi_var", {t.roi_var[0], t.roi_var[1], t.roi_var[2]}},
+            {"hist_depth", t.hist_depth},
+            {"kmeans_iters", t.kmeans_iters},
+            {"navigable", navigable},
+            {"lut_actions",
+             {{"update", t.lut.updates},
+              {"addition", t.lut.additions},
+              {"replacement", t.lut.replacements},
+              {"discard", t.lut.discards}}},
+            {"lut", report::lut_json(v.lut)},
+            {"mask_hash", report::mask_hash(v.mask)},
+            {"latency_cycles", t.mask_cycle - t.written_cycle}};
+}
+
+void write_variant(const options& o, const testbench::variant_run& run) {
+    report::staged_dir out(o.out, run.variant);
+    out.make_subdir("masks");
+    std::ostringstream jsonl;
+    for (const testbench::variant_frame& v : run.frames) {
+        jsonl << variant_record(v, run.timing.at(v.frame)).dump() << "\n";
+        report::write_mask_png(out.path("masks/" + frame_name(v.frame) + ".png"), v.mask);
+    }
+    report::write_text_atomic(out.path("frames.jsonl"), jsonl.str());
+    report::write_text_atomic(out.path("stages.csv"), testbench::stages_csv(run));
+    report::write_text_atomic(out.path("frames.csv"), testbench::frames_csv(run));
+    report::write_text_atomic(out.path("components.csv"), testbench::components_csv(run));
+    if (o.trace) {
+        std::ostringstream trace;
+        models::trace::global().write_chrome_json(trace);
+        report::write_text_atomic(out.path("trace.json"), trace.str());
+    }
+    out.commit();
+}
+
+int run(const options& o) {
+    config::registry reg;
+    const lnt_params p = load_params(o, reg);
+    std::string desc;
+    const std::vector<streams::frame> frames = load_frames(o, p, desc);
+    const std::vector<std::string> sims = simulated(o);
+    if (sims.size() > 1)
+        throw std::runtime_error("one SystemC variant per run for now (" +
+                                 std::to_string(sims.size()) + " requested)");
+    golden_run g;
+    bool golden_done = false;
+    auto golden = [&]() -> const std::vector<frame_result>& {
+        if (!golden_done) g = run_golden(p, frames), golden_done = true;
+        return g.results;
+    };
+    std::vector<testbench::variant_run> runs;
+    for (const std::string& v : sims) {
+        progress_line progress(v, frames.size());
+        runs.push_back(
+            testbench::run_variant(v, reg, p, frames, golden, o.trace, std::ref(progress)));
+    }
+    golden();
+    if (o.variant == "golden" || o.variant == "all") write_golden(o, frames, g);
+    for (const auto& r : runs) write_variant(o, r);
+
+    double diff = 0, iou = 0, iou_float = 0;
+    int with_truth = 0;
+    std::printf("frame  horizon  depth  iters  navigable  add upd rep dis  float_diff  IoU\n");
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const frame_result& r = g.results[i];
+        const report::frame_quality& q = g.quality[i];
+        diff += q.float_diff;
+        if (q.iou) iou += *q.iou, iou_float += *q.iou_float, ++with_truth;
+        std::printf("%5d  %7d  %5u  %5d  %8.2f%%  %3d %3d %3d %3d  %9.3f%%  %s\n", r.frame,
+                    r.horizon, r.work.hist_depth, r.work.kmeans_iters,
+                    100.0 * double(r.navigable) / double(r.mask.px.size()), r.work.lut.additions,
+                    r.work.lut.updates, r.work.lut.replacements, r.work.lut.discards,
+                    100.0 * q.float_diff,
+                    q.iou ? std::to_string(*q.iou).substr(0, 6).c_str() : "-");
+    }
+    std::printf("lnt-sim run: %s, %zu frame%s of %s; golden model %.2f s\n", o.variant.c_str(),
+                frames.size(), frames.size() == 1 ? "" : "s", desc.c_str(), g.wall_s);
     std::printf("  quality: integer and float masks differ on %.3f%% of pixels (mean)\n",
-                100.0 * diff_sum / std::max(frames, 1));
+                100.0 * diff / double(std::max<std::size_t>(frames.size(), 1)));
     if (with_truth)
         std::printf("  IoU vs ground truth (%d frames): integer %.4f, float %.4f\n", with_truth,
-                    iou_sum / with_truth, iou_float_sum / with_truth);
-    std::printf("  output: %s (masks/, frames.jsonl%s)\n", out.final_path().c_str(),
-                o.overlay ? ", overlay/" : "");
-    return 0;
+                    iou / with_truth, iou_float / with_truth);
+    if (!runs.empty()) {
+        const nlohmann::json summary = testbench::summary_json(runs);
+        report::write_text_atomic(o.out + "/summary.json", summary.dump(1) + "\n");
+        report::write_text_atomic(o.out + "/summary.md", testbench::summary_markdown(summary));
+        std::printf("\n%s", testbench::summary_table(summary).c_str());
+    }
+    std::printf("  output: %s\n", o.out.c_str());
+    int failures = 0;
+    for (const auto& r : runs) {
+        if (r.mismatches.empty()) {
+            std::printf("  %s: masks, LUTs and horizons identical to golden on every frame\n",
+                        r.variant.c_str());
+            continue;
+        }
+        for (const std::string& m : r.mismatches)
+            std::fprintf(stderr, "lnt-sim: %s differs from golden at %s\n", r.variant.c_str(),
+                         m.c_str());
+        ++failures;
+    }
+    return failures ? 1 : 0;
 }
 
 int bench(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
-    streams::stream_options so = o.stream;
-    so.width = p.width;
-    so.height = p.height;
-    auto stream = streams::open_stream(o.input, so);
-    // Frames are decoded (or rendered) first, so the time is the model's alone.
-    std::vector<streams::frame> frames;
-    for (streams::frame f; stream->next(f);) frames.push_back(std::move(f));
-    golden_model model(p);
-    uint64_t checksum = 0;
-    const auto start = std::chrono::steady_clock::now();
-    for (const streams::frame& f : frames)
-        checksum += model.process(f.image, f.roi_valid).navigable;
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::string desc;
+    const std::vector<streams::frame> frames = load_frames(o, p, desc); // decoded first
+    double secs = 0;
+    uint64_t navigable =
+        0; // printed, so the work cannot be optimised away and runs can be told apart
+    if (o.variant == "golden") {
+        golden_model model(p);
+        const auto start = std::chrono::steady_clock::now();
+        for (const streams::frame& f : frames)
+            navigable += model.process(f.image, f.roi_valid).navigable;
+        secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    } else {
+        std::vector<frame_result> golden;
+        auto provide = [&]() -> const std::vector<frame_result>& {
+            golden_model model(p);
+            for (const streams::frame& f : frames)
+                golden.push_back(model.process(f.image, f.roi_valid));
+            return golden;
+        };
+        const testbench::variant_run r =
+            testbench::run_variant(o.variant, reg, p, frames, provide, false, {});
+        if (!r.mismatches.empty())
+            throw std::runtime_error(o.variant + " differs from golden at " + r.mismatches.front());
+        secs = r.wall_s; // the simulation alone
+        for (const auto& v : r.frames)
+            for (uint8_t b : v.mask.px) navigable += b != 0;
+    }
     std::printf("{\"variant\":\"%s\",\"frames\":%zu,\"wall_s\":%.6f,\"fps\":%.2f,"
                 "\"navigable_total\":%llu}\n",
-                o.variant.c_str(), frames.size(), secs, secs > 0 ? frames.size() / secs : 0.0,
-                static_cast<unsigned long long>(checksum));
+                o.variant.c_str(), frames.size(), secs,
+                secs > 0 ? double(frames.size()) / secs : 0.0,
+                static_cast<unsigned long long>(navigable));
     return 0;
 }
 
 int params(const options& o) {
     config::registry reg;
-    load_params(o, reg);
+    const lnt_params p = load_params(o, reg);
+    for (const std::string& v : simulated(o)) testbench::declare_parameters(v, reg, p);
     std::fputs(reg.describe().c_str(), stdout);
     return 0;
 }
 
+int compare(const options& o) {
+    const report::comparison c = report::compare_summaries(
+        report::read_summary(o.positional[0]), report::read_summary(o.positional[1]), o.tolerance);
+    std::fputs(c.table.c_str(), stdout);
+    std::printf("%d stage%s beyond the %.3f%% tolerance, %d present in one run only\n", c.beyond,
+                c.beyond == 1 ? "" : "s", o.tolerance, c.missing);
+    return c.beyond || c.missing ? 1 : 0;
+}
+
 } // namespace
 
+// libsystemc's own main() calls sc_main; lnt-sim has its own main (below) so that it controls
+// the environment before SystemC starts, and this definition only satisfies the link.
+int sc_main(int, char**) {
+    return 0;
+}
+
 int main(int argc, char** argv) {
+    setenv("SC_COPYRIGHT_MESSAGE", "DISABLE", 1); // keep stdout to results (bench: one JSON line)
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT); // our errors say it
     try {
         const options o = parse(argc, argv);
         if (o.command == "run") return run(o);
         if (o.command == "bench") return bench(o);
         if (o.command == "params") return params(o);
+        if (o.command == "compare") return compare(o);
         std::fputs(usage_text, stdout);
         return 0;
     } catch (const usage_error& e) {
         std::fprintf(stderr, "lnt-sim: %s\n%s", e.what(), usage_text);
         return 2;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "lnt-sim: error: %s\n", e.what());
+        std::string msg = e.what();
+        std::replace(msg.begin(), msg.end(), '\n', ' '); // SystemC reports span lines
+        std::fprintf(stderr, "lnt-sim: error: %s\n", msg.c_str());
         return 1;
     }
 }

@@ -26,12 +26,15 @@ std::string describe_difference(const frame_result& g, const variant_frame& v) {
 }
 
 variant_run run_v1(config::registry& reg, const lnt_params& p,
-                   const std::vector<streams::frame>& frames,
-                   const std::vector<frame_result>& golden) {
+                   const std::vector<streams::frame>& frames, const golden_provider& golden_of,
+                   const std::function<void(int)>& progress) {
     using namespace variants::v1;
     models::apply_global_quantum(reg);
     platform plat("v1", reg, p, int(frames.size()));
     reg.check_all_used(); // before anything runs: a typo in a v1.* key is an error here
+    const std::vector<frame_result>& golden = golden_of();
+    if (golden.size() != frames.size())
+        throw std::invalid_argument("run_variant: golden results do not match the frames");
 
     variant_run run;
     run.variant = "v1";
@@ -64,6 +67,7 @@ variant_run run_v1(config::registry& reg, const lnt_params& p,
         if (!diff.empty())
             run.mismatches.push_back("frame " + std::to_string(n) + " (" + v.source + "):" + diff);
         run.frames.push_back(std::move(v));
+        if (progress) progress(int(run.frames.size()));
     };
 
     const auto start = std::chrono::steady_clock::now();
@@ -82,22 +86,35 @@ variant_run run_v1(config::registry& reg, const lnt_params& p,
 
 } // namespace
 
+void declare_parameters(const std::string& variant, config::registry& reg, const lnt_params& p) {
+    if (variant != "v1") throw config::error("unknown variant '" + variant + "'");
+    models::apply_global_quantum(reg);
+    variants::v1::platform plat("v1", reg, p, 1);
+    reg.check_all_used();
+}
+
 const std::vector<std::string>& simulated_variants() {
     static const std::vector<std::string> names = {"v1"};
     return names;
 }
 
 variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
-                        const std::vector<streams::frame>& frames,
-                        const std::vector<frame_result>& golden, bool trace) {
+                        const std::vector<streams::frame>& frames, const golden_provider& golden,
+                        bool trace, const std::function<void(int)>& progress) {
     if (frames.empty()) throw std::invalid_argument("run_variant: no frames");
-    if (golden.size() != frames.size())
-        throw std::invalid_argument("run_variant: golden results do not match the frames");
+    // A SystemC warning means the model is in doubt: stop rather than report numbers.
     sc_core::sc_report_handler::set_actions(sc_core::SC_WARNING,
                                             sc_core::SC_DISPLAY | sc_core::SC_THROW);
     models::trace::global().set_enabled(trace);
-    if (variant == "v1") return run_v1(reg, p, frames, golden);
+    if (variant == "v1") return run_v1(reg, p, frames, golden, progress);
     throw config::error("unknown variant '" + variant + "'");
+}
+
+variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
+                        const std::vector<streams::frame>& frames,
+                        const std::vector<frame_result>& golden, bool trace) {
+    return run_variant(variant, reg, p, frames,
+                       [&]() -> const std::vector<frame_result>& { return golden; }, trace, {});
 }
 
 } // namespace lnt::testbench

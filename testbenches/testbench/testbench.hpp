@@ -10,6 +10,8 @@
 #include "streams/streams.hpp"
 #include "variants/common/stage_log.hpp"
 
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,10 @@ struct variant_run {
     std::vector<std::string> mismatches;
 };
 
+// Elaborates `variant` without running it, so that its parameters are declared in `reg`
+// (`lnt-sim params`) and checked.
+void declare_parameters(const std::string& variant, config::registry& reg, const lnt_params& p);
+
 // The SystemC variants this build has.
 const std::vector<std::string>& simulated_variants();
 
@@ -46,5 +52,13 @@ const std::vector<std::string>& simulated_variants();
 variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
                         const std::vector<streams::frame>& frames,
                         const std::vector<frame_result>& golden, bool trace);
+
+// The same, with the golden results produced on demand: `golden` is called once the platform
+// is elaborated and every parameter checked, so a configuration error costs no golden run.
+// `progress` (optional) is called with the number of frames done.
+using golden_provider = std::function<const std::vector<frame_result>&()>;
+variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
+                        const std::vector<streams::frame>& frames, const golden_provider& golden,
+                        bool trace, const std::function<void(int)>& progress);
 
 } // namespace lnt::testbench

@@ -4,7 +4,10 @@
 #include "variants/common/pu_context.hpp"
 #include "variants/v1/platform.hpp"
 
+#include "models/common/trace.hpp"
+
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 namespace lnt::variants::v1 {
@@ -68,20 +71,25 @@ class mailbox_end {
         mb_ = &plat.mailbox_between(self, peer, side_, base_);
     }
     void send(uint32_t word) {
+        const sc_core::sc_time start = pu_.now();
         for (;;) {
             if (!(pu_.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_FULL)) break;
             pu_.sync();
             if (mb_->pending(1 - side_) >= mb_->depth()) pu_.wait_event(mb_->space_event(side_));
         }
         pu_.axi_store32(uint32_t(base_ + mailbox::WRITE), word);
+        trace_word("send", word, start);
     }
     uint32_t receive() {
+        const sc_core::sc_time start = pu_.now();
         for (;;) {
             if (!(pu_.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_EMPTY)) break;
             pu_.sync();
             if (mb_->pending(side_) == 0) pu_.wait_event(mb_->data_event(side_));
         }
-        return pu_.axi_load32(uint32_t(base_ + mailbox::READ));
+        const uint32_t word = pu_.axi_load32(uint32_t(base_ + mailbox::READ));
+        trace_word("receive", word, start);
+        return word;
     }
     // Receives a tagged word; a different tag is a protocol error (a firmware bug).
     uint32_t expect(uint32_t tag) {
@@ -94,6 +102,14 @@ class mailbox_end {
     }
 
   private:
+    // A span on the mailbox's track: who sent or received which word, waiting included.
+    void trace_word(const char* what, uint32_t word, const sc_core::sc_time& start) const {
+        if (!models::trace::enabled()) return;
+        char text[48];
+        std::snprintf(text, sizeof text, "%s %s 0x%08x", pu_.basename(), what, word);
+        models::trace::global().add(mb_->name(), text, start, pu_.now());
+    }
+
     microblaze& pu_;
     mailbox* mb_;
     unsigned side_ = 0;

@@ -1,0 +1,90 @@
+#include "report/compare.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace lnt::report {
+namespace {
+
+const nlohmann::json* find_variant(const nlohmann::json& run, const std::string& name) {
+    for (const auto& v : run.at("variants"))
+        if (v.at("variant") == name) return &v;
+    return nullptr;
+}
+
+} // namespace
+
+nlohmann::json read_summary(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const std::string file =
+        fs::is_directory(path, ec) ? (fs::path(path) / "summary.json").string() : path;
+    std::ifstream in(file);
+    if (!in)
+        throw std::runtime_error(file +
+                                 ": cannot be read (expected a run directory or summary.json)");
+    try {
+        nlohmann::json j = nlohmann::json::parse(in);
+        if (!j.contains("variants") || !j["variants"].is_array())
+            throw std::runtime_error("no \"variants\" list");
+        return j;
+    } catch (const std::exception& e) {
+        throw std::runtime_error(file + ": not an lnt-sim summary (" + e.what() + ")");
+    }
+}
+
+comparison compare_summaries(const nlohmann::json& old_run, const nlohmann::json& new_run,
+                             double tolerance_percent) {
+    comparison c;
+    char line[200];
+    std::snprintf(line, sizeof line, "%-8s %-14s %16s %16s %14s %9s\n", "variant", "stage",
+                  "old cycles", "new cycles", "difference", "%");
+    c.table += line;
+    auto row = [&](const std::string& variant, const std::string& stage, const nlohmann::json* o,
+                   const nlohmann::json* n) {
+        if (!o || !n) {
+            ++c.missing;
+            std::snprintf(line, sizeof line, "%-8s %-14s %s\n", variant.c_str(), stage.c_str(),
+                          o ? "only in OLD" : "only in NEW");
+            c.table += line;
+            return;
+        }
+        const double a = o->at("mean_cycles").get<double>(), b = n->at("mean_cycles").get<double>();
+        const double pct = a != 0 ? 100.0 * (b - a) / a : (b != 0 ? INFINITY : 0.0);
+        const bool out = std::fabs(pct) > tolerance_percent;
+        c.beyond += out;
+        std::snprintf(line, sizeof line, "%-8s %-14s %16.1f %16.1f %+14.1f %+8.3f%s\n",
+                      variant.c_str(), stage.c_str(), a, b, b - a, pct,
+                      out ? "  <-- beyond tolerance" : "");
+        c.table += line;
+    };
+    for (const auto& ov : old_run.at("variants")) {
+        const std::string name = ov.at("variant");
+        const nlohmann::json* nv = find_variant(new_run, name);
+        if (!nv) {
+            row(name, "(variant)", &ov, nullptr);
+            continue;
+        }
+        for (int s = 1; s <= 10; ++s) {
+            const std::string key = "S" + std::to_string(s);
+            const bool in_old = ov.at("stages").contains(key),
+                       in_new = nv->at("stages").contains(key);
+            if (!in_old && !in_new) continue;
+            row(name, key, in_old ? &ov.at("stages").at(key) : nullptr,
+                in_new ? &nv->at("stages").at(key) : nullptr);
+        }
+        row(name, "frame latency", &ov.at("frame_latency"), &nv->at("frame_latency"));
+        for (const char* extra : {"processing_latency"})
+            row(name, "processing", ov.contains(extra) ? &ov.at(extra) : nullptr,
+                nv->contains(extra) ? &nv->at(extra) : nullptr);
+    }
+    for (const auto& nv : new_run.at("variants"))
+        if (!find_variant(old_run, nv.at("variant")))
+            row(nv.at("variant"), "(variant)", nullptr, &nv);
+    return c;
+}
+
+} // namespace lnt::report

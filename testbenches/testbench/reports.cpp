@@ -1,0 +1,229 @@
+#include "testbench/reports.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+namespace lnt::testbench {
+namespace {
+
+int stage_number(const std::string& s) {
+    return std::stoi(s.substr(1));
+}
+
+struct stats {
+    uint64_t min = UINT64_MAX, max = 0;
+    double sum = 0;
+    int n = 0;
+    void add(uint64_t v) {
+        min = std::min(min, v);
+        max = std::max(max, v);
+        sum += double(v);
+        ++n;
+    }
+    nlohmann::json to_json(double clock_mhz) const {
+        const double mean = n ? sum / n : 0;
+        return {{"mean_cycles", mean},
+                {"min_cycles", n ? min : 0},
+                {"max_cycles", max},
+                {"mean_us", mean / clock_mhz},
+                {"min_us", (n ? double(min) : 0) / clock_mhz},
+                {"max_us", double(max) / clock_mhz},
+                {"frames", n}};
+    }
+};
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+// When each frame's processing began: its S1's start (the frame may have waited in the ring).
+std::map<int, uint64_t> processing_starts(const variant_run& run) {
+    std::map<int, uint64_t> start;
+    for (const auto& r : run.stages)
+        if (r.stage == "S1")
+            start[r.frame] =
+                start.count(r.frame) ? std::min(start[r.frame], r.start_cycle) : r.start_cycle;
+    return start;
+}
+
+} // namespace
+
+std::vector<variants::stage_record> stage_rows(const variant_run& run) {
+    std::vector<variants::stage_record> rows = run.stages;
+    std::map<std::pair<int, int>, std::vector<const variants::stage_record*>> by_stage;
+    for (const auto& r : run.stages) by_stage[{r.frame, stage_number(r.stage)}].push_back(&r);
+    for (const auto& [key, recs] : by_stage) {
+        if (recs.size() < 2) continue;
+        variants::stage_record all{key.first, recs[0]->stage, "all", UINT64_MAX, 0};
+        for (const auto* r : recs) {
+            all.start_cycle = std::min(all.start_cycle, r->start_cycle);
+            all.end_cycle = std::max(all.end_cycle, r->end_cycle);
+        }
+        rows.push_back(all);
+    }
+    std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+        const int sa = stage_number(a.stage), sb = stage_number(b.stage);
+        if (a.frame != b.frame) return a.frame < b.frame;
+        if (sa != sb) return sa < sb;
+        if ((a.unit == "all") != (b.unit == "all")) return b.unit == "all";
+        return a.unit < b.unit;
+    });
+    return rows;
+}
+
+std::string stages_csv(const variant_run& run) {
+    std::ostringstream os;
+    os << "frame,stage,unit,start_cycle,end_cycle,cycles\n";
+    for (const auto& r : stage_rows(run))
+        os << r.frame << ',' << r.stage << ',' << r.unit << ',' << r.start_cycle << ','
+           << r.end_cycle << ',' << r.end_cycle - r.start_cycle << '\n';
+    return os.str();
+}
+
+std::string frames_csv(const variant_run& run) {
+    std::ostringstream os;
+    os << "frame,written_cycle,start_cycle,mask_cycle,latency_cycles,latency_us,processing_cycles,"
+          "deadline_met,hist_depth,kmeans_iters,horizon,roi_valid,lut_update,lut_addition,"
+          "lut_replacement,lut_discard\n";
+    const double period_cycles = run.frame_period_us * run.clock_mhz;
+    const std::map<int, uint64_t> starts = processing_starts(run);
+    for (const auto& [n, t] : run.timing) {
+        const uint64_t latency = t.mask_cycle - t.written_cycle;
+        const uint64_t start = starts.count(n) ? starts.at(n) : t.written_cycle;
+        os << n << ',' << t.written_cycle << ',' << start << ',' << t.mask_cycle << ',' << latency
+           << ',' << fmt("%.3f", double(latency) / run.clock_mhz) << ',' << t.mask_cycle - start
+           << ',' << (double(latency) <= period_cycles ? "true" : "false") << ',' << t.hist_depth
+           << ',' << t.kmeans_iters << ',' << t.horizon << ',' << (t.roi_valid ? "true" : "false")
+           << ',' << t.lut.updates << ',' << t.lut.additions << ',' << t.lut.replacements << ','
+           << t.lut.discards << '\n';
+    }
+    return os.str();
+}
+
+std::string components_csv(const variant_run& run) {
+    std::ostringstream os;
+    os << "component,stat,value\n";
+    for (const auto& r : run.components)
+        os << r.component << ',' << r.stat << ',' << r.value << '\n';
+    return os.str();
+}
+
+nlohmann::json summary_json(const std::vector<variant_run>& runs) {
+    nlohmann::json out = {{"variants", nlohmann::json::array()}};
+    for (const variant_run& run : runs) {
+        std::map<int, stats> per_stage;
+        std::map<std::pair<int, int>, uint64_t> span; // (frame, stage) -> cycles of its span
+        for (const auto& r : stage_rows(run)) {
+            const std::pair<int, int> key{r.frame, stage_number(r.stage)};
+            // The `all` row comes last for a stage and replaces its unit rows.
+            if (r.unit == "all" || !span.count(key)) span[key] = r.end_cycle - r.start_cycle;
+        }
+        for (const auto& [key, cycles] : span) per_stage[key.second].add(cycles);
+        stats latency, processing;
+        const std::map<int, uint64_t> starts = processing_starts(run);
+        int missed = 0;
+        const double period_cycles = run.frame_period_us * run.clock_mhz;
+        uint64_t first_written = UINT64_MAX, last_mask = 0;
+        for (const auto& [n, t] : run.timing) {
+            const uint64_t l = t.mask_cycle - t.written_cycle;
+            latency.add(l);
+            processing.add(t.mask_cycle - (starts.count(n) ? starts.at(n) : t.written_cycle));
+            missed += double(l) > period_cycles;
+            first_written = std::min(first_written, t.written_cycle);
+            last_mask = std::max(last_mask, t.mask_cycle);
+        }
+        nlohmann::json v = {{"variant", run.variant},
+                            {"clock_mhz", run.clock_mhz},
+                            {"frames", run.frames.size()},
+                            {"frame_period_us", run.frame_period_us},
+                            {"stages", nlohmann::json::object()},
+                            {"frame_latency", latency.to_json(run.clock_mhz)},
+                            {"processing_latency", processing.to_json(run.clock_mhz)},
+                            {"deadline_misses", missed},
+                            {"simulation_wall_s", run.wall_s}};
+        for (const auto& [s, st] : per_stage)
+            v["stages"]["S" + std::to_string(s)] = st.to_json(run.clock_mhz);
+        const double span_s =
+            double(last_mask - std::min(first_written, last_mask)) / (run.clock_mhz * 1e6);
+        v["achieved_fps"] = span_s > 0 ? double(run.frames.size()) / span_s : 0.0;
+        out["variants"].push_back(v);
+    }
+    return out;
+}
+
+std::string summary_table(const nlohmann::json& summary) {
+    std::ostringstream os;
+    const auto& vs = summary["variants"];
+    auto pad = [](std::string s, std::size_t w) {
+        s.resize(std::max(s.size(), w), ' ');
+        return s;
+    };
+    auto cell = [](const nlohmann::json& s) {
+        return fmt("%.1f", s["mean_us"].get<double>()) + " (" +
+               fmt("%.1f", s["min_us"].get<double>()) + "-" +
+               fmt("%.1f", s["max_us"].get<double>()) + ")";
+    };
+    os << pad("stage", 15);
+    for (const auto& v : vs) os << pad(v["variant"].get<std::string>() + " us: mean (min-max)", 36);
+    os << "\n";
+    for (int s = 1; s <= 10; ++s) {
+        const std::string key = "S" + std::to_string(s);
+        os << pad(key, 15);
+        for (const auto& v : vs)
+            os << pad(v["stages"].contains(key) ? cell(v["stages"][key]) : "-", 36);
+        os << "\n";
+    }
+    os << pad("frame latency", 15);
+    for (const auto& v : vs) os << pad(cell(v["frame_latency"]), 36);
+    os << "\n" << pad("processing", 15);
+    for (const auto& v : vs) os << pad(cell(v["processing_latency"]), 36);
+    os << "\n";
+    for (const auto& v : vs)
+        os << v["variant"].get<std::string>() << ": " << v["frames"].get<int>() << " frames, "
+           << fmt("%.2f", v["achieved_fps"].get<double>()) << " fps achieved, "
+           << v["deadline_misses"].get<int>() << " of " << v["frames"].get<int>()
+           << " frames over the " << fmt("%.1f", v["frame_period_us"].get<double>() / 1000)
+           << " ms frame period; simulated in " << fmt("%.2f", v["simulation_wall_s"].get<double>())
+           << " s\n";
+    return os.str();
+}
+
+std::string summary_markdown(const nlohmann::json& summary) {
+    std::ostringstream os;
+    const auto& vs = summary["variants"];
+    os << "# lnt-sim summary\n\nPer-stage latency in µs (mean, min–max over frames); a stage run "
+          "on several units spans from the first start to the last end.\n\n| stage |";
+    for (const auto& v : vs) os << ' ' << v["variant"].get<std::string>() << " |";
+    os << "\n|---|";
+    for (std::size_t i = 0; i < vs.size(); ++i) os << "---|";
+    os << "\n";
+    auto cell = [](const nlohmann::json& s) {
+        return fmt("%.1f", s["mean_us"].get<double>()) + " (" +
+               fmt("%.1f", s["min_us"].get<double>()) + "–" +
+               fmt("%.1f", s["max_us"].get<double>()) + ")";
+    };
+    for (int s = 1; s <= 10; ++s) {
+        const std::string key = "S" + std::to_string(s);
+        os << "| " << key << " |";
+        for (const auto& v : vs)
+            os << ' ' << (v["stages"].contains(key) ? cell(v["stages"][key]) : "–") << " |";
+        os << "\n";
+    }
+    os << "| frame latency (written to mask in DDR) |";
+    for (const auto& v : vs) os << ' ' << cell(v["frame_latency"]) << " |";
+    os << "\n| processing (S1 start to mask in DDR) |";
+    for (const auto& v : vs) os << ' ' << cell(v["processing_latency"]) << " |";
+    os << "\n| achieved fps |";
+    for (const auto& v : vs) os << ' ' << fmt("%.2f", v["achieved_fps"].get<double>()) << " |";
+    os << "\n| deadline misses |";
+    for (const auto& v : vs)
+        os << ' ' << v["deadline_misses"].get<int>() << " / " << v["frames"].get<int>() << " |";
+    os << "\n";
+    return os.str();
+}
+
+} // namespace lnt::testbench
