@@ -70,7 +70,10 @@ options parse(int argc, char** argv) {
     if (argc < 2) throw usage_error("no command given");
     options o;
     o.command = argv[1];
-    if (o.command == "help" || o.command == "--help" || o.command == "-h") return o;
+    if (o.command == "help" || o.command == "--help" || o.command == "-h") {
+        if (argc > 2) throw usage_error("help takes no arguments");
+        return o;
+    }
     if (o.command != "run" && o.command != "bench" && o.command != "params" &&
         o.command != "compare")
         throw usage_error("unknown command '" + o.command + "'");
@@ -256,13 +259,19 @@ nlohmann::json variant_record(const testbench::variant_frame& v, const variants:
             {"latency_cycles", t.mask_cycle - t.written_cycle}};
 }
 
-void write_variant(const options& o, const testbench::variant_run& run) {
+void write_variant(const options& o, const std::vector<streams::frame>& frames,
+                   const testbench::variant_run& run) {
     report::staged_dir out(o.out, run.variant);
     out.make_subdir("masks");
+    if (o.overlay) out.make_subdir("overlay");
     std::ostringstream jsonl;
     for (const testbench::variant_frame& v : run.frames) {
         jsonl << variant_record(v, run.timing.at(v.frame)).dump() << "\n";
         report::write_mask_png(out.path("masks/" + frame_name(v.frame) + ".png"), v.mask);
+        if (o.overlay)
+            report::write_rgb_png(
+                out.path("overlay/" + frame_name(v.frame) + ".png"),
+                report::overlay(frames[std::size_t(v.frame)].image, v.mask, v.horizon));
     }
     report::write_text_atomic(out.path("frames.jsonl"), jsonl.str());
     report::write_text_atomic(out.path("stages.csv"), testbench::stages_csv(run));
@@ -299,7 +308,7 @@ int run(const options& o) {
     }
     golden();
     if (o.variant == "golden" || o.variant == "all") write_golden(o, frames, g);
-    for (const auto& r : runs) write_variant(o, r);
+    for (const auto& r : runs) write_variant(o, frames, r);
 
     double diff = 0, iou = 0, iou_float = 0;
     int with_truth = 0;
@@ -329,7 +338,15 @@ int run(const options& o) {
         report::write_text_atomic(o.out + "/summary.md", testbench::summary_markdown(summary));
         std::printf("\n%s", testbench::summary_table(summary).c_str());
     }
-    std::printf("  output: %s\n", o.out.c_str());
+    if (o.variant == "golden" || o.variant == "all")
+        std::printf("  output: %s/golden (masks/, frames.jsonl%s)\n", o.out.c_str(),
+                    o.overlay ? ", overlay/" : "");
+    for (const auto& r : runs)
+        std::printf(
+            "  output: %s/%s (masks/, frames.jsonl, stages.csv, frames.csv, components.csv%s%s); "
+            "%s/summary.md, summary.json\n",
+            o.out.c_str(), r.variant.c_str(), o.overlay ? ", overlay/" : "",
+            o.trace ? ", trace.json" : "", o.out.c_str());
     int failures = 0;
     for (const auto& r : runs) {
         if (r.mismatches.empty()) {

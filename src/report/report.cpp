@@ -4,7 +4,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -105,13 +108,22 @@ void write_rgb_png(const std::string& path, const rgb_image& f) {
     if (!cv::imwrite(path, bgr)) throw std::runtime_error(path + ": cannot write the image");
 }
 
-staged_dir::staged_dir(const std::string& out_dir, const std::string& name) {
+staged_dir::staged_dir(const std::string& out_dir, const std::string& name) : out_dir_(out_dir) {
     std::error_code ec;
+    created_out_dir_ = !fs::exists(out_dir, ec);
     fs::create_directories(out_dir, ec);
     if (ec || !fs::is_directory(out_dir))
         throw std::runtime_error(out_dir + ": cannot create the output directory");
     final_ = (fs::path(out_dir) / name).string();
-    staging_ = (fs::path(out_dir) / ("." + name + ".partial-" + std::to_string(getpid()))).string();
+    const std::string prefix = "." + name + ".partial-";
+    staging_ = (fs::path(out_dir) / (prefix + std::to_string(getpid()))).string();
+    // Staging directories of runs that were killed: their process is gone.
+    for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
+        const std::string file = entry.path().filename().string();
+        if (file.rfind(prefix, 0) != 0) continue;
+        const long pid = std::strtol(file.c_str() + prefix.size(), nullptr, 10);
+        if (pid > 0 && kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+    }
     fs::remove_all(staging_, ec);
     if (!fs::create_directory(staging_, ec) || ec)
         throw std::runtime_error(out_dir + ": output directory is not writable");
@@ -121,6 +133,8 @@ staged_dir::~staged_dir() {
     if (committed_) return;
     std::error_code ec;
     fs::remove_all(staging_, ec);
+    // A failed run leaves nothing behind, not even the output directory it created.
+    if (created_out_dir_ && fs::is_empty(out_dir_, ec)) fs::remove(out_dir_, ec);
 }
 
 std::string staged_dir::path(const std::string& relative) const {
@@ -139,7 +153,11 @@ void staged_dir::commit() {
     if (fs::exists(final_, ec)) fs::rename(final_, old, ec);
     if (ec) throw std::runtime_error(final_ + ": cannot replace the previous output");
     fs::rename(staging_, final_, ec);
-    if (ec) throw std::runtime_error(final_ + ": cannot move the output into place");
+    if (ec) {
+        std::error_code restore;
+        if (fs::exists(old, restore)) fs::rename(old, final_, restore); // keep the previous output
+        throw std::runtime_error(final_ + ": cannot move the output into place");
+    }
     committed_ = true;
     fs::remove_all(old, ec);
 }

@@ -47,8 +47,10 @@ class staged_dir {
     void commit();
 
   private:
+    std::string out_dir_;
     std::string staging_;
     std::string final_;
+    bool created_out_dir_ = false;
     bool committed_ = false;
 };
 

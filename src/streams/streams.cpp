@@ -75,12 +75,31 @@ cv::Mat check_colour(const cv::Mat& img, const std::string& name) {
     return img;
 }
 
+// libjpeg decodes a truncated JPEG with a warning and grey where data is missing; a complete
+// one ends with the end-of-image marker FF D9 (possibly followed by a little padding).
+bool jpeg_is_truncated(std::ifstream& in) {
+    unsigned char head[2] = {0, 0};
+    in.read(reinterpret_cast<char*>(head), 2);
+    if (!in || head[0] != 0xFF || head[1] != 0xD8) return false; // not a JPEG
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    const std::streamoff tail = std::min<std::streamoff>(size, 1024);
+    std::vector<unsigned char> end(static_cast<std::size_t>(tail));
+    in.seekg(size - tail);
+    in.read(reinterpret_cast<char*>(end.data()), tail);
+    for (std::size_t i = 0; i + 1 < end.size(); ++i)
+        if (end[i] == 0xFF && end[i + 1] == 0xD9) return false;
+    return true;
+}
+
 cv::Mat read_image(const std::string& path) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw stream_error(path + ": no such file");
     if (!fs::is_regular_file(path, ec)) throw stream_error(path + ": not a regular file");
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw stream_error(path + ": cannot be read");
+    if (jpeg_is_truncated(probe))
+        throw stream_error(path + ": truncated JPEG (no end-of-image marker)");
     cv::Mat img;
     try {
         img = cv::imread(path, cv::IMREAD_UNCHANGED);

@@ -147,7 +147,7 @@ void platform::check_configuration() const {
              ": the firmware keeps 15-bit histogram keys (lnt.shift >= 3)");
     if (p_.dec_height() % (subimage_rows * n))
         fail("v1.ps_units = " + std::to_string(n) + ": the " + std::to_string(p_.dec_height()) +
-             " decimated rows do not divide into " + std::to_string(n) + " halves of " +
+             " decimated rows do not divide into " + std::to_string(n) + " parts of " +
              std::to_string(subimage_rows) + "-row sub-images");
     if (p_.width % (strip_cols * n))
         fail("v1.ps_units = " + std::to_string(n) + ": the " + std::to_string(p_.width) +

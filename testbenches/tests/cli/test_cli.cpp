@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -110,15 +111,18 @@ void expect_error(const result& r, const std::vector<std::string>& needles) {
 // The usage text (src/cli/main.cpp); Help checks `help` prints exactly this.
 const std::string& usage_text() {
     static const std::string text = R"(usage:
-  lnt-sim run   [--variant golden] [--input SRC] [--frames N] [--resize] [--overlay]
-                [--truth DIR] [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]... --out DIR
-  lnt-sim bench [--variant golden] [--input SRC] [--frames N] [--resize]
+  lnt-sim run   [--variant golden|v1|all] [--input SRC] [--frames N] [--resize] [--overlay]
+                [--trace] [--truth DIR] [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
+                --out DIR
+  lnt-sim bench [--variant golden|v1] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
-  lnt-sim params [--config FILE] [--set KEY=VALUE]...   list every parameter
+  lnt-sim compare OLD NEW [--tolerance PERCENT]
+  lnt-sim params [--variant golden|v1|all] [--config FILE] [--set KEY=VALUE]...
   lnt-sim help
 
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
+OLD, NEW: run directories (their summary.json) or summary.json files.
 )";
     return text;
 }
@@ -410,9 +414,9 @@ TEST(IoErrors, BadInputOrOutputIsNamed) {
     EXPECT_EQ(read_file(d / "file.txt"), "x");
 }
 
-// Known bug: OpenCV's videoio logs its backends' failures (GStreamer, CAP_IMAGES: about ten
-// lines) on stderr before lnt-sim's own error. Enable once they are silenced.
-TEST(IoErrors, DISABLED_UnopenableVideoErrorIsOneLine) {
+// OpenCV's videoio logs its backends' failures (GStreamer, CAP_IMAGES: about ten lines) unless
+// lnt-sim silences its logging: the user sees lnt-sim's one line only.
+TEST(IoErrors, UnopenableVideoErrorIsOneLine) {
     temp_dir d;
     write_file(d / "bogus.avi", "not a video");
     expect_error(lnt_sim({"bench", "--input", d / "bogus.avi"}),
@@ -466,6 +470,83 @@ TEST(IoErrors, FailedRunKeepsThePreviousOutput) {
     EXPECT_EQ(entries(d.str()), (std::vector<std::string>{"golden", "roi.txt"}));
     EXPECT_EQ(read_file(d / "golden/frames.jsonl"), before);
     EXPECT_EQ(entries(d / "golden/masks"), (std::vector<std::string>{"0000.png", "0001.png"}));
+}
+
+TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
+    temp_dir d;
+    const result r =
+        lnt_sim({"run", "--variant", "all", "--frames", "2", "--trace", "--out", d / "a"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_TRUE(mentions_all(r.out, {"identical to golden on every frame", "S10", "frame latency"}))
+        << r.out;
+    EXPECT_EQ(entries(d / "a"),
+              (std::vector<std::string>{"golden", "summary.json", "summary.md", "v1"}));
+    EXPECT_EQ(entries(d / "a/v1"),
+              (std::vector<std::string>{"components.csv", "frames.csv", "frames.jsonl", "masks",
+                                        "stages.csv", "trace.json"}));
+    // The variant's masks are the golden ones, byte for byte.
+    for (const char* m : {"masks/0000.png", "masks/0001.png"})
+        EXPECT_EQ(read_file(d / (std::string("a/v1/") + m)),
+                  read_file(d / (std::string("a/golden/") + m)))
+            << m;
+    const std::string stages = read_file(d / "a/v1/stages.csv");
+    EXPECT_EQ(stages.substr(0, stages.find('\n')), "frame,stage,unit,start_cycle,end_cycle,cycles");
+    for (const char* row : {"\n0,S1,pu0,", "\n0,S9,all,", "\n1,S10,all,", "\n1,S5,pu1,"})
+        EXPECT_NE(stages.find(row), std::string::npos) << row;
+    const nlohmann::json trace = nlohmann::json::parse(read_file(d / "a/v1/trace.json"));
+    std::set<std::string> tracks;
+    for (const auto& e : trace["traceEvents"])
+        if (e["ph"] == "M") tracks.insert(e["args"]["name"].get<std::string>());
+    for (const char* t :
+         {"v1.pu0", "v1.pu1", "v1.pu2", "v1.cdma", "v1.mb_pu0_pu1", "v1.cdma.m_axi"})
+        EXPECT_EQ(tracks.count(t), 1u) << t;
+
+    // The same run again compares equal; a slower PU0 is flagged, and passes a loose tolerance.
+    ASSERT_EQ(lnt_sim({"run", "--variant", "v1", "--frames", "2", "--out", d / "b"}).code, 0);
+    ASSERT_EQ(lnt_sim({"run", "--variant", "v1", "--frames", "2", "--set", "v1.pu0.pipeline=3",
+                       "--out", d / "c"})
+                  .code,
+              0);
+    result c = lnt_sim({"compare", d / "a", d / "b"});
+    EXPECT_EQ(c.code, 0) << describe(c);
+    c = lnt_sim({"compare", d / "a", d / "c"});
+    EXPECT_EQ(c.code, 1) << describe(c);
+    EXPECT_TRUE(mentions_all(c.out, {"S1 ", "beyond tolerance"})) << c.out;
+    EXPECT_EQ(lnt_sim({"compare", d / "a/summary.json", d / "c", "--tolerance", "1000"}).code, 0);
+    expect_error(lnt_sim({"compare", d / "a", d / "nowhere"}), {d / "nowhere"});
+    expect_usage_error(lnt_sim({"compare", d / "a"}), {"compare needs two runs"});
+}
+
+TEST(Variants, BadVariantConfigurationFailsBeforeSimulating) {
+    temp_dir d;
+    expect_error(lnt_sim({"run", "--variant", "v1", "--frames", "1", "--set",
+                          "v1.ba.size_bytes=2048", "--out", d / "o"}),
+                 {"v1.ba.size_bytes", "3840"});
+    expect_error(lnt_sim({"run", "--variant", "v1", "--frames", "1", "--set", "v1.pu1.pipelin=3",
+                          "--out", d / "o"}),
+                 {"v1.pu1.pipelin"});
+    // The v1 key is unknown to a golden-only run.
+    expect_error(lnt_sim({"run", "--frames", "1", "--set", "v1.pu1.pipeline=3", "--out", d / "o"}),
+                 {"v1.pu1.pipeline"});
+    EXPECT_FALSE(fs::exists(d / "o")) << "a failed run leaves no output directory";
+    const result b = lnt_sim({"bench", "--variant", "v1", "--frames", "2"});
+    ASSERT_EQ(b.code, 0) << describe(b);
+    const nlohmann::json j = nlohmann::json::parse(b.out);
+    EXPECT_EQ(j["variant"], "v1");
+    EXPECT_EQ(j["frames"], 2);
+    EXPECT_GT(j["fps"].get<double>(), 0);
+    const result p = lnt_sim({"params", "--variant", "v1"});
+    EXPECT_TRUE(mentions_all(
+        p.out, {"\nv1.pu0.pipeline = 5", "v1.cdma.burst_beats = 64", "sim.quantum_ns"}))
+        << p.out;
+    expect_usage_error(lnt_sim({"help", "extra"}), {"help takes no arguments"});
+}
+
+TEST(Variants, StagingLeftByAKilledRunIsReclaimed) {
+    temp_dir d;
+    fs::create_directories(d / "o/.golden.partial-999999999/masks"); // no such process
+    ASSERT_EQ(lnt_sim({"run", "--frames", "1", "--out", d / "o"}).code, 0);
+    EXPECT_EQ(entries(d / "o"), (std::vector<std::string>{"golden"}));
 }
 
 } // namespace

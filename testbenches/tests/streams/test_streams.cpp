@@ -286,10 +286,9 @@ TEST(FrameFile, BadFilesAreNamed) {
     PART(file_truncated_png);
 }
 
-// Known bug: libjpeg only warns ("Premature end of JPEG file") on a truncated JPEG and OpenCV
-// returns the image with the missing part filled in grey, so a cut-short frame is processed
-// silently. Enable once read_image() detects it.
-TEST(FrameFile, DISABLED_TruncatedJpegIsAnError) {
+// libjpeg only warns ("Premature end of JPEG file") on a truncated JPEG and OpenCV returns the
+// image with the missing part grey; read_image() checks for the end-of-image marker instead.
+TEST(FrameFile, TruncatedJpegIsAnError) {
     temp_dir d;
     const std::string p = d / "cut.jpg";
     cv::Mat img(480, 640, CV_8UC3);
