@@ -71,7 +71,16 @@ variant_run run_v1(config::registry& reg, const lnt_params& p,
     };
 
     const auto start = std::chrono::steady_clock::now();
-    sc_core::sc_start();
+    try {
+        sc_core::sc_start();
+    } catch (const sc_core::sc_report& r) {
+        // An exception in a firmware thread reaches here wrapped by the kernel (E549): keep the
+        // firmware's own words.
+        std::string msg = r.get_msg();
+        const std::string wrapper = "uncaught exception: ";
+        if (msg.rfind(wrapper, 0) == 0) msg.erase(0, wrapper.size());
+        throw std::runtime_error(msg);
+    }
     run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (run.frames.size() != frames.size())
         throw std::runtime_error("v1: the simulation stopped after " +
