@@ -17,6 +17,7 @@ function(lnt_add_gtest name)
     else()
         target_link_libraries(test_${name} PRIVATE GTest::gtest_main ${T_LIBS})
     endif()
+    target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/tests)
     target_compile_definitions(test_${name} PRIVATE
         LNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         LNT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -1,6 +1,8 @@
 // The lnt-sim command line, run as users run it: the real binary, its exit code, stdout and
 // stderr, and the files it leaves behind. Errors must be one line on stderr starting with
 // "lnt-sim:", naming the input; usage errors exit 2 and print the usage after that line.
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -20,24 +22,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class temp_dir {
-  public:
-    temp_dir() {
-        std::string tmpl = (fs::temp_directory_path() / "lnt_cli_XXXXXX").string();
-        if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-        path_ = tmpl;
-    }
-    ~temp_dir() {
-        std::error_code ec;
-        fs::remove_all(path_, ec);
-    }
-    temp_dir(const temp_dir&) = delete;
-    temp_dir& operator=(const temp_dir&) = delete;
-    std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-    std::string str() const { return path_.string(); }
-
-  private:
-    fs::path path_;
+// Each test's files in a fresh directory named after the suite.
+struct temp_dir : lnt::test::temp_dir {
+    temp_dir() : lnt::test::temp_dir("lnt_cli") {}
 };
 
 std::string read_file(const std::string& path) {

@@ -2,6 +2,8 @@
 // frame (decodes, 8-bit, colour, size), --resize, ROI-validity files and ground truth.
 #include "streams/streams.hpp"
 
+#include "support/temp_dir.hpp"
+
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -20,25 +22,9 @@ using namespace lnt::streams;
 
 namespace {
 
-// A fresh directory per test, removed afterwards even when the test fails.
-class temp_dir {
-  public:
-    temp_dir() {
-        std::string tmpl = (fs::temp_directory_path() / "lnt_streams_XXXXXX").string();
-        if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-        path_ = tmpl;
-    }
-    ~temp_dir() {
-        std::error_code ec;
-        fs::remove_all(path_, ec);
-    }
-    temp_dir(const temp_dir&) = delete;
-    temp_dir& operator=(const temp_dir&) = delete;
-    std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-    const fs::path& path() const { return path_; }
-
-  private:
-    fs::path path_;
+// Each test's files in a fresh directory named after the suite.
+struct temp_dir : lnt::test::temp_dir {
+    temp_dir() : lnt::test::temp_dir("lnt_streams") {}
 };
 
 // OpenCV colours are BGR; the helpers take RGB so the tests read like the frames they check.
