@@ -45,6 +45,7 @@ class camera : public component {
     // Address of frame buffer `k` (buffers are frame_bytes() rounded up to 4 KB apart).
     uint64_t buffer_address(uint64_t k) const { return base_ + k * stride_; }
     uint64_t buffer_for_frame(uint64_t n) const { return buffer_address(n % buffers_); }
+    uint64_t buffers() const { return buffers_; }
     sc_core::sc_time frame_period() const { return period_; }
     // Time from a frame's start until pixel byte `bytes` (exclusive) has been captured.
     sc_core::sc_time capture_time(uint64_t bytes) const;

@@ -210,9 +210,7 @@ void pu0_firmware(platform& plat, microblaze& pu) {
             if (plat.camera.frames_written() <= uint64_t(frame))
                 pu.wait_event(plat.camera.frame_ready_event());
         }
-        const uint64_t ring_slots = uint64_t(plat.camera.params().reg().get_int(
-            plat.camera.params().key("buffers"), 2, 1, 64, "frame buffers in the DDR ring"));
-        if (plat.camera.frames_written() > uint64_t(frame) + ring_slots)
+        if (plat.camera.frames_written() > uint64_t(frame) + plat.camera.buffers())
             throw firmware_error("v1: the camera overwrote frame " + std::to_string(frame) +
                                  " before PU0 read it (the pipeline is slower than the camera; "
                                  "raise v1.camera.buffers or lower v1.camera.fps)");
