@@ -123,6 +123,9 @@ options parse(int argc, char** argv) {
             throw usage_error("unknown option '" + a + "' for '" + o.command + "'");
     }
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
+    if (o.trace && o.variant == "golden")
+        throw usage_error(
+            "--trace records a simulated variant's schedule: use --variant v1 or all");
     if (o.command == "compare" && o.positional.size() != 2)
         throw usage_error("compare needs two runs: OLD NEW");
     const auto& names = known_variants();
@@ -332,21 +335,28 @@ int run(const options& o) {
     if (with_truth)
         std::printf("  IoU vs ground truth (%d frames): integer %.4f, float %.4f\n", with_truth,
                     iou / with_truth, iou_float / with_truth);
-    if (!runs.empty()) {
-        const nlohmann::json summary = testbench::summary_json(runs);
-        report::write_text_atomic(o.out + "/summary.json", summary.dump(1) + "\n");
-        report::write_text_atomic(o.out + "/summary.md", testbench::summary_markdown(summary));
-        std::printf("\n%s", testbench::summary_table(summary).c_str());
-    }
+    // The summary always describes this run (a golden-only run has no timed variant), so an
+    // older variant's summary never outlives the run that replaced the output.
+    nlohmann::json summary = testbench::summary_json(runs);
+    nlohmann::json params = nlohmann::json::object();
+    for (const config::param_info& i : reg.declared()) // what the user set, not what V1 derives
+        if (i.origin == "--set" ||
+            (!o.config_file.empty() && i.origin.rfind(o.config_file + ":", 0) == 0))
+            params[i.key] = i.value_text;
+    summary["run"] = {
+        {"input", desc}, {"frames", frames.size()}, {"variant", o.variant}, {"parameters", params}};
+    report::write_text_atomic(o.out + "/summary.json", summary.dump(1) + "\n");
+    report::write_text_atomic(o.out + "/summary.md", testbench::summary_markdown(summary));
+    if (!runs.empty()) std::printf("\n%s", testbench::summary_table(summary).c_str());
     if (o.variant == "golden" || o.variant == "all")
         std::printf("  output: %s/golden (masks/, frames.jsonl%s)\n", o.out.c_str(),
                     o.overlay ? ", overlay/" : "");
+    std::printf("  output: %s/summary.md, summary.json\n", o.out.c_str());
     for (const auto& r : runs)
         std::printf(
-            "  output: %s/%s (masks/, frames.jsonl, stages.csv, frames.csv, components.csv%s%s); "
-            "%s/summary.md, summary.json\n",
+            "  output: %s/%s (masks/, frames.jsonl, stages.csv, frames.csv, components.csv%s%s)\n",
             o.out.c_str(), r.variant.c_str(), o.overlay ? ", overlay/" : "",
-            o.trace ? ", trace.json" : "", o.out.c_str());
+            o.trace ? ", trace.json" : "");
     int failures = 0;
     for (const auto& r : runs) {
         if (r.mismatches.empty()) {
@@ -411,6 +421,7 @@ int params(const options& o) {
 int compare(const options& o) {
     const report::comparison c = report::compare_summaries(
         report::read_summary(o.positional[0]), report::read_summary(o.positional[1]), o.tolerance);
+    std::fputs(c.notes.c_str(), stdout);
     std::fputs(c.table.c_str(), stdout);
     std::printf("%d stage%s beyond the %.3f%% tolerance, %d present in one run only\n", c.beyond,
                 c.beyond == 1 ? "" : "s", o.tolerance, c.missing);

@@ -9,6 +9,7 @@
 namespace lnt {
 
 __extension__ typedef __int128 i128; // DCMS and the S7/S8 comparison sides need up to 127 bits
+__extension__ typedef unsigned __int128 u128;
 
 std::string to_decimal(i128 v);
 

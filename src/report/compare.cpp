@@ -39,6 +39,23 @@ nlohmann::json read_summary(const std::string& path) {
 comparison compare_summaries(const nlohmann::json& old_run, const nlohmann::json& new_run,
                              double tolerance_percent) {
     comparison c;
+    // Context: a difference in input or parameters explains (or invalidates) the numbers.
+    const nlohmann::json none = nlohmann::json::object();
+    const nlohmann::json& ro = old_run.contains("run") ? old_run["run"] : none;
+    const nlohmann::json& rn = new_run.contains("run") ? new_run["run"] : none;
+    for (const char* key : {"input", "frames"})
+        if (ro.value(key, nlohmann::json()) != rn.value(key, nlohmann::json()))
+            c.notes += std::string("note: ") + key +
+                       " differs: " + ro.value(key, nlohmann::json()).dump() + " vs " +
+                       rn.value(key, nlohmann::json()).dump() + "\n";
+    const nlohmann::json po = ro.value("parameters", none), pn = rn.value("parameters", none);
+    for (const auto& [k, v] : po.items())
+        if (!pn.contains(k) || pn[k] != v)
+            c.notes += "note: parameter " + k + " = " + v.get<std::string>() + " vs " +
+                       (pn.contains(k) ? pn[k].get<std::string>() : "its default") + "\n";
+    for (const auto& [k, v] : pn.items())
+        if (!po.contains(k))
+            c.notes += "note: parameter " + k + " = its default vs " + v.get<std::string>() + "\n";
     char line[200];
     std::snprintf(line, sizeof line, "%-8s %-14s %16s %16s %14s %9s\n", "variant", "stage",
                   "old cycles", "new cycles", "difference", "%");

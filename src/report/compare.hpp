@@ -8,6 +8,7 @@
 namespace lnt::report {
 
 struct comparison {
+    std::string notes; // what differs in how the two runs were made (input, frames, parameters)
     std::string table; // one line per variant and stage: old, new, difference, %
     int beyond = 0;    // stages whose mean differs by more than the tolerance
     int missing = 0;   // variants or stages present in one run only

@@ -87,7 +87,8 @@ std::string stages_csv(const variant_run& run) {
 std::string frames_csv(const variant_run& run) {
     std::ostringstream os;
     os << "frame,written_cycle,start_cycle,mask_cycle,latency_cycles,latency_us,processing_cycles,"
-          "deadline_met,hist_depth,kmeans_iters,horizon,roi_valid,lut_update,lut_addition,"
+          "processing_us,deadline_met,hist_depth,kmeans_iters,horizon,roi_valid,lut_update,lut_"
+          "addition,"
           "lut_replacement,lut_discard\n";
     const double period_cycles = run.frame_period_us * run.clock_mhz;
     const std::map<int, uint64_t> starts = processing_starts(run);
@@ -96,9 +97,10 @@ std::string frames_csv(const variant_run& run) {
         const uint64_t start = starts.count(n) ? starts.at(n) : t.written_cycle;
         os << n << ',' << t.written_cycle << ',' << start << ',' << t.mask_cycle << ',' << latency
            << ',' << fmt("%.3f", double(latency) / run.clock_mhz) << ',' << t.mask_cycle - start
-           << ',' << (double(latency) <= period_cycles ? "true" : "false") << ',' << t.hist_depth
-           << ',' << t.kmeans_iters << ',' << t.horizon << ',' << (t.roi_valid ? "true" : "false")
-           << ',' << t.lut.updates << ',' << t.lut.additions << ',' << t.lut.replacements << ','
+           << ',' << fmt("%.3f", double(t.mask_cycle - start) / run.clock_mhz) << ','
+           << (double(latency) <= period_cycles ? "true" : "false") << ',' << t.hist_depth << ','
+           << t.kmeans_iters << ',' << t.horizon << ',' << (t.roi_valid ? "true" : "false") << ','
+           << t.lut.updates << ',' << t.lut.additions << ',' << t.lut.replacements << ','
            << t.lut.discards << '\n';
     }
     return os.str();

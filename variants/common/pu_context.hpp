@@ -6,11 +6,15 @@
 // instruction. Because those memories are private to the PU (no other master contends on that
 // port), each access costs exactly its instruction's cycles, so the accesses are counted during
 // a kernel and charged when it returns (flush), which is the same local time as charging one
-// by one, at a fraction of the simulation cost. The data are the memory's own bytes (a DMI
-// pointer), so what the kernels compute really flows through the modelled memories.
+// by one, at a fraction of the simulation cost. An access costs its instruction plus whatever
+// the memory's port adds beyond the one cycle the pipeline's memory stage hides (a slower
+// BRAM, or an access wider than the port: `latency_cycles`, `word_bytes`). The data are the
+// memory's own bytes (a DMI pointer), so what the kernels compute really flows through the modelled
+// memories.
 #pragma once
 
 #include "lnt/exec.hpp"
+#include "models/memory/bram.hpp"
 #include "models/memory/memory.hpp"
 #include "models/microblaze/microblaze.hpp"
 
@@ -24,21 +28,29 @@ namespace lnt::variants {
 struct access_counter {
     uint64_t loads = 0;
     uint64_t stores = 0;
+    uint64_t port_cycles = 0; // memory cycles beyond the pipeline's one
 };
 
 // A region of a memory as seen from a PU's LMB: the memory's bytes, bounds-checked.
 class local_region {
   public:
-    local_region(models::memory& mem, uint64_t offset, uint64_t bytes);
+    // A PU's own local memory, or port A of a dual-port buffer on its LMB.
+    local_region(models::lmb_bram& mem, uint64_t offset, uint64_t bytes);
+    local_region(models::dual_port_bram& mem, uint64_t offset, uint64_t bytes);
     unsigned char* bytes() const { return bytes_; }
+    // Extra cycles an access of `width` bytes (1, 2 or 4) costs on this memory's port.
+    uint64_t port_cycles(std::size_t width) const { return extra_[width]; }
     uint64_t size() const { return size_; }
     const std::string& name() const { return name_; }
     [[noreturn]] void out_of_range(uint64_t index, uint64_t width) const;
 
   private:
+    local_region(models::memory& mem, const models::bram_port_timing& port, uint64_t offset,
+                 uint64_t bytes);
     unsigned char* bytes_;
     uint64_t size_;
     std::string name_;
+    uint64_t extra_[5] = {0, 0, 0, 0, 0};
 };
 
 template <class T>
@@ -54,10 +66,12 @@ struct local_view {
     }
     T load(std::size_t i) const {
         ++counter->loads;
+        counter->port_cycles += region->port_cycles(sizeof(T));
         return *at(i);
     }
     void store(std::size_t i, T v) const {
         ++counter->stores;
+        counter->port_cycles += region->port_cycles(sizeof(T));
         *at(i) = v;
     }
 };
@@ -74,6 +88,7 @@ class pu_ctx {
     void flush() {
         if (counter_.loads) pu_.charge(op::load, counter_.loads);
         if (counter_.stores) pu_.charge(op::store, counter_.stores);
+        if (counter_.port_cycles) pu_.charge_cycles(counter_.port_cycles);
         counter_ = {};
     }
     models::microblaze& pu() { return pu_; }

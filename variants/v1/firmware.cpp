@@ -46,12 +46,20 @@ class cdma_driver {
     void wait_idle() {
         for (;;) {
             const uint32_t sr = pu_.axi_load32(uint32_t(cdma_base + cdma::CDMASR));
-            if (sr & (cdma::SR_DMA_INT_ERR | cdma::SR_DMA_SLV_ERR | cdma::SR_DMA_DEC_ERR))
-                throw firmware_error(std::string(pu_.name()) +
-                                     ": CDMA reported an error, CDMASR = " + std::to_string(sr));
+            if (sr & (cdma::SR_DMA_INT_ERR | cdma::SR_DMA_SLV_ERR | cdma::SR_DMA_DEC_ERR)) {
+                char text[160];
+                std::snprintf(text, sizeof text, "%s: the CDMA reported %s%s%s(CDMASR = 0x%08x)",
+                              pu_.name(), sr & cdma::SR_DMA_INT_ERR ? "an internal error " : "",
+                              sr & cdma::SR_DMA_SLV_ERR ? "a slave error " : "",
+                              sr & cdma::SR_DMA_DEC_ERR ? "a decode error " : "", unsigned(sr));
+                throw firmware_error(text);
+            }
             if (sr & cdma::SR_IDLE) break;
             pu_.sync();
-            if (!dma_.idle()) pu_.wait_event(dma_.done_event()); // the IOC interrupt
+            if (!dma_.idle()) { // sleep until the IOC interrupt, then take it
+                pu_.wait_event(dma_.done_event());
+                pu_.charge_cycles(pu_.settings().irq_entry_cycles);
+            }
         }
         completed_ = submitted_;
     }
@@ -75,7 +83,7 @@ class mailbox_end {
         for (;;) {
             if (!(pu_.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_FULL)) break;
             pu_.sync();
-            if (mb_->pending(1 - side_) >= mb_->depth()) pu_.wait_event(mb_->space_event(side_));
+            if (mb_->pending(1 - side_) >= mb_->depth()) wait_interrupt(mb_->space_event(side_));
         }
         pu_.axi_store32(uint32_t(base_ + mailbox::WRITE), word);
         trace_word("send", word, start);
@@ -85,7 +93,7 @@ class mailbox_end {
         for (;;) {
             if (!(pu_.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_EMPTY)) break;
             pu_.sync();
-            if (mb_->pending(side_) == 0) pu_.wait_event(mb_->data_event(side_));
+            if (mb_->pending(side_) == 0) wait_interrupt(mb_->data_event(side_));
         }
         const uint32_t word = pu_.axi_load32(uint32_t(base_ + mailbox::READ));
         trace_word("receive", word, start);
@@ -102,6 +110,11 @@ class mailbox_end {
     }
 
   private:
+    // Sleeps until the mailbox's threshold interrupt (the model's event), then takes it.
+    void wait_interrupt(const sc_core::sc_event& e) {
+        pu_.wait_event(e);
+        pu_.charge_cycles(pu_.settings().irq_entry_cycles);
+    }
     // A span on the mailbox's track: who sent or received which word, waiting included.
     void trace_word(const char* what, uint32_t word, const sc_core::sc_time& start) const {
         if (!models::trace::enabled()) return;
@@ -147,7 +160,7 @@ std::vector<uint32_t> serialize_lut(const std::vector<learned_model>& lut) {
         for (int c = 0; c < 3; ++c) w.push_back(uint32_t(l.mu[c]));
         put64(w, l.w);
         for (int64_t a : l.acms.e) put64(w, a);
-        const unsigned __int128 d = static_cast<unsigned __int128>(l.dcms);
+        const u128 d = static_cast<u128>(l.dcms);
         for (int i = 0; i < 4; ++i) w.push_back(uint32_t(d >> (32 * i)));
         for (int64_t c : l.cms.e) put64(w, c);
     }
@@ -165,7 +178,7 @@ std::vector<learned_model> deserialize_lut(const std::vector<uint32_t>& words, i
         for (int c = 0; c < 3; ++c) l.mu[c] = int32_t(w[1 + c]);
         l.w = get64(w + 4);
         for (int i = 0; i < 6; ++i) l.acms.e[i] = get64(w + 6 + 2 * i);
-        unsigned __int128 d = 0;
+        u128 d = 0;
         for (int i = 3; i >= 0; --i) d = (d << 32) | w[18 + i];
         l.dcms = static_cast<i128>(d);
         for (int i = 0; i < 6; ++i) l.cms.e[i] = get64(w + 22 + 2 * i);
@@ -207,13 +220,16 @@ void pu0_firmware(platform& plat, microblaze& pu) {
         // Frame-ready interrupt from the data acquisition system.
         while (plat.camera.frames_written() <= uint64_t(frame)) {
             pu.sync();
-            if (plat.camera.frames_written() <= uint64_t(frame))
-                pu.wait_event(plat.camera.frame_ready_event());
+            if (plat.camera.frames_written() <= uint64_t(frame)) {
+                pu.wait_event(plat.camera.frame_ready_event()); // the frame-ready interrupt
+                pu.charge_cycles(pu.settings().irq_entry_cycles);
+            }
         }
         if (plat.camera.frames_written() > uint64_t(frame) + plat.camera.buffers())
             throw firmware_error("v1: the camera overwrote frame " + std::to_string(frame) +
-                                 " before PU0 read it (the pipeline is slower than the camera; "
-                                 "raise v1.camera.buffers or lower v1.camera.fps)");
+                                 " before PU0 read it: the pipeline is slower than the camera and "
+                                 "its ring (v1.camera.buffers, at most 64) is full; lower "
+                                 "v1.camera.fps or stream fewer frames");
         const uint64_t src = plat.camera.buffer_for_frame(uint64_t(frame));
         const bool roi_valid = pu.axi_load32(uint32_t(plat.sensor_address(frame))) != 0;
 

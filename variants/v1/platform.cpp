@@ -47,7 +47,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
                         derive(reg, "v1.camera.buffers", std::clamp(frames, 2, 64),
                                "the stream's length, so a slow pipeline does not lose frames"),
                         derive(reg, "v1.camera.base_address", int64_t(frame_ring_base), "v1 map"),
-                        derive(reg, "v1.camera.burst_beats", 64, "v1: whole-line writes"),
+                        derive(reg, "v1.camera.burst_beats", 64, "v1: long bursts (256 B)"),
                         config::scope(reg, "v1.camera"))),
       p_(p), frames_(frames) {
     const config::scope v1(reg, "v1");
@@ -118,6 +118,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
                     slave++, index++);
     }
     if (slave != slave_count(ps_count_)) throw std::logic_error("v1: crossbar slave count");
+    check_elaborated(v1);
     start_firmware();
 }
 
@@ -173,11 +174,47 @@ void platform::check_configuration() const {
         fail("a frame does not fit its 1 MB buffer of the memory map");
 }
 
+void platform::check_elaborated(const config::scope& v1) const {
+    auto fail = [](const std::string& what) { throw config::error("v1: " + what); };
+    // One clock for the PUs: stage cycles of different units are compared and spanned.
+    for (const auto& pu : pus)
+        if (pu->clock_mhz() != pus[0]->clock_mhz())
+            fail(v1.key(pu->basename()) + ".clock_mhz = " + std::to_string(pu->clock_mhz()) +
+                 " differs from " + v1.key("pu0") + ".clock_mhz = " +
+                 std::to_string(pus[0]->clock_mhz()) + ": the PUs share one clock");
+    // Local memories against the layouts of memory_map.hpp.
+    const uint64_t lut_bytes = uint64_t(p_.n) * lut_slot_words * 4;
+    for (std::size_t u = 0; u < pus.size(); ++u) {
+        const uint64_t need = u == 0   ? pu0_vsum + uint64_t(p_.width) * 3 * 2
+                              : u == 1 ? pu1_lut + lut_bytes
+                                       : ps_lut + lut_bytes;
+        if (pus[u]->lmb().size() < need)
+            fail(v1.key(pus[u]->basename()) +
+                 ".lmb.size_bytes = " + std::to_string(pus[u]->lmb().size()) + " cannot hold the " +
+                 std::to_string(need) + " bytes of its firmware's data (memory_map.hpp)");
+    }
+    const uint64_t ddr_need = sensor_base - ddr_base + uint64_t(frames_) * 4;
+    if (ddr.size() < ddr_need)
+        fail("v1.ddr.size_bytes = " + std::to_string(ddr.size()) + " is below the " +
+             std::to_string(ddr_need) + " bytes the memory map uses");
+    if (camera.frame_bytes() != uint64_t(p_.width) * p_.height * 3)
+        fail("v1.camera.width x v1.camera.height must be lnt.width x lnt.height (" +
+             std::to_string(p_.width) + "x" + std::to_string(p_.height) + ")");
+    const unsigned bus = xbar.timing().data_bytes * 8;
+    for (const char* key : {"cdma.data_width_bits", "camera.data_width_bits"}) {
+        const int64_t w = v1.reg().get_int(v1.key(key), 32, 32, 1024, "");
+        if (unsigned(w) != bus)
+            fail(v1.key(key) + " = " + std::to_string(w) +
+                 " differs from v1.xbar.data_width_bits = " + std::to_string(bus) +
+                 " (the model has no width converters)");
+    }
+}
+
 models::mailbox& platform::mailbox_between(int a, int b, unsigned& side_of_a, uint64_t& address) {
     for (std::size_t i = 0; i < mailbox_pairs_.size(); ++i) {
-        const mailbox_pair& m = mailbox_pairs_[i];
-        if ((m.a == a && m.b == b) || (m.a == b && m.b == a)) {
-            side_of_a = m.a == a ? 0 : 1;
+        const mailbox_pair& pair = mailbox_pairs_[i];
+        if ((pair.a == a && pair.b == b) || (pair.a == b && pair.b == a)) {
+            side_of_a = pair.a == a ? 0 : 1;
             address = mailbox_address(unsigned(i), side_of_a);
             return *mailboxes[i];
         }

@@ -78,6 +78,8 @@ class platform : public sc_core::sc_module {
     void make_buffer(ps_buffer& buf, const std::string& name, const config::scope& s,
                      uint64_t default_size, uint64_t needed, unsigned slave, unsigned index);
     void check_configuration() const;
+    // Checks that need the components: clocks, local memory sizes, DDR size, widths.
+    void check_elaborated(const config::scope& v1) const;
     void start_firmware();
 
     lnt_params p_;

@@ -174,7 +174,12 @@ TEST(Run, WritesMasksAndFrameRecords) {
     ASSERT_EQ(r.code, 0) << describe(r);
     EXPECT_EQ(r.err, "") << "stderr is not a terminal: no progress output";
     EXPECT_TRUE(mentions_all(r.out, {"3 frames of synthetic:1", d / "golden"}));
-    EXPECT_EQ(entries(d.str()), std::vector<std::string>{"golden"});
+    EXPECT_EQ(entries(d.str()), (std::vector<std::string>{"golden", "summary.json", "summary.md"}));
+    // A golden-only run's summary times nothing but says what was run.
+    const nlohmann::json summary = nlohmann::json::parse(read_file(d / "summary.json"));
+    EXPECT_TRUE(summary["variants"].empty());
+    EXPECT_EQ(summary["run"]["input"], "synthetic:1");
+    EXPECT_EQ(summary["run"]["frames"], 3);
     EXPECT_EQ(entries(d / "golden"), (std::vector<std::string>{"frames.jsonl", "masks"}));
     EXPECT_EQ(entries(d / "golden/masks"),
               (std::vector<std::string>{"0000.png", "0001.png", "0002.png"}));
@@ -250,7 +255,8 @@ TEST(Run, OverlayRoiValidityAndRerun) {
     // A rerun replaces the output whole: no stale masks or overlay, no backup left over.
     const result again = lnt_sim({"run", "--frames", "1", "--out", d / "out"});
     ASSERT_EQ(again.code, 0) << describe(again);
-    EXPECT_EQ(entries(d / "out"), std::vector<std::string>{"golden"});
+    EXPECT_EQ(entries(d / "out"),
+              (std::vector<std::string>{"golden", "summary.json", "summary.md"}));
     EXPECT_EQ(entries(d / "out/golden/masks"), std::vector<std::string>{"0000.png"});
     EXPECT_FALSE(fs::exists(d / "out/golden/overlay"));
     EXPECT_EQ(read_jsonl(d / "out/golden/frames.jsonl").size(), 1u);
@@ -454,7 +460,8 @@ TEST(IoErrors, FailedRunKeepsThePreviousOutput) {
     // Three frames, two verdicts: the third frame fails after two were written.
     expect_error(lnt_sim({"run", "--frames", "3", "--roi-valid", d / "roi.txt", "--out", d.str()}),
                  {d / "roi.txt", "frame 2"});
-    EXPECT_EQ(entries(d.str()), (std::vector<std::string>{"golden", "roi.txt"}));
+    EXPECT_EQ(entries(d.str()),
+              (std::vector<std::string>{"golden", "roi.txt", "summary.json", "summary.md"}));
     EXPECT_EQ(read_file(d / "golden/frames.jsonl"), before);
     EXPECT_EQ(entries(d / "golden/masks"), (std::vector<std::string>{"0000.png", "0001.png"}));
 }
@@ -533,7 +540,7 @@ TEST(Variants, StagingLeftByAKilledRunIsReclaimed) {
     temp_dir d;
     fs::create_directories(d / "o/.golden.partial-999999999/masks"); // no such process
     ASSERT_EQ(lnt_sim({"run", "--frames", "1", "--out", d / "o"}).code, 0);
-    EXPECT_EQ(entries(d / "o"), (std::vector<std::string>{"golden"}));
+    EXPECT_EQ(entries(d / "o"), (std::vector<std::string>{"golden", "summary.json", "summary.md"}));
 }
 
 } // namespace

@@ -53,8 +53,10 @@ TEST(reports, summary_statistics_and_deadlines) {
     EXPECT_NEAR(v["achieved_fps"].get<double>(), 2 / 2.003e-3, 1e-6);
     const std::string frames = frames_csv(two_frame_run());
     // frame 1 waited from cycle 300 (written) to 300 (S1 start): processing = latency here.
-    EXPECT_NE(frames.find("0,0,0,90000,90000,900.000,90000,true"), std::string::npos) << frames;
-    EXPECT_NE(frames.find("1,300,300,200300,200000,2000.000,200000,false"), std::string::npos)
+    EXPECT_NE(frames.find("0,0,0,90000,90000,900.000,90000,900.000,true"), std::string::npos)
+        << frames;
+    EXPECT_NE(frames.find("1,300,300,200300,200000,2000.000,200000,2000.000,false"),
+              std::string::npos)
         << frames;
     EXPECT_NE(summary_table(s).find("1 of 2 frames over"), std::string::npos);
     EXPECT_NE(summary_markdown(s).find("| S9 | 1.0 (1.0–1.0) |"), std::string::npos)
@@ -71,6 +73,17 @@ TEST(reports, compare_flags_changes_beyond_the_tolerance) {
     EXPECT_EQ(c.beyond, 1) << c.table;
     EXPECT_NE(c.table.find("+0.667"), std::string::npos) << c.table;
     EXPECT_EQ(report::compare_summaries(a, b, 1.0).beyond, 0); // 0.667 % is within 1 %
+    // The context of the runs is noted, not judged.
+    nlohmann::json a_run = a, b_run = b;
+    a_run["run"] = {
+        {"input", "synthetic:1"}, {"frames", 2}, {"parameters", {{"v1.pu0.pipeline", "3"}}}};
+    b_run["run"] = {
+        {"input", "synthetic:2"}, {"frames", 2}, {"parameters", nlohmann::json::object()}};
+    const report::comparison noted = report::compare_summaries(a_run, b_run, 5);
+    EXPECT_NE(noted.notes.find("input differs"), std::string::npos) << noted.notes;
+    EXPECT_NE(noted.notes.find("v1.pu0.pipeline = 3 vs its default"), std::string::npos)
+        << noted.notes;
+    EXPECT_EQ(noted.notes.find("frames differs"), std::string::npos) << noted.notes;
     nlohmann::json missing = b;
     missing["variants"][0]["stages"].erase("S9");
     EXPECT_EQ(report::compare_summaries(a, missing, 5).missing, 1);
