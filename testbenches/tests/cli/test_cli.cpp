@@ -543,4 +543,23 @@ TEST(Variants, StagingLeftByAKilledRunIsReclaimed) {
     EXPECT_EQ(entries(d / "o"), (std::vector<std::string>{"golden", "summary.json", "summary.md"}));
 }
 
+TEST(Variants, PuSideMemoryLatencyIsCharged) {
+    // S3 reads each of the ROI's 8192 pixels' 3 channels once from M (a byte load each): one
+    // more cycle of port latency must cost exactly 8192 * 3 cycles more.
+    temp_dir d;
+    ASSERT_EQ(lnt_sim({"run", "--variant", "v1", "--frames", "1", "--out", d / "a"}).code, 0);
+    ASSERT_EQ(lnt_sim({"run", "--variant", "v1", "--frames", "1", "--set",
+                       "v1.m.a.latency_cycles=2", "--out", d / "b"})
+                  .code,
+              0);
+    auto s3_cycles = [&](const std::string& dir) -> long {
+        std::istringstream csv(read_file(dir + "/v1/stages.csv"));
+        for (std::string line; std::getline(csv, line);)
+            if (line.rfind("0,S3,pu1,", 0) == 0) return std::stol(line.substr(line.rfind(',') + 1));
+        return -1;
+    };
+    ASSERT_GT(s3_cycles(d / "a"), 0);
+    EXPECT_EQ(s3_cycles(d / "b") - s3_cycles(d / "a"), 8192L * 3);
+}
+
 } // namespace
