@@ -252,11 +252,7 @@ nlohmann::json variant_record(const testbench::variant_frame& v, const variants:
             {"hist_depth", t.hist_depth},
             {"kmeans_iters", t.kmeans_iters},
             {"navigable", navigable},
-            {"lut_actions",
-             {{"update", t.lut.updates},
-              {"addition", t.lut.additions},
-              {"replacement", t.lut.replacements},
-              {"discard", t.lut.discards}}},
+            {"lut_actions", report::lut_actions_json(t.lut)},
             {"lut", report::lut_json(v.lut)},
             {"mask_hash", report::mask_hash(v.mask)},
             {"latency_cycles", t.mask_cycle - t.written_cycle}};

@@ -40,6 +40,14 @@ nlohmann::json lut_json(const std::vector<learned_model>& lut) {
     return slots;
 }
 
+nlohmann::json lut_actions_json(const lut_actions& a) {
+    return {{"update", a.updates},
+            {"addition", a.additions},
+            {"replacement", a.replacements},
+            {"discard", a.discards},
+            {"halving", a.halvings}};
+}
+
 nlohmann::json frame_record(const frame_result& r, const std::string& source,
                             const std::optional<frame_quality>& q) {
     auto vec = [](const rgb3& v) { return nlohmann::json{v[0], v[1], v[2]}; };
@@ -61,12 +69,7 @@ nlohmann::json frame_record(const frame_result& r, const std::string& source,
         {"navigable", r.navigable},
         {"pixels_scored", r.work.pixels_scored},
         {"model_tests", r.work.model_tests},
-        {"lut_actions",
-         {{"update", r.work.lut.updates},
-          {"addition", r.work.lut.additions},
-          {"replacement", r.work.lut.replacements},
-          {"discard", r.work.lut.discards},
-          {"halving", r.work.lut.halvings}}},
+        {"lut_actions", lut_actions_json(r.work.lut)},
         {"lut", lut_json(r.lut)},
         {"mask_hash", mask_hash(r.mask)},
     };

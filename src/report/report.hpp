@@ -25,6 +25,7 @@ std::string mask_hash(const mask_image& m);
 nlohmann::json frame_record(const frame_result& r, const std::string& source,
                             const std::optional<frame_quality>& q);
 nlohmann::json lut_json(const std::vector<learned_model>& lut);
+nlohmann::json lut_actions_json(const lut_actions& a);
 
 // Navigable pixels tinted green, the horizon (2h in full resolution) drawn in red.
 rgb_image overlay(const rgb_image& frame, const mask_image& mask, int horizon);

@@ -40,6 +40,13 @@ std::string fmt(const char* f, double v) {
     return b;
 }
 
+// "mean (min<dash>max)" in µs of a stage's statistics; the terminal gets ASCII, Markdown an en
+// dash.
+std::string span_cell(const nlohmann::json& s, const char* dash) {
+    return fmt("%.1f", s["mean_us"].get<double>()) + " (" + fmt("%.1f", s["min_us"].get<double>()) +
+           dash + fmt("%.1f", s["max_us"].get<double>()) + ")";
+}
+
 // When each frame's processing began: its S1's start (the frame may have waited in the ring).
 std::map<int, uint64_t> processing_starts(const variant_run& run) {
     std::map<int, uint64_t> start;
@@ -164,11 +171,7 @@ std::string summary_table(const nlohmann::json& summary) {
         s.resize(std::max(s.size(), w), ' ');
         return s;
     };
-    auto cell = [](const nlohmann::json& s) {
-        return fmt("%.1f", s["mean_us"].get<double>()) + " (" +
-               fmt("%.1f", s["min_us"].get<double>()) + "-" +
-               fmt("%.1f", s["max_us"].get<double>()) + ")";
-    };
+    auto cell = [](const nlohmann::json& s) { return span_cell(s, "-"); };
     os << pad("stage", 15);
     for (const auto& v : vs) os << pad(v["variant"].get<std::string>() + " us: mean (min-max)", 36);
     os << "\n";
@@ -203,11 +206,7 @@ std::string summary_markdown(const nlohmann::json& summary) {
     os << "\n|---|";
     for (std::size_t i = 0; i < vs.size(); ++i) os << "---|";
     os << "\n";
-    auto cell = [](const nlohmann::json& s) {
-        return fmt("%.1f", s["mean_us"].get<double>()) + " (" +
-               fmt("%.1f", s["min_us"].get<double>()) + "–" +
-               fmt("%.1f", s["max_us"].get<double>()) + ")";
-    };
+    auto cell = [](const nlohmann::json& s) { return span_cell(s, "–"); };
     for (int s = 1; s <= 10; ++s) {
         const std::string key = "S" + std::to_string(s);
         os << "| " << key << " |";
