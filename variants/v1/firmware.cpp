@@ -25,6 +25,13 @@ constexpr op_mix mix_segment{6, 0, 0, 1, 0, 0, 1, 0};
 // Serialising one LUT word (mask, shift, or move) and the loop around it.
 constexpr op_mix mix_lut_word{3, 0, 0, 0, 1, 0, 1, 0};
 
+// Sleeps until the interrupt the model signals with `e` (CDMA done, mailbox threshold, frame
+// ready), then pays the interrupt entry.
+void take_interrupt(microblaze& pu, const sc_core::sc_event& e) {
+    pu.wait_event(e);
+    pu.charge_cycles(pu.settings().irq_entry_cycles);
+}
+
 // The CDMA in simple mode, driven through M_AXI_DP: program SA, DA, BTT (PG034 sequence) once
 // the engine is idle; wait by polling CDMASR, sleeping on the completion in between.
 class cdma_driver {
@@ -56,10 +63,7 @@ class cdma_driver {
             }
             if (sr & cdma::SR_IDLE) break;
             pu_.sync();
-            if (!dma_.idle()) { // sleep until the IOC interrupt, then take it
-                pu_.wait_event(dma_.done_event());
-                pu_.charge_cycles(pu_.settings().irq_entry_cycles);
-            }
+            if (!dma_.idle()) take_interrupt(pu_, dma_.done_event()); // IOC
         }
         completed_ = submitted_;
     }
@@ -83,7 +87,8 @@ class mailbox_end {
         for (;;) {
             if (!(pu_.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_FULL)) break;
             pu_.sync();
-            if (mb_->pending(1 - side_) >= mb_->depth()) wait_interrupt(mb_->space_event(side_));
+            if (mb_->pending(1 - side_) >= mb_->depth())
+                take_interrupt(pu_, mb_->space_event(side_));
         }
         pu_.axi_store32(uint32_t(base_ + mailbox::WRITE), word);
         trace_word("send", word, start);
@@ -93,7 +98,7 @@ class mailbox_end {
         for (;;) {
             if (!(pu_.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_EMPTY)) break;
             pu_.sync();
-            if (mb_->pending(side_) == 0) wait_interrupt(mb_->data_event(side_));
+            if (mb_->pending(side_) == 0) take_interrupt(pu_, mb_->data_event(side_));
         }
         const uint32_t word = pu_.axi_load32(uint32_t(base_ + mailbox::READ));
         trace_word("receive", word, start);
@@ -110,11 +115,6 @@ class mailbox_end {
     }
 
   private:
-    // Sleeps until the mailbox's threshold interrupt (the model's event), then takes it.
-    void wait_interrupt(const sc_core::sc_event& e) {
-        pu_.wait_event(e);
-        pu_.charge_cycles(pu_.settings().irq_entry_cycles);
-    }
     // A span on the mailbox's track: who sent or received which word, waiting included.
     void trace_word(const char* what, uint32_t word, const sc_core::sc_time& start) const {
         if (!models::trace::enabled()) return;
@@ -220,10 +220,8 @@ void pu0_firmware(platform& plat, microblaze& pu) {
         // Frame-ready interrupt from the data acquisition system.
         while (plat.camera.frames_written() <= uint64_t(frame)) {
             pu.sync();
-            if (plat.camera.frames_written() <= uint64_t(frame)) {
-                pu.wait_event(plat.camera.frame_ready_event()); // the frame-ready interrupt
-                pu.charge_cycles(pu.settings().irq_entry_cycles);
-            }
+            if (plat.camera.frames_written() <= uint64_t(frame))
+                take_interrupt(pu, plat.camera.frame_ready_event());
         }
         if (plat.camera.frames_written() > uint64_t(frame) + plat.camera.buffers())
             throw firmware_error("v1: the camera overwrote frame " + std::to_string(frame) +
