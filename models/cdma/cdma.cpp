@@ -9,7 +9,8 @@
 namespace lnt::models {
 
 cdma::cdma(const sc_core::sc_module_name& name, const config::scope& params)
-    : component(name, params), regs_(std::string(this->name())) {
+    : component(name, params), regs_(std::string(this->name())),
+      irq_raised_(counter("irq_raised")) {
     burst_beats_ = static_cast<unsigned>(params.get_int(
         "burst_beats", 16, 2, 256,
         "beats per burst (timing-facts: CDMA burst lengths 2-256, DataMover; 16 default)"));
@@ -83,8 +84,11 @@ unsigned cdma::transport_dbg(tlm::tlm_generic_payload& trans) {
 
 void cdma::update_irq() {
     const uint32_t sr = regs_["CDMASR"].value, cr = regs_["CDMACR"].value;
-    irq_.write(((sr & SR_IOC_IRQ) && (cr & CR_IOC_IRQ_EN)) ||
-               ((sr & SR_ERR_IRQ) && (cr & CR_ERR_IRQ_EN)));
+    const bool level =
+        ((sr & SR_IOC_IRQ) && (cr & CR_IOC_IRQ_EN)) || ((sr & SR_ERR_IRQ) && (cr & CR_ERR_IRQ_EN));
+    if (level && !irq_level_) ++irq_raised_;
+    irq_level_ = level;
+    irq_.write(level);
 }
 
 void cdma::raise_error(uint32_t bit) {
@@ -126,7 +130,8 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
     const auto transfer = [&](tlm::tlm_command cmd, burst& b, const sc_core::sc_time& at) {
         sc_core::sc_time end;
         const uint64_t addr = (cmd == tlm::TLM_READ_COMMAND ? src : dst) + b.offset;
-        const auto status = m_axi.try_issue(cmd, addr, staging_.data() + b.offset, b.bytes, at, end);
+        const auto status =
+            m_axi.try_issue(cmd, addr, staging_.data() + b.offset, b.bytes, at, end);
         if (status != tlm::TLM_OK_RESPONSE)
             failed = status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? SR_DMA_DEC_ERR : SR_DMA_SLV_ERR;
         return end;

@@ -4,8 +4,10 @@
 // Registers (AXI-Lite slave "s_axi_lite"): CDMACR 0x00, CDMASR 0x04, SA 0x18, DA 0x20,
 // BTT 0x28; writing BTT starts a transfer. CDMASR: Idle (bit 1), DMAIntErr (4), DMASlvErr (5),
 // DMADecErr (6), IOC_Irq (12), Err_Irq (14); the two Irq bits are write-1-to-clear. CDMACR:
-// Reset (bit 2), IOC_IrqEn (12), Err_IrqEn (14). The interrupt output is high while an Irq bit
-// is set together with its enable.
+// Reset (bit 2), IOC_IrqEn (12), Err_IrqEn (14). IOC_Irq is set at every completion and Err_Irq
+// at every error whatever the enables; the interrupt output is the level
+// (IOC_Irq & IOC_IrqEn) | (Err_Irq & Err_IrqEn), so enabling with a bit already set raises it
+// and W1C or disabling drops it. Its rising edges are counted (`irq_raised`).
 //
 // Errors, as the IP reports them: BTT = 0 sets DMAIntErr (PG034, BTT register). Writing SA,
 // DA or BTT while busy is undefined in PG034; here the write is ignored and DMAIntErr is set,
@@ -26,8 +28,8 @@
 #include "models/common/register_bank.hpp"
 
 #include <systemc>
-#include <vector>
 #include <tlm_utils/simple_target_socket.h>
+#include <vector>
 
 namespace lnt::models {
 
@@ -60,6 +62,8 @@ class cdma : public component {
 
     // Interrupt output (level). Wait on irq().posedge_event() after timeline::sync().
     const sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>& irq() const { return irq_; }
+    // The same, to bind an interrupt controller's input.
+    sc_core::sc_signal_in_if<bool>& irq() { return irq_; }
     // Notified when a transfer ends (done or error), at its end time.
     const sc_core::sc_event& done_event() const { return done_; }
     bool idle() const { return (regs_["CDMASR"].value & SR_IDLE) != 0; }
@@ -79,7 +83,9 @@ class cdma : public component {
     uint64_t setup_cycles_;
     uint64_t lite_cycles_;
     bool abort_ = false;
-    sc_core::sc_time access_time_; // absolute time of the register access being served
+    bool irq_level_ = false;
+    uint64_t& irq_raised_;               // rising edges of the interrupt output
+    sc_core::sc_time access_time_;       // absolute time of the register access being served
     std::vector<unsigned char> staging_; // data of the copy in flight
     sc_core::sc_event start_;
     sc_core::sc_event done_;

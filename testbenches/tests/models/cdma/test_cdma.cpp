@@ -203,3 +203,42 @@ TEST(cdma, unmapped_source_is_a_decode_error) {
     EXPECT_TRUE(s.dma->irq().read());
     EXPECT_EQ(s.dma->stat("bytes_copied"), 0u);
 }
+
+// The interrupt output is exactly (IOC_Irq & IOC_IrqEn) | (Err_Irq & Err_IrqEn): a completion
+// or an error without its enable sets the SR bit only; enabling afterwards raises the line,
+// W1C or disabling drops it. Each rise is counted.
+TEST(cdma, interrupt_line_follows_status_bits_and_enables) {
+    bench s;
+    std::vector<std::pair<uint32_t, bool>> steps; // SR and the line after each step
+    s.cpu0->program = [&](cpu& c) {
+        const auto step = [&] {
+            c.port.time().sync();
+            sc_core::wait(sc_core::SC_ZERO_TIME); // the line updates a delta after the write
+            steps.emplace_back(c.rd(regs + cdma::CDMASR) & (cdma::SR_IOC_IRQ | cdma::SR_ERR_IRQ),
+                               s.dma->irq().read());
+        };
+        start_copy(s, c, src, dst, 64, 0); // no enables
+        c.port.time().sync();
+        sc_core::wait(s.dma->done_event());
+        step(); // IOC set, line low
+        c.wr(regs + cdma::CDMACR, cdma::CR_IOC_IRQ_EN);
+        step(); // enabled: line high
+        c.wr(regs + cdma::CDMASR, cdma::SR_IOC_IRQ);
+        step(); // W1C: low
+        c.wr(regs + cdma::CDMACR, cdma::CR_ERR_IRQ_EN);
+        c.wr(regs + cdma::BTT, 0); // DMAIntErr
+        step();                    // Err_Irq with its enable: high
+        c.wr(regs + cdma::CDMACR, 0);
+        step(); // disabled: low, bit kept
+        c.wr(regs + cdma::CDMACR, cdma::CR_ERR_IRQ_EN);
+        step(); // re-enabled: high
+        c.wr(regs + cdma::CDMASR, cdma::SR_ERR_IRQ);
+        step(); // W1C: low
+    };
+    sc_core::sc_start();
+    const uint32_t ioc = cdma::SR_IOC_IRQ, err = cdma::SR_ERR_IRQ;
+    const std::vector<std::pair<uint32_t, bool>> want = {
+        {ioc, false}, {ioc, true}, {0, false}, {err, true}, {err, false}, {err, true}, {0, false}};
+    EXPECT_EQ(steps, want);
+    EXPECT_EQ(s.dma->stat("irq_raised"), 3u);
+}
