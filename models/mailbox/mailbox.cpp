@@ -10,6 +10,8 @@ mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& param
         "lite_cycles", 2, 0, 100,
         "register access time in the AXI-Lite slave (estimate; with the crossbar this gives "
         "timing-facts' 6-9 cycles an access)"));
+    // Listed in components.csv even when they stay 0.
+    for (const char* c : {"words", "write_full_errors", "read_empty_errors"}) counter(c);
     for (unsigned i = 0; i < 2; ++i) {
         const std::string side = "s" + std::to_string(i);
         auto& bank =
@@ -24,6 +26,8 @@ mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& param
                     ++counter("write_full_errors");
                 } else {
                     send.push_back(v);
+                    uint64_t& high = *max_level_[i];
+                    if (send.size() > high) high = send.size();
                     data_[1 - i].notify(sc_core::SC_ZERO_TIME);
                     ++counter("words");
                 }
@@ -74,6 +78,8 @@ mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& param
         sockets_[i]->register_b_transport(this, &mailbox::b_transport, static_cast<int>(i));
         irq_[i] = std::make_unique<sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>>(
             (side + "_irq").c_str());
+        irq_raised_[i] = &counter(side + ".irq_raised");
+        max_level_[i] = &counter(side + "_to_s" + std::to_string(1 - i) + ".max_level");
         last_status_[i] = status(i);
     }
 }
@@ -94,7 +100,10 @@ void mailbox::update(unsigned i) {
     last_status_[i] = now;
     if (rising & STATUS_STA) bank["IS"].value |= INT_STA;
     if (rising & STATUS_RTA) bank["IS"].value |= INT_RTA;
-    irq_[i]->write((bank["IS"].value & bank["IE"].value) != 0);
+    const bool level = (bank["IS"].value & bank["IE"].value) != 0;
+    if (level && !irq_level_[i]) ++*irq_raised_[i];
+    irq_level_[i] = level;
+    irq_[i]->write(level);
 }
 
 void mailbox::b_transport(int side, tlm::tlm_generic_payload& trans, sc_core::sc_time& delay) {

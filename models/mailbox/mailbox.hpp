@@ -11,6 +11,16 @@
 // Nothing blocks in the mailbox: reading empty returns 0 and sets ERROR, writing full drops
 // the word and sets ERROR, as the IP does. Software waits by polling STATUS or on the
 // interrupt; data_event()/space_event() let a HAL wait without polling.
+//
+// IS bits are set when their condition arises (STATUS.STA or RTA going from clear to set), so a
+// firmware that sleeps on the interrupt acknowledges IS first, then checks STATUS, and sleeps
+// only if the condition does not hold: a condition arising after the check is latched in IS and
+// the line is already high. To sleep until a word arrives: RIT = 0, IE.RTA. To sleep until
+// there is room to send: SIT = depth - 1, IE.STA.
+//
+// Statistics: words, write_full_errors, read_empty_errors, s<i>.irq_raised (rises of side i's
+// line), s<i>_to_s<j>.max_level (most words the FIFO from side i ever held: whether `depth`
+// ever mattered).
 #pragma once
 
 #include "models/common/component.hpp"
@@ -56,6 +66,8 @@ class mailbox : public component {
     const sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>& irq(unsigned i) const {
         return *irq_[i];
     }
+    // The same, to bind an interrupt controller's input.
+    sc_core::sc_signal_in_if<bool>& irq(unsigned i) { return *irq_[i]; }
     // Notified when side `i` gets a word to read / room to write.
     const sc_core::sc_event& data_event(unsigned i) const { return data_[i]; }
     const sc_core::sc_event& space_event(unsigned i) const { return space_[i]; }
@@ -79,6 +91,9 @@ class mailbox : public component {
     std::unique_ptr<socket_type> sockets_[2];
     std::unique_ptr<sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>> irq_[2];
     uint32_t last_status_[2] = {0, 0};
+    bool irq_level_[2] = {false, false};
+    uint64_t* irq_raised_[2] = {nullptr, nullptr}; // rises of side i's interrupt output
+    uint64_t* max_level_[2] = {nullptr, nullptr};  // most words fifo_[i] ever held
     sc_core::sc_event data_[2], space_[2];
 };
 
