@@ -37,7 +37,7 @@ axi_interconnect::axi_interconnect(const sc_core::sc_module_name& name, const co
 
     for (unsigned i = 0; i < masters; ++i) {
         const std::string n = "m" + std::to_string(i);
-        masters_.push_back({std::make_unique<target_socket_type>(n.c_str()), n});
+        masters_.push_back({std::make_unique<target_socket_type>(n.c_str()), n, {}});
         auto& s = *masters_.back().socket;
         const int id = static_cast<int>(i);
         s.register_b_transport(this, &axi_interconnect::b_transport, id);

@@ -48,8 +48,10 @@ struct bench {
     std::unique_ptr<axi_bram> bram;
     std::unique_ptr<ddr> dram;
 
-    explicit bench(unsigned n, const std::string& arbitration = "round_robin") {
+    explicit bench(unsigned n, const std::string& arbitration = "round_robin",
+                   int arbitration_cycles = 2) {
         reg.set("xbar.arbitration", arbitration, "test");
+        reg.set("xbar.arbitration_cycles", std::to_string(arbitration_cycles), "test");
         xbar = std::make_unique<axi_interconnect>("xbar", config::scope(reg, "xbar"), n, 2);
         bram = std::make_unique<axi_bram>("m", config::scope(reg, "m"));
         dram = std::make_unique<ddr>("ddr", config::scope(reg, "ddr"));
@@ -201,3 +203,22 @@ TEST(axi, overlapping_map_rejected) {
         EXPECT_NE(std::string(e.what()).find("overlaps 'a'"), std::string::npos) << e.what();
     }
 }
+
+// arbitration_cycles are the bubbles between two grants on one slave port: the second of two
+// simultaneous masters waits beats + arbitration_cycles, and (once the bubbles outlast the
+// BRAM's own occupancy) completes that much later.
+class arbitration_bubbles : public ::testing::TestWithParam<int> {};
+TEST_P(arbitration_bubbles, delay_the_second_master_by_exactly_the_parameter) {
+    bench b(2, "round_robin", GetParam());
+    b.masters[0]->jobs = {{0, bram_base, 64}};
+    b.masters[1]->jobs = {{0, bram_base + 64, 64}};
+    sc_core::sc_start();
+    const auto arb = static_cast<uint64_t>(GetParam());
+    const auto& t = b.xbar->timing();
+    ASSERT_EQ(t.arbitration_cycles, arb);
+    const uint64_t mem = b.bram->timing().cycles(64);
+    EXPECT_EQ(b.xbar->stat("cpu1.wait_cycles"), 16 + arb);
+    const uint64_t at_bram = std::max(16 + arb + t.addr_cycles, t.addr_cycles + mem);
+    EXPECT_EQ(b.at(1, 0), at_bram + mem + t.r_cycles);
+}
+INSTANTIATE_TEST_SUITE_P(axi, arbitration_bubbles, ::testing::Values(0, 2, 5, 9));
