@@ -46,12 +46,24 @@ dual_port_bram::dual_port_bram(const sc_core::sc_module_name& name, const config
         "latency_cycles", 1, 1, 16,
         "port A (custom unit) cycles to the first word (architecture.md: 1 cycle from a custom "
         "unit's port)"));
-    timing_[0].word_bytes = static_cast<unsigned>(
-        a.get_int("word_bytes", 4, 1, 64, "port A width in bytes (estimate: 32-bit port)"));
+    timing_[0].word_bytes = static_cast<unsigned>(a.get_int(
+        "word_bytes", 4, 1, 4,
+        "port A width in bytes: 1, 2 or 4 (estimate: 32-bit port; the units on port A access "
+        "at most 32 bits, so a wider port would change nothing)"));
+    if (timing_[0].word_bytes == 3)
+        throw config::error(a.key("word_bytes") + " = 3: a BRAM port is 1, 2 or 4 bytes wide");
     timing_[1].latency_cycles = static_cast<uint64_t>(
         b.get_int("latency_cycles", 2, 1, 16,
                   "port B (AXI BRAM controller) cycles to the first word (timing-facts: PG078 2-3 "
                   "cycles, estimate)"));
+}
+
+void check_unit_clock(const memory& mem, const component& unit) {
+    if (mem.clock_mhz() == unit.clock_mhz()) return;
+    throw config::error(mem.params().key("clock_mhz") + " = " + std::to_string(mem.clock_mhz()) +
+                        " differs from " + unit.params().key("clock_mhz") + " = " +
+                        std::to_string(unit.clock_mhz()) + ": " + mem.name() +
+                        " sits on the local bus of " + unit.name() + ", which clocks it");
 }
 
 uint64_t dual_port_bram::access_cycles(unsigned p, tlm::tlm_command, uint64_t, unsigned len) {

@@ -16,6 +16,12 @@ struct bram_port_timing {
     uint64_t cycles(unsigned len) const;
 };
 
+// An LMB BRAM (and port A of a dual-port buffer on a PU's LMB or a custom unit's port) runs on
+// the clock of the unit it serves (LMB_Clk is the processor's clock), and that unit charges
+// its accesses in its own cycles (`bram_port_timing`). Call before simulation: a different
+// `clock_mhz` is an error naming both parameters.
+void check_unit_clock(const memory& mem, const component& unit);
+
 class lmb_bram : public memory {
   public:
     // Parameters: size_bytes (64 KB), latency_cycles (1, PG112). Port: "socket". Grants DMI.
@@ -49,9 +55,9 @@ class axi_bram : public memory {
 class dual_port_bram : public memory {
   public:
     // Parameters: size_bytes (32 KB), a.latency_cycles (1), b.latency_cycles (2, the AXI BRAM
-    // controller, PG078 estimate), a.word_bytes (4). Ports "port_a" (custom unit, grants DMI)
-    // and "port_b" (AXI); each port has its own reservation, as the two BRAM ports are
-    // independent.
+    // controller, PG078 estimate), a.word_bytes (1, 2 or 4; default 4). Ports "port_a" (custom
+    // unit, grants DMI) and "port_b" (AXI); each port has its own reservation, as the two BRAM
+    // ports are independent.
     dual_port_bram(const sc_core::sc_module_name& name, const config::scope& params);
     socket_type& port_a() { return port(0); }
     socket_type& port_b() { return port(1); }

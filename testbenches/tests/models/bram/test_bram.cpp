@@ -122,3 +122,55 @@ TEST(lmb_bram, dmi_gives_same_data_and_latency) {
     EXPECT_EQ(end, mem.cycles(200 * mem.timing().latency_cycles));
     EXPECT_EQ(mem.stat("transactions"), 0u); // DMI bypasses the transport path
 }
+
+// Port A's width: a 32-bit access takes 4 / word_bytes words, one cycle each after the first.
+class port_a_width : public ::testing::TestWithParam<int> {};
+TEST_P(port_a_width, a_32_bit_access_costs_one_cycle_per_port_word) {
+    const auto wb = static_cast<uint64_t>(GetParam());
+    config::registry reg;
+    reg.set("ma.a.word_bytes", std::to_string(wb), "test");
+    dual_port_bram mem("ma", config::scope(reg, "ma"));
+    const uint64_t a = mem.timing(0).latency_cycles;
+    uint32_t v = 7;
+    const auto r = call(mem.port_a(), TLM_WRITE_COMMAND, 0x20, &v, 4);
+    EXPECT_EQ(r.delay, mem.cycles(a + 4 / wb - 1));
+    EXPECT_EQ(mem.timing(0).cycles(4), a + 4 / wb - 1); // what a PU's local view charges
+    EXPECT_EQ(mem.timing(0).cycles(1), a);
+}
+INSTANTIATE_TEST_SUITE_P(dual_port_bram, port_a_width, ::testing::Values(1, 2, 4));
+
+TEST(dual_port_bram, port_a_width_other_than_1_2_4_is_an_error_naming_it) {
+    for (const char* bad : {"3", "8"}) {
+        config::registry reg;
+        reg.set("mb.a.word_bytes", bad, "test");
+        try {
+            dual_port_bram mem("mb", config::scope(reg, "mb"));
+            ADD_FAILURE() << "word_bytes " << bad << " accepted";
+        } catch (const config::error& e) {
+            EXPECT_NE(std::string(e.what()).find("mb.a.word_bytes"), std::string::npos) << e.what();
+        }
+    }
+}
+
+// The memory times its own TLM accesses in its clock; on a unit's local bus that clock must be
+// the unit's, which check_unit_clock enforces naming both parameters.
+TEST(lmb_bram, clock_times_tlm_accesses_and_must_match_its_unit) {
+    config::registry reg;
+    reg.set("lmb.clock_mhz", "50", "test");
+    lmb_bram mem("lmb", config::scope(reg, "lmb"));
+    uint32_t v = 0;
+    EXPECT_EQ(call(mem.socket(), TLM_READ_COMMAND, 0, &v, 4).delay,
+              sc_core::sc_time(20, sc_core::SC_NS));   // 1 cycle at 50 MHz
+    lmb_bram unit("unit", config::scope(reg, "unit")); // any component at 100 MHz
+    try {
+        check_unit_clock(mem, unit);
+        ADD_FAILURE() << "clock mismatch accepted";
+    } catch (const config::error& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("lmb.clock_mhz"), std::string::npos) << m;
+        EXPECT_NE(m.find("unit.clock_mhz"), std::string::npos) << m;
+    }
+    reg.set("lmb2.clock_mhz", "100", "test");
+    lmb_bram same("lmb2", config::scope(reg, "lmb2"));
+    check_unit_clock(same, unit);
+}
