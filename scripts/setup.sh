@@ -9,6 +9,7 @@ packages=(
     libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
     libgtest-dev libbenchmark-dev
     nlohmann-json3-dev
+    yosys verilator
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -293,19 +293,23 @@ int run(const options& o) {
     if (sims.size() > 1)
         throw std::runtime_error("one SystemC variant per run for now (" +
                                  std::to_string(sims.size()) + " requested)");
-    golden_run g;
-    bool golden_done = false;
-    auto golden = [&]() -> const std::vector<frame_result>& {
-        if (!golden_done) g = run_golden(p, frames), golden_done = true;
-        return g.results;
-    };
     std::vector<testbench::variant_run> runs;
     for (const std::string& v : sims) {
         progress_line progress(v, frames.size());
-        runs.push_back(
-            testbench::run_variant(v, reg, p, frames, golden, o.trace, std::ref(progress)));
+        std::size_t next = 0;
+        testbench::run_options ro;
+        ro.trace = o.trace;
+        ro.progress = std::ref(progress);
+        runs.push_back(testbench::run_variant(
+            v, reg, p,
+            [&](streams::frame& f) {
+                if (next == frames.size()) return false;
+                f = frames[next++];
+                return true;
+            },
+            ro));
     }
-    golden();
+    const golden_run g = run_golden(p, frames);
     if (o.variant == "golden" || o.variant == "all") write_golden(o, frames, g);
     for (const auto& r : runs) write_variant(o, frames, r);
 
@@ -383,15 +387,7 @@ int bench(const options& o) {
             navigable += model.process(f.image, f.roi_valid).navigable;
         secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     } else {
-        std::vector<frame_result> golden;
-        auto provide = [&]() -> const std::vector<frame_result>& {
-            golden_model model(p);
-            for (const streams::frame& f : frames)
-                golden.push_back(model.process(f.image, f.roi_valid));
-            return golden;
-        };
-        const testbench::variant_run r =
-            testbench::run_variant(o.variant, reg, p, frames, provide, false, {});
+        const testbench::variant_run r = testbench::run_variant(o.variant, reg, p, frames, false);
         if (!r.mismatches.empty())
             throw std::runtime_error(o.variant + " differs from golden at " + r.mismatches.front());
         secs = r.wall_s; // the simulation alone

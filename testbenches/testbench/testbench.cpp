@@ -2,72 +2,187 @@
 
 #include "models/common/initiator.hpp"
 #include "models/common/trace.hpp"
-#include "variants/v1/firmware.hpp"
-#include "variants/v1/platform.hpp"
+#include "variants/common/variant.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <map>
 #include <stdexcept>
 
 namespace lnt::testbench {
 namespace {
 
-std::string describe_difference(const frame_result& g, const variant_frame& v) {
-    std::string what;
-    if (g.mask.px != v.mask.px) {
-        std::size_t n = 0;
-        for (std::size_t i = 0; i < g.mask.px.size(); ++i) n += g.mask.px[i] != v.mask.px[i];
-        what += " mask (" + std::to_string(n) + " pixels)";
-    }
-    if (g.lut != v.lut) what += " LUT";
-    if (g.horizon != v.horizon)
-        what += " horizon (" + std::to_string(v.horizon) + ", golden " + std::to_string(g.horizon) +
-                ")";
-    return what;
+std::string hex(uint64_t v) {
+    char b[24];
+    std::snprintf(b, sizeof b, "0x%llx", static_cast<unsigned long long>(v));
+    return b;
 }
 
-variant_run run_v1(config::registry& reg, const lnt_params& p,
-                   const std::vector<streams::frame>& frames, const golden_provider& golden_of,
-                   const std::function<void(int)>& progress) {
-    using namespace variants::v1;
+// The first element where `got` differs from `want`, named by stage, memory and address.
+template <class T, class U>
+std::string first_difference(const char* stage, const char* what,
+                             const variants::observed<std::vector<T>>& got,
+                             const std::vector<U>& want) {
+    const std::size_t n = std::min(got.value.size(), want.size());
+    for (std::size_t i = 0; i < n; ++i)
+        if (int64_t(got.value[i]) != int64_t(want[i]))
+            return std::string(stage) + ": " + what + " element " + std::to_string(i) + " at " +
+                   got.memory + " " + hex(got.address + i * got.element_bytes) + " is " +
+                   std::to_string(int64_t(got.value[i])) + ", golden " +
+                   std::to_string(int64_t(want[i]));
+    if (got.value.size() != want.size())
+        return std::string(stage) + ": " + what + " has " + std::to_string(got.value.size()) +
+               " elements at " + got.memory + " " + hex(got.address) + ", golden " +
+               std::to_string(want.size());
+    return {};
+}
+
+std::string lut_difference(const char* stage, const char* what,
+                           const variants::observed<std::vector<learned_model>>& got,
+                           const std::vector<learned_model>& want) {
+    for (std::size_t s = 0; s < std::min(got.value.size(), want.size()); ++s)
+        if (!(got.value[s] == want[s]))
+            return std::string(stage) + ": " + what + " slot " + std::to_string(s) + " at " +
+                   got.memory + " " + hex(got.address + s * got.element_bytes) +
+                   " differs from golden";
+    return {};
+}
+
+// What moved through the memories against golden, in pipeline order; empty when identical.
+std::string check_frame(const frame_result& g, const variants::frame_observation& o,
+                        uint32_t depth) {
+    std::string d = first_difference("S1", "decimated frame", o.decimated, g.decimated.px);
+    if (d.empty() && g.roi_valid && depth != g.hist.depth)
+        d = "S2: histogram depth " + std::to_string(depth) + ", golden " +
+            std::to_string(g.hist.depth) + " (" + o.hist_keys.memory + ")";
+    if (d.empty() && g.roi_valid)
+        d = first_difference("S2", "histogram key", o.hist_keys, g.hist.keys);
+    if (d.empty() && g.roi_valid)
+        d = first_difference("S2", "histogram count", o.hist_counts, g.hist.counts);
+    if (d.empty() && g.roi_valid)
+        d = first_difference(
+            "S3", "ROI mean/variance", o.roi_stats,
+            std::vector<int32_t>{g.mu[0], g.mu[1], g.mu[2], g.var[0], g.var[1], g.var[2]});
+    if (d.empty())
+        d = first_difference("S3", "mu'/sigma'^2", o.shifted_stats,
+                             std::vector<int32_t>{g.mu_shifted[0], g.mu_shifted[1], g.mu_shifted[2],
+                                                  g.var_shifted[0], g.var_shifted[1],
+                                                  g.var_shifted[2]});
+    if (d.empty()) d = lut_difference("S8", "LUT", o.lut, g.lut);
+    for (std::size_t i = 0; d.empty() && i < o.lut_received.size(); ++i)
+        d = lut_difference("S8", ("LUT received by scoring unit " + std::to_string(i)).c_str(),
+                           o.lut_received[i], g.lut);
+    if (d.empty() && !g.row_sums.empty())
+        d = first_difference("S9", "row sum", o.row_sums, g.row_sums);
+    if (d.empty() && o.horizon_at_pu0.value != g.horizon)
+        d = "S9: horizon as PU0 received it at " + o.horizon_at_pu0.memory + " " +
+            hex(o.horizon_at_pu0.address) + " is " + std::to_string(o.horizon_at_pu0.value) +
+            ", golden " + std::to_string(g.horizon);
+    if (d.empty()) {
+        d = first_difference("S10", "mask byte", o.mask, g.mask.px);
+        if (!d.empty()) {
+            std::size_t n = 0;
+            for (std::size_t i = 0; i < g.mask.px.size(); ++i) n += g.mask.px[i] != o.mask.value[i];
+            d += " (" + std::to_string(n) + " pixels differ)";
+        }
+    }
+    return d;
+}
+
+// Elaborates `name` through the registry (one per process: SystemC elaborates once).
+std::unique_ptr<variants::variant> elaborate(const std::string& name, config::registry& reg,
+                                             const lnt_params& p) {
+    const variants::variant_entry* e = variants::find_variant(name);
+    if (!e) throw config::error("unknown variant '" + name + "'");
     models::apply_global_quantum(reg);
-    platform plat("v1", reg, p, int(frames.size()));
-    reg.check_all_used(); // before anything runs: a typo in a v1.* key is an error here
-    const std::vector<frame_result>& golden = golden_of();
-    if (golden.size() != frames.size())
-        throw std::invalid_argument("run_variant: golden results do not match the frames");
+    std::unique_ptr<variants::variant> v = e->build(reg, p);
+    reg.check_all_used(); // before anything runs: a typo in a variant's key is an error here
+    return v;
+}
+
+} // namespace
+
+void declare_parameters(const std::string& variant, config::registry& reg, const lnt_params& p) {
+    elaborate(variant, reg, p);
+}
+
+const std::vector<std::string>& simulated_variants() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const variants::variant_entry& e : variants::registry()) n.push_back(e.name);
+        return n;
+    }();
+    return names;
+}
+
+variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
+                        const frame_provider& next, const run_options& options) {
+    // A SystemC warning means the model is in doubt: stop rather than report numbers.
+    sc_core::sc_report_handler::set_actions(sc_core::SC_WARNING,
+                                            sc_core::SC_DISPLAY | sc_core::SC_THROW);
+    models::trace::global().set_enabled(options.trace);
+    std::unique_ptr<variants::variant> plat = elaborate(variant, reg, p);
+    variants::distribution_system& dist = plat->distribution();
 
     variant_run run;
-    run.variant = "v1";
-    run.clock_mhz = plat.pus[0]->clock_mhz();
-    run.frame_period_us = plat.camera.frame_period().to_seconds() * 1e6;
-    const uint64_t ddr_base_addr = ddr_base;
-    for (const streams::frame& f : frames) {
-        plat.camera.push_frame(f.image.px);
+    run.variant = variant;
+    run.clock_mhz = dist.pu0.clock_mhz();
+    run.frame_period_us = dist.camera.frame_period().to_seconds() * 1e6;
+    const double period_ns = dist.pu0.clock_period().to_seconds() * 1e9;
+    auto cycle_of = [&](const sc_core::sc_time& t) {
+        return uint64_t(t.to_seconds() * 1e9 / period_ns + 0.5);
+    };
+
+    // Frames between the camera and their check: at most the ring and the one being captured.
+    std::map<int, streams::frame> in_flight;
+    bool ended = false;
+    dist.camera.set_source([&](uint64_t index, std::vector<uint8_t>& rgb) {
+        streams::frame f;
+        if (ended || !next(f)) return ended = true, false;
+        if (uint64_t(f.index) != index)
+            throw std::logic_error("run_variant: the stream skipped to frame " +
+                                   std::to_string(f.index));
+        rgb = f.image.px;
+        // The proximity sensor's verdict, where PU0 reads it.
         const uint32_t valid = f.roi_valid ? 1 : 0;
-        plat.ddr.poke(plat.sensor_address(f.index) - ddr_base_addr, &valid, 4);
-    }
-    const double period_ns = plat.pus[0]->clock_period().to_seconds() * 1e9;
-    plat.camera.on_frame_ready([&](const models::frame_info& info) {
-        plat.log.frame(int(info.index)).written_cycle =
-            uint64_t(info.ready.to_seconds() * 1e9 / period_ns + 0.5);
+        dist.ddr.poke(variants::distribution::sensor_address(f.index) -
+                          variants::distribution::ddr_base,
+                      &valid, 4);
+        ++run.frames_in;
+        in_flight.emplace(f.index, std::move(f));
+        return true;
     });
-    plat.on_frame_done = [&](int n, uint64_t) {
+    dist.camera.on_frame_ready([&](const models::frame_info& info) {
+        dist.log.frame(int(info.index)).written_cycle = cycle_of(info.ready);
+    });
+    golden_model golden(p);
+    std::size_t done = 0;
+    dist.log.on_frame_done = [&](int n, uint64_t) {
+        // Frames before n that were never processed were dropped by the camera.
+        while (!in_flight.empty() && in_flight.begin()->first < n)
+            in_flight.erase(in_flight.begin());
+        const auto it = in_flight.find(n);
+        if (it == in_flight.end())
+            throw std::logic_error("run_variant: frame " + std::to_string(n) + " done twice");
+        const streams::frame& f = it->second;
+        const frame_result g = golden.process(f.image, f.roi_valid);
+        const variants::frame_observation o = plat->observe(n);
         variant_frame v;
         v.frame = n;
-        v.source = frames[std::size_t(n)].source;
+        v.source = f.source;
         v.mask = mask_image(p.width, p.height);
-        plat.ddr.peek(plat.mask_address(n) - ddr_base_addr, v.mask.px.data(), v.mask.px.size());
-        std::vector<uint32_t> words(std::size_t(p.n) * lut_slot_words);
-        plat.pus[1]->lmb().peek(pu1_lut, words.data(), words.size() * 4);
-        v.lut = deserialize_lut(words, p.n);
-        uint32_t h = 0;
-        plat.pus[2]->lmb().peek(ps_horizon, &h, 4);
-        v.horizon = int(h);
-        const std::string diff = describe_difference(golden[std::size_t(n)], v);
+        v.mask.px = o.mask.value;
+        v.lut = o.lut.value;
+        v.horizon = o.horizon_at_pu0.value;
+        const std::string diff = check_frame(g, o, dist.log.frame(n).hist_depth);
         if (!diff.empty())
-            run.mismatches.push_back("frame " + std::to_string(n) + " (" + v.source + "):" + diff);
-        run.frames.push_back(std::move(v));
-        if (progress) progress(int(run.frames.size()));
+            run.mismatches.push_back("frame " + std::to_string(n) + " (" + v.source + "): " + diff);
+        if (options.on_frame) options.on_frame(v, g);
+        if (options.keep_frames) run.frames.push_back(std::move(v));
+        in_flight.erase(it);
+        ++done;
+        if (options.progress) options.progress(int(done));
     };
 
     const auto start = std::chrono::steady_clock::now();
@@ -82,48 +197,35 @@ variant_run run_v1(config::registry& reg, const lnt_params& p,
         throw std::runtime_error(msg);
     }
     run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (run.frames.size() != frames.size())
-        throw std::runtime_error("v1: the simulation stopped after " +
-                                 std::to_string(run.frames.size()) + " of " +
-                                 std::to_string(frames.size()) + " frames (a unit is blocked)");
-    run.stages = plat.log.records();
-    run.timing = plat.log.frames();
+    for (uint64_t d : dist.camera.dropped_frames()) run.dropped.push_back(int(d));
+    // The units wait for work forever: the run is complete when every frame the stream
+    // supplied was processed or dropped.
+    if (!ended || done + run.dropped.size() != run.frames_in)
+        throw std::runtime_error(variant + ": the simulation stopped after " +
+                                 std::to_string(done) + " of " + std::to_string(run.frames_in) +
+                                 " frames: " + dist.log.describe_waits());
+    if (done == 0) throw std::runtime_error(variant + ": no frame was processed");
+    run.stages = dist.log.records();
+    run.timing = dist.log.frames();
     run.components = models::all_statistics();
-    run.end_cycle = uint64_t(sc_core::sc_time_stamp().to_seconds() * 1e9 / period_ns + 0.5);
+    run.end_cycle = cycle_of(sc_core::sc_time_stamp());
     return run;
 }
 
-} // namespace
-
-void declare_parameters(const std::string& variant, config::registry& reg, const lnt_params& p) {
-    if (variant != "v1") throw config::error("unknown variant '" + variant + "'");
-    models::apply_global_quantum(reg);
-    variants::v1::platform plat("v1", reg, p, 1);
-    reg.check_all_used();
-}
-
-const std::vector<std::string>& simulated_variants() {
-    static const std::vector<std::string> names = {"v1"};
-    return names;
-}
-
 variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
-                        const std::vector<streams::frame>& frames, const golden_provider& golden,
-                        bool trace, const std::function<void(int)>& progress) {
+                        const std::vector<streams::frame>& frames, bool trace) {
     if (frames.empty()) throw std::invalid_argument("run_variant: no frames");
-    // A SystemC warning means the model is in doubt: stop rather than report numbers.
-    sc_core::sc_report_handler::set_actions(sc_core::SC_WARNING,
-                                            sc_core::SC_DISPLAY | sc_core::SC_THROW);
-    models::trace::global().set_enabled(trace);
-    if (variant == "v1") return run_v1(reg, p, frames, golden, progress);
-    throw config::error("unknown variant '" + variant + "'");
-}
-
-variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
-                        const std::vector<streams::frame>& frames,
-                        const std::vector<frame_result>& golden, bool trace) {
-    return run_variant(variant, reg, p, frames,
-                       [&]() -> const std::vector<frame_result>& { return golden; }, trace, {});
+    std::size_t i = 0;
+    run_options o;
+    o.trace = trace;
+    return run_variant(
+        variant, reg, p,
+        [&](streams::frame& f) {
+            if (i == frames.size()) return false;
+            f = frames[i++];
+            return true;
+        },
+        o);
 }
 
 } // namespace lnt::testbench

@@ -35,7 +35,10 @@ struct variant_run {
     std::vector<models::stat_row> components;
     uint64_t end_cycle = 0;
     double wall_s = 0;
-    // Frames whose mask, LUT or horizon differ from golden, with what differed.
+    std::vector<int> dropped; // stream indices the camera dropped (policy drop)
+    uint64_t frames_in = 0;   // frames the stream supplied
+    // Frames where something the units moved or produced differs from golden: the first
+    // difference, naming frame, stage, memory and address.
     std::vector<std::string> mismatches;
 };
 
@@ -43,22 +46,30 @@ struct variant_run {
 // (`lnt-sim params`) and checked.
 void declare_parameters(const std::string& variant, config::registry& reg, const lnt_params& p);
 
-// The SystemC variants this build has.
+// The SystemC variants this build has (the variant registry's names).
 const std::vector<std::string>& simulated_variants();
 
-// Elaborates `variant` (parameters from `reg`, checked before anything runs), runs `frames`
-// through it and compares each frame with `golden` (the golden model's results for the same
-// frames). SystemC elaborates once per process: call this at most once.
-variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
-                        const std::vector<streams::frame>& frames,
-                        const std::vector<frame_result>& golden, bool trace);
+// Yields the stream's next frame; false at its end. Called when the camera needs the frame.
+using frame_provider = std::function<bool(streams::frame&)>;
 
-// The same, with the golden results produced on demand: `golden` is called once the platform
-// is elaborated and every parameter checked, so a configuration error costs no golden run.
-// `progress` (optional) is called with the number of frames done.
-using golden_provider = std::function<const std::vector<frame_result>&()>;
+struct run_options {
+    bool trace = false;
+    std::function<void(int)> progress; // frames done so far
+    // Each frame the variant processed, with the golden model's result for the same frame
+    // (golden processes exactly the frames the variant processed, in order).
+    std::function<void(const variant_frame&, const frame_result&)> on_frame;
+    bool keep_frames = true; // keep every frame's mask and LUT in variant_run::frames
+};
+
+// Elaborates `variant` (parameters from `reg`, checked before anything runs), feeds the frames
+// `next` yields through its camera, checks what each processed frame moved and produced
+// against the golden model, and collects the per-stage cycles the units logged. Memory does
+// not grow with the stream (unless keep_frames). SystemC elaborates once per process: call
+// this at most once.
 variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
-                        const std::vector<streams::frame>& frames, const golden_provider& golden,
-                        bool trace, const std::function<void(int)>& progress);
+                        const frame_provider& next, const run_options& options);
+// The same over frames held in memory.
+variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
+                        const std::vector<streams::frame>& frames, bool trace);
 
 } // namespace lnt::testbench

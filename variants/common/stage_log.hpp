@@ -6,6 +6,7 @@
 #include "lnt/types.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -38,12 +39,26 @@ class stage_log {
         records_.push_back({frame, stage, unit, start, end});
     }
     frame_timing& frame(int n) { return frames_[n]; }
+    // PU0 reports that frame `n`'s mask is in DDR, at its local cycle `cycle`.
+    void frame_done(int n, uint64_t cycle) {
+        if (on_frame_done) on_frame_done(n, cycle);
+    }
+    std::function<void(int frame, uint64_t cycle)> on_frame_done;
+    // What a unit is sleeping on (empty: running), so a run that stops blocked can say.
+    void set_waiting(const std::string& unit, const std::string& what) { waits_[unit] = what; }
+    std::string describe_waits() const {
+        std::string s;
+        for (const auto& [unit, what] : waits_)
+            if (!what.empty()) s += (s.empty() ? "" : "; ") + unit + " waits for " + what;
+        return s.empty() ? "no unit is waiting" : s;
+    }
     const std::vector<stage_record>& records() const { return records_; }
     const std::map<int, frame_timing>& frames() const { return frames_; }
 
   private:
     std::vector<stage_record> records_;
     std::map<int, frame_timing> frames_;
+    std::map<std::string, std::string> waits_;
 };
 
 } // namespace lnt::variants

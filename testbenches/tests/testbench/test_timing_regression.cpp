@@ -34,7 +34,7 @@ TEST(timing_regression, v1_on_the_default_stream_matches_the_baseline) {
     for (const auto& f : frames) golden.push_back(model.process(f.image));
     config::registry reg;
     const testbench::variant_run run =
-        testbench::run_variant("v1", reg, lnt_params{}, frames, golden, false);
+        testbench::run_variant("v1", reg, lnt_params{}, frames, false);
     EXPECT_TRUE(run.mismatches.empty());
 
     const nlohmann::json now = testbench::summary_json({run});

@@ -295,7 +295,7 @@ stream_input synthetic_input(int frames) {
 std::string run_summary(const stream_input& in, const std::vector<std::string>& sets) {
     config::registry reg;
     const lnt_params p = params_with(reg, sets);
-    return summarize(run_variant("v1", reg, p, in.frames, in.golden, false));
+    return summarize(run_variant("v1", reg, p, in.frames, false));
 }
 
 // ---- bad configurations: an error before anything runs --------------------------------------
@@ -308,7 +308,7 @@ std::string config_error(const std::vector<std::string>& sets, const std::string
     const auto frames = read_stream("synthetic", p, 1);
     const auto golden = golden_for(p, frames);
     try {
-        run_variant(variant, reg, p, frames, golden, false);
+        run_variant(variant, reg, p, frames, false);
     } catch (const config::error& e) {
         std::cout << "config::error: " << e.what() << "\n";
         return e.what();
@@ -355,7 +355,7 @@ TEST(v1, matches_golden_on_the_default_stream) {
     const auto frames = read_stream("synthetic", p, 12);
     ASSERT_EQ(frames.size(), 12u);
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, golden, false);
+    const variant_run run = run_variant("v1", reg, p, frames, false);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -385,7 +385,7 @@ TEST(v1, matches_golden_on_real_images_resized) {
         }
     ASSERT_GE(frames.size(), 2u);
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, golden, false);
+    const variant_run run = run_variant("v1", reg, p, frames, false);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     check_stage_records(run, frames, 2);
@@ -401,7 +401,7 @@ TEST(v1, roi_invalid_frames_skip_s2_to_s8) {
     const std::set<int> invalid = {0, 3, 4};
     for (streams::frame& f : frames) f.roi_valid = invalid.count(f.index) == 0;
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, golden, false);
+    const variant_run run = run_variant("v1", reg, p, frames, false);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     check_stage_records(run, frames, 2);
@@ -418,7 +418,7 @@ TEST(v1, ps_units_4_also_matches_golden) {
     const lnt_params p = params_with(reg, {"v1.ps_units=4"});
     const auto frames = read_stream("synthetic", p, 6);
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, golden, false);
+    const variant_run run = run_variant("v1", reg, p, frames, false);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     check_stage_records(run, frames, 4);
@@ -441,7 +441,7 @@ TEST(v1, s2_and_s5_grow_with_histogram_depth) {
         frames.push_back(std::move(f));
     }
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, golden, false);
+    const variant_run run = run_variant("v1", reg, p, frames, false);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
 

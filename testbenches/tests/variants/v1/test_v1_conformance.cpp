@@ -28,7 +28,8 @@ void check_set(const std::string& set) {
     std::vector<frame_result> golden;
     for (const auto& f : frames) golden.push_back(model.process(f.image));
     config::registry reg;
-    const testbench::variant_run run = testbench::run_variant("v1", reg, lnt_params{}, frames, golden, false);
+    const testbench::variant_run run =
+        testbench::run_variant("v1", reg, lnt_params{}, frames, false);
     ASSERT_EQ(run.frames.size(), frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
         SCOPED_TRACE(set + " frame " + std::to_string(i));
@@ -36,8 +37,8 @@ void check_set(const std::string& set) {
         const nlohmann::json& e = expected[i];
         EXPECT_EQ(v.horizon, e["horizon"].get<int>());
         const mask_image want = streams::load_truth_file(
-            (dir / "expected" / (fs::path(frames[i].source).stem().string() + ".png")).string(), 640,
-            480, false);
+            (dir / "expected" / (fs::path(frames[i].source).stem().string() + ".png")).string(),
+            640, 480, false);
         EXPECT_TRUE(v.mask.px == want.px) << "mask differs from the expected one";
         ASSERT_EQ(v.lut.size(), e["lut"].size());
         for (std::size_t s = 0; s < v.lut.size(); ++s) {
@@ -58,6 +59,12 @@ void check_set(const std::string& set) {
 
 } // namespace
 
-TEST(v1_conformance, real) { check_set("real"); }
-TEST(v1_conformance, synthetic_s1) { check_set("synthetic-s1"); }
-TEST(v1_conformance, deep_roi) { check_set("deep-roi"); }
+TEST(v1_conformance, real) {
+    check_set("real");
+}
+TEST(v1_conformance, synthetic_s1) {
+    check_set("synthetic-s1");
+}
+TEST(v1_conformance, deep_roi) {
+    check_set("deep-roi");
+}

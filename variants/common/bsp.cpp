@@ -1,0 +1,214 @@
+#include "variants/common/bsp.hpp"
+
+#include "config/params.hpp"
+#include "models/cdma/cdma.hpp"
+#include "models/common/trace.hpp"
+#include "models/mailbox/mailbox.hpp"
+#include "variants/common/distribution_layout.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace lnt::variants {
+
+using models::cdma;
+using models::firmware_error;
+using models::mailbox;
+
+const local_region& pu_board::local(const std::string& name) const {
+    const auto it = lmb.find(name);
+    if (it == lmb.end())
+        throw std::logic_error(std::string(pu.name()) + ": no local region " + name);
+    return it->second;
+}
+
+const irq_source& pu_board::irq(const std::string& device) const {
+    const auto it = irqs.find(device);
+    if (it == irqs.end())
+        throw std::logic_error(std::string(pu.name()) + ": no interrupt from " + device);
+    return it->second;
+}
+
+void take_interrupt(pu_board& board, const irq_source& source) {
+    board.log.set_waiting(board.pu.basename(), source.what);
+    board.pu.wait_event(*source.line);
+    board.log.set_waiting(board.pu.basename(), "");
+    board.pu.charge_cycles(board.pu.settings().irq_entry_cycles);
+}
+
+// ---- CDMA -------------------------------------------------------------------------------------
+
+cdma_driver::cdma_driver(pu_board& board)
+    : board_(board), base_(uint32_t(board.map.base("cdma"))) {}
+
+uint64_t cdma_driver::copy(uint64_t src, uint64_t dst, uint32_t len) {
+    wait_idle();
+    board_.pu.axi_store32(base_ + cdma::SA, uint32_t(src));
+    board_.pu.axi_store32(base_ + cdma::DA, uint32_t(dst));
+    board_.pu.axi_store32(base_ + cdma::BTT, len);
+    return ++submitted_;
+}
+
+void cdma_driver::wait_idle() {
+    const irq_source& irq = board_.irq("cdma");
+    for (;;) {
+        const uint32_t sr = board_.pu.axi_load32(base_ + cdma::CDMASR);
+        if (sr & (cdma::SR_DMA_INT_ERR | cdma::SR_DMA_SLV_ERR | cdma::SR_DMA_DEC_ERR)) {
+            char text[160];
+            std::snprintf(text, sizeof text, "%s: the CDMA reported %s%s%s(CDMASR = 0x%08x)",
+                          board_.pu.name(), sr & cdma::SR_DMA_INT_ERR ? "an internal error " : "",
+                          sr & cdma::SR_DMA_SLV_ERR ? "a slave error " : "",
+                          sr & cdma::SR_DMA_DEC_ERR ? "a decode error " : "", unsigned(sr));
+            throw firmware_error(text);
+        }
+        if (sr & cdma::SR_IDLE) break;
+        board_.pu.sync();
+        if (!irq.asserted()) take_interrupt(board_, irq); // IOC
+    }
+    completed_ = submitted_;
+}
+
+// ---- Mailbox ----------------------------------------------------------------------------------
+
+mailbox_end::mailbox_end(pu_board& board, int peer) : board_(board) {
+    const auto it = board.mailbox_to.find(peer);
+    if (it == board.mailbox_to.end())
+        throw std::logic_error(std::string(board.pu.name()) + ": no mailbox to unit " +
+                               std::to_string(peer));
+    name_ = it->second;
+    const unsigned side = board.mailbox_side.at(peer);
+    base_ = board.map.base(name_ + ".s" + std::to_string(side));
+    data_ = &board.irq(name_ + ".data");
+    space_ = &board.irq(name_ + ".space");
+}
+
+void mailbox_end::send(uint32_t word) {
+    const sc_core::sc_time start = board_.pu.now();
+    for (;;) {
+        if (!(board_.pu.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_FULL))
+            break;
+        board_.pu.sync();
+        if (!space_->asserted()) take_interrupt(board_, *space_);
+    }
+    board_.pu.axi_store32(uint32_t(base_ + mailbox::WRITE), word);
+    trace_word("send", word, start);
+}
+
+uint32_t mailbox_end::receive() {
+    const sc_core::sc_time start = board_.pu.now();
+    for (;;) {
+        if (!(board_.pu.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_EMPTY))
+            break;
+        board_.pu.sync();
+        if (!data_->asserted()) take_interrupt(board_, *data_);
+    }
+    const uint32_t word = board_.pu.axi_load32(uint32_t(base_ + mailbox::READ));
+    trace_word("receive", word, start);
+    return word;
+}
+
+uint32_t mailbox_end::expect(uint32_t tag) {
+    const uint32_t w = receive();
+    if ((w & distribution::tag_mask) != tag) {
+        char text[200];
+        std::snprintf(text, sizeof text, "%s: expected message %u on %s, got word 0x%08x",
+                      board_.pu.name(), unsigned(tag >> 24), name_.c_str(), unsigned(w));
+        throw firmware_error(text);
+    }
+    return w & ~distribution::tag_mask;
+}
+
+uint32_t mailbox_end::expect_buffer(uint32_t tag, uint32_t buffers) {
+    const uint32_t w = expect(tag);
+    if ((w & 0xff) >= buffers) {
+        char text[200];
+        std::snprintf(text, sizeof text, "%s: message %u on %s names buffer %u of %u (word 0x%08x)",
+                      board_.pu.name(), unsigned(tag >> 24), name_.c_str(), unsigned(w & 0xff),
+                      unsigned(buffers), unsigned(tag | w));
+        throw firmware_error(text);
+    }
+    return w;
+}
+
+// A span on the mailbox's track: who sent or received which word, waiting included.
+void mailbox_end::trace_word(const char* what, uint32_t word, const sc_core::sc_time& start) const {
+    if (!models::trace::enabled()) return;
+    char text[48];
+    std::snprintf(text, sizeof text, "%s %s 0x%08x", board_.pu.basename(), what, word);
+    models::trace::global().add(
+        std::string(board_.pu.name()).substr(0, std::string(board_.pu.name()).rfind('.') + 1) +
+            name_,
+        text, start, board_.pu.now());
+}
+
+// ---- Local memory layout ----------------------------------------------------------------------
+
+uint64_t local_layout::data_bytes() const {
+    uint64_t n = 0;
+    for (const item& i : items) n += i.bytes;
+    return n;
+}
+
+void local_layout::check(uint64_t lmb_bytes, const std::string& size_key) const {
+    for (const item& i : items) {
+        if (i.offset + i.bytes > lmb_bytes)
+            throw config::error(size_key + " = " + std::to_string(lmb_bytes) + " cannot hold " +
+                                i.name + " (" + std::to_string(i.bytes) + " bytes at offset " +
+                                std::to_string(i.offset) + ")");
+        for (const item& j : items)
+            if (&i != &j && i.offset < j.offset + j.bytes && j.offset < i.offset + i.bytes)
+                throw config::error(size_key + ": " + i.name + " (" + std::to_string(i.bytes) +
+                                    " bytes) overlaps " + j.name + " in the local memory layout");
+    }
+    if (data_bytes() + code_bytes > lmb_bytes)
+        throw config::error(size_key + " = " + std::to_string(lmb_bytes) + " cannot hold the " +
+                            std::to_string(data_bytes()) + " bytes of data and the estimated " +
+                            std::to_string(code_bytes) + " bytes of code");
+}
+
+// ---- LUT format -------------------------------------------------------------------------------
+
+namespace {
+void put64(std::vector<uint32_t>& w, int64_t v) {
+    w.push_back(uint32_t(uint64_t(v)));
+    w.push_back(uint32_t(uint64_t(v) >> 32));
+}
+int64_t get64(const uint32_t* w) {
+    return int64_t(uint64_t(w[0]) | uint64_t(w[1]) << 32);
+}
+} // namespace
+
+std::vector<uint32_t> serialize_lut(const std::vector<learned_model>& lut) {
+    std::vector<uint32_t> w;
+    for (const learned_model& l : lut) {
+        w.push_back(l.used ? 1 : 0);
+        for (int c = 0; c < 3; ++c) w.push_back(uint32_t(l.mu[c]));
+        put64(w, l.w);
+        for (int64_t a : l.acms.e) put64(w, a);
+        const u128 d = static_cast<u128>(l.dcms);
+        for (int i = 0; i < 4; ++i) w.push_back(uint32_t(d >> (32 * i)));
+        for (int64_t c : l.cms.e) put64(w, c);
+    }
+    return w;
+}
+
+std::vector<learned_model> deserialize_lut(const std::vector<uint32_t>& words, int slots) {
+    if (words.size() != std::size_t(slots) * lut_slot_words)
+        throw std::invalid_argument("deserialize_lut: wrong word count");
+    std::vector<learned_model> lut(static_cast<std::size_t>(slots));
+    for (int s = 0; s < slots; ++s) {
+        const uint32_t* w = &words[std::size_t(s) * lut_slot_words];
+        learned_model& l = lut[std::size_t(s)];
+        l.used = w[0] != 0;
+        for (int c = 0; c < 3; ++c) l.mu[c] = int32_t(w[1 + c]);
+        l.w = get64(w + 4);
+        for (int i = 0; i < 6; ++i) l.acms.e[i] = get64(w + 6 + 2 * i);
+        u128 d = 0;
+        for (int i = 3; i >= 0; --i) d = (d << 32) | w[18 + i];
+        l.dcms = static_cast<i128>(d);
+        for (int i = 0; i < 6; ++i) l.cms.e[i] = get64(w + 22 + 2 * i);
+    }
+    return lut;
+}
+
+} // namespace lnt::variants

@@ -1,0 +1,23 @@
+// The variants this build has: adding one is adding an entry.
+#include "variants/common/variant.hpp"
+#include "variants/v1/v1.hpp"
+
+namespace lnt::variants {
+
+const std::vector<variant_entry>& registry() {
+    static const std::vector<variant_entry> entries = {
+        {"v1", "MicroBlaze PUs, AXI crossbar, CDMA and mailboxes; every stage in software",
+         [](config::registry& reg, const lnt_params& p) -> std::unique_ptr<variant> {
+             return std::make_unique<v1::platform>("v1", reg, p);
+         }},
+    };
+    return entries;
+}
+
+const variant_entry* find_variant(const std::string& name) {
+    for (const variant_entry& e : registry())
+        if (e.name == name) return &e;
+    return nullptr;
+}
+
+} // namespace lnt::variants
