@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <string>
+#include <sys/resource.h>
 #include <unistd.h>
 #include <vector>
 
@@ -372,33 +373,65 @@ int run(const options& o) {
     return failures ? 1 : 0;
 }
 
+// Peak resident memory of this process, in MB.
+double peak_rss_mb() {
+    struct rusage u {};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_maxrss) / 1024.0;
+}
+
+// Frames are read or generated when the model needs them (memory stays flat over any stream);
+// the whole run and the model alone are timed apart.
 int bench(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
-    std::string desc;
-    const std::vector<streams::frame> frames = load_frames(o, p, desc); // decoded first
-    double secs = 0;
-    uint64_t navigable =
-        0; // printed, so the work cannot be optimised away and runs can be told apart
+    streams::stream_options so = o.stream;
+    so.width = p.width;
+    so.height = p.height;
+    const auto total_start = std::chrono::steady_clock::now();
+    auto stream = streams::open_stream(o.input, so);
+    double input_s = 0;
+    auto next = [&](streams::frame& f) {
+        const auto t = std::chrono::steady_clock::now();
+        const bool more = stream->next(f);
+        input_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+        return more;
+    };
+    uint64_t frames = 0, dropped = 0;
+    double model_s = 0, check_s = 0;
+    uint64_t navigable = 0; // printed, so the work cannot be optimised away
     if (o.variant == "golden") {
         golden_model model(p);
-        const auto start = std::chrono::steady_clock::now();
-        for (const streams::frame& f : frames)
+        for (streams::frame f; next(f); ++frames) {
+            const auto t = std::chrono::steady_clock::now();
             navigable += model.process(f.image, f.roi_valid).navigable;
-        secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            model_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+        }
     } else {
-        const testbench::variant_run r = testbench::run_variant(o.variant, reg, p, frames, false);
+        testbench::run_options ro;
+        ro.keep_frames = false;
+        ro.on_frame = [&](const testbench::variant_frame& v, const frame_result&) {
+            for (uint8_t b : v.mask.px) navigable += b != 0;
+        };
+        const testbench::variant_run r = testbench::run_variant(o.variant, reg, p, next, ro);
         if (!r.mismatches.empty())
             throw std::runtime_error(o.variant + " differs from golden at " + r.mismatches.front());
-        secs = r.wall_s; // the simulation alone
-        for (const auto& v : r.frames)
-            for (uint8_t b : v.mask.px) navigable += b != 0;
+        frames = r.frames_in - r.dropped.size();
+        dropped = r.dropped.size();
+        check_s = r.check_s;
+        model_s = r.wall_s - r.check_s - input_s; // the provider runs inside the simulation
     }
-    std::printf("{\"variant\":\"%s\",\"frames\":%zu,\"wall_s\":%.6f,\"fps\":%.2f,"
-                "\"navigable_total\":%llu}\n",
-                o.variant.c_str(), frames.size(), secs,
-                secs > 0 ? double(frames.size()) / secs : 0.0,
-                static_cast<unsigned long long>(navigable));
+    const double total_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - total_start).count();
+    std::printf(
+        "{\"variant\":\"%s\",\"frames\":%llu,\"dropped\":%llu,"
+        "\"total_s\":%.6f,\"total_fps\":%.2f,\"model_s\":%.6f,\"model_fps\":%.2f,"
+        "\"input_s\":%.6f,\"check_s\":%.6f,\"peak_rss_mb\":%.1f,\"navigable_total\":%llu}\n",
+        o.variant.c_str(), static_cast<unsigned long long>(frames),
+        static_cast<unsigned long long>(dropped), total_s,
+        total_s > 0 ? double(frames) / total_s : 0.0, model_s,
+        model_s > 0 ? double(frames) / model_s : 0.0, input_s, check_s, peak_rss_mb(),
+        static_cast<unsigned long long>(navigable));
     return 0;
 }
 

@@ -158,7 +158,9 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     });
     golden_model golden(p);
     std::size_t done = 0;
+    double check_s = 0; // wall time of the checks against golden, inside the simulation
     dist.log.on_frame_done = [&](int n, uint64_t) {
+        const auto check_start = std::chrono::steady_clock::now();
         // Frames before n that were never processed were dropped by the camera.
         while (!in_flight.empty() && in_flight.begin()->first < n)
             in_flight.erase(in_flight.begin());
@@ -182,6 +184,8 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         if (options.keep_frames) run.frames.push_back(std::move(v));
         in_flight.erase(it);
         ++done;
+        check_s +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - check_start).count();
         if (options.progress) options.progress(int(done));
     };
 
@@ -197,6 +201,7 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         throw std::runtime_error(msg);
     }
     run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    run.check_s = check_s;
     for (uint64_t d : dist.camera.dropped_frames()) run.dropped.push_back(int(d));
     // The units wait for work forever: the run is complete when every frame the stream
     // supplied was processed or dropped.

@@ -34,7 +34,8 @@ struct variant_run {
     std::map<int, variants::frame_timing> timing;
     std::vector<models::stat_row> components;
     uint64_t end_cycle = 0;
-    double wall_s = 0;
+    double wall_s = 0;        // the simulation, checks included
+    double check_s = 0;       // the checks against golden (golden model, reading back, comparing)
     std::vector<int> dropped; // stream indices the camera dropped (policy drop)
     uint64_t frames_in = 0;   // frames the stream supplied
     // Frames where something the units moved or produced differs from golden: the first

@@ -29,17 +29,65 @@ const irq_source& pu_board::irq(const std::string& device) const {
     return it->second;
 }
 
-void take_interrupt(pu_board& board, const irq_source& source) {
-    board.log.set_waiting(board.pu.basename(), source.what);
-    board.pu.wait_event(*source.line);
-    board.log.set_waiting(board.pu.basename(), "");
-    board.pu.charge_cycles(board.pu.settings().irq_entry_cycles);
+unit_interrupts::unit_interrupts(const std::string& unit, const config::scope& s, unsigned inputs)
+    : intc((unit + "_intc").c_str(), s.sub(unit + "_intc"), inputs) {}
+
+void unit_interrupts::connect(const std::string& device, sc_core::sc_signal_in_if<bool>& line,
+                              uint64_t ack_address, uint32_t ack_value, const std::string& what) {
+    const unsigned input = unsigned(sources.size());
+    if (input >= intc.inputs())
+        throw std::logic_error(std::string(intc.name()) + ": more than " +
+                               std::to_string(intc.inputs()) + " interrupt sources");
+    intc.intr(input).bind(line);
+    intc.name_input(input, device);
+    sources[device] = {input, ack_address, ack_value, what};
+}
+
+namespace {
+// Estimates (no timing-facts row): the interrupt_handler prologue and epilogue of mb-gcc save
+// and restore the 17 volatile registers and MSR (swi/lwi) and return with rtid; dispatching
+// one source is a bit test, a table lookup and an indirect call.
+constexpr op_mix mix_irq_save{2, 0, 17, 0, 0, 0, 0, 0};
+constexpr op_mix mix_irq_restore{2, 17, 0, 0, 0, 0, 1, 0};
+constexpr op_mix mix_irq_dispatch{4, 1, 0, 0, 0, 0, 2, 1};
+} // namespace
+
+void enable_interrupts(pu_board& board) {
+    board.intc_base = uint32_t(board.map.base(board.intc));
+    board.log.watch(board.pu.basename(), &board.waiting);
+    const uint32_t base = board.intc_base;
+    uint32_t used = 0;
+    for (const auto& [device, src] : board.irqs) used |= 1u << src.input;
+    board.pu.axi_store32(base + models::axi_intc::IER, used);
+    board.pu.axi_store32(base + models::axi_intc::MER,
+                         models::axi_intc::MER_ME | models::axi_intc::MER_HIE);
+}
+
+void sleep_on(pu_board& board, const irq_source& device) {
+    models::microblaze& pu = board.pu;
+    board.waiting = &device.what;
+    pu.wait_interrupt(); // pays the entry
+    board.waiting = nullptr;
+    pu.charge(mix_irq_save);
+    // As XIntc's handler: the pending inputs once (IPR), each cleared at its device, then all
+    // acknowledged at once; an input that rises meanwhile keeps the output up and re-enters.
+    const uint32_t base = board.intc_base;
+    const uint32_t pending = pu.axi_load32(base + models::axi_intc::IPR);
+    for (const auto& [name, src] : board.irqs) {
+        if (!(pending >> src.input & 1)) continue;
+        pu.charge(mix_irq_dispatch);
+        pu.axi_store32(uint32_t(src.ack_address), src.ack_value);
+    }
+    if (pending) pu.axi_store32(base + models::axi_intc::IAR, pending);
+    pu.charge(mix_irq_restore);
 }
 
 // ---- CDMA -------------------------------------------------------------------------------------
 
 cdma_driver::cdma_driver(pu_board& board)
-    : board_(board), base_(uint32_t(board.map.base("cdma"))) {}
+    : board_(board), base_(uint32_t(board.map.base("cdma"))), irq_(board.irq("cdma")) {
+    board.pu.axi_store32(base_ + cdma::CDMACR, cdma::CR_IOC_IRQ_EN | cdma::CR_ERR_IRQ_EN);
+}
 
 uint64_t cdma_driver::copy(uint64_t src, uint64_t dst, uint32_t len) {
     wait_idle();
@@ -50,7 +98,6 @@ uint64_t cdma_driver::copy(uint64_t src, uint64_t dst, uint32_t len) {
 }
 
 void cdma_driver::wait_idle() {
-    const irq_source& irq = board_.irq("cdma");
     for (;;) {
         const uint32_t sr = board_.pu.axi_load32(base_ + cdma::CDMASR);
         if (sr & (cdma::SR_DMA_INT_ERR | cdma::SR_DMA_SLV_ERR | cdma::SR_DMA_DEC_ERR)) {
@@ -62,8 +109,7 @@ void cdma_driver::wait_idle() {
             throw firmware_error(text);
         }
         if (sr & cdma::SR_IDLE) break;
-        board_.pu.sync();
-        if (!irq.asserted()) take_interrupt(board_, irq); // IOC
+        sleep_on(board_, irq_);
     }
     completed_ = submitted_;
 }
@@ -78,8 +124,11 @@ mailbox_end::mailbox_end(pu_board& board, int peer) : board_(board) {
     name_ = it->second;
     const unsigned side = board.mailbox_side.at(peer);
     base_ = board.map.base(name_ + ".s" + std::to_string(side));
-    data_ = &board.irq(name_ + ".data");
-    space_ = &board.irq(name_ + ".space");
+    irq_ = &board.irq(name_);
+    // Interrupt when a word arrives (RTA: level > 0) or room appears (STA: level <= depth-1).
+    board.pu.axi_store32(uint32_t(base_ + mailbox::RIT), 0);
+    board.pu.axi_store32(uint32_t(base_ + mailbox::SIT), board.mailbox_depth.at(name_) - 1);
+    board.pu.axi_store32(uint32_t(base_ + mailbox::IE), mailbox::INT_RTA | mailbox::INT_STA);
 }
 
 void mailbox_end::send(uint32_t word) {
@@ -87,8 +136,7 @@ void mailbox_end::send(uint32_t word) {
     for (;;) {
         if (!(board_.pu.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_FULL))
             break;
-        board_.pu.sync();
-        if (!space_->asserted()) take_interrupt(board_, *space_);
+        sleep_on(board_, *irq_);
     }
     board_.pu.axi_store32(uint32_t(base_ + mailbox::WRITE), word);
     trace_word("send", word, start);
@@ -99,8 +147,7 @@ uint32_t mailbox_end::receive() {
     for (;;) {
         if (!(board_.pu.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_EMPTY))
             break;
-        board_.pu.sync();
-        if (!data_->asserted()) take_interrupt(board_, *data_);
+        sleep_on(board_, *irq_);
     }
     const uint32_t word = board_.pu.axi_load32(uint32_t(base_ + mailbox::READ));
     trace_word("receive", word, start);

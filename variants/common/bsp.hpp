@@ -6,7 +6,7 @@
 
 #include "lnt/params.hpp"
 #include "lnt/types.hpp"
-#include "models/camera/camera.hpp"
+#include "models/intc/axi_intc.hpp"
 #include "models/microblaze/microblaze.hpp"
 #include "variants/common/address_map.hpp"
 #include "variants/common/pu_context.hpp"
@@ -20,12 +20,13 @@
 
 namespace lnt::variants {
 
-// An interrupt source as a PU's firmware sees it: an interrupt line of the device, and the
-// device condition the handler checks. (The line is the model's completion event.)
+// A device's interrupt line into a PU's interrupt controller, and how the handler clears it
+// at the device (a write-1-to-clear register).
 struct irq_source {
-    const sc_core::sc_event* line = nullptr;
-    std::function<bool()> asserted; // the device's condition, as its status register says
-    std::string what;               // what the firmware waits for, for a blocked run's report
+    unsigned input = 0;       // controller input
+    uint64_t ack_address = 0; // the device's status register
+    uint32_t ack_value = 0;   // the bits the handler writes to it
+    std::string what;         // what the firmware waits for, for a blocked run's report
 };
 
 // What one PU's firmware is given.
@@ -35,20 +36,41 @@ struct pu_board {
     const lnt_params& params;
     stage_log& log;
     std::map<std::string, local_region> lmb; // its local memory's regions and its LMB buffers
+    std::string intc;                        // map region of its interrupt controller
     std::map<std::string, irq_source> irqs;  // by device: "cdma", "camera", mailbox names
     std::map<int, std::string> mailbox_to;   // peer unit -> mailbox region name ("mb_pu0_pu1")
     std::map<int, unsigned> mailbox_side;    // peer unit -> this PU's side of that mailbox
-    models::camera* camera = nullptr;        // PU0 only: the frame ring's state
+    std::map<std::string, unsigned> mailbox_depth; // the hardware's FIFO depths (xparameters)
+    uint32_t intc_base = 0;                        // resolved by enable_interrupts
+    const std::string* waiting = nullptr;          // what the firmware sleeps on, if it does
 
     const local_region& local(const std::string& name) const;
     const irq_source& irq(const std::string& device) const;
 };
 
-// Sleeps until `source` interrupts, then pays the interrupt entry.
-void take_interrupt(pu_board& board, const irq_source& source);
+// A PU's interrupt controller (PG099) and the device lines its block wires to it.
+class unit_interrupts {
+  public:
+    // The controller `<unit>_intc` with `inputs` inputs, parameters under `s.<unit>_intc`.
+    unit_interrupts(const std::string& unit, const config::scope& s, unsigned inputs);
+    // Wires `line` to the next input; the handler clears it by writing `ack_value` to
+    // `ack_address`.
+    void connect(const std::string& device, sc_core::sc_signal_in_if<bool>& line,
+                 uint64_t ack_address, uint32_t ack_value, const std::string& what);
+    models::axi_intc intc;
+    std::map<std::string, irq_source> sources;
+};
+
+// Enables the controller's wired inputs and its output (IER, MER); call once the device
+// drivers have enabled their own interrupts.
+void enable_interrupts(pu_board& board);
+// Sleeps until an interrupt, then runs the handler: saves context, reads the pending inputs,
+// clears each at its device, acknowledges them at the controller, restores and returns. The caller
+// then re-checks the device's status (a wake for another device is not lost: its status says so).
+void sleep_on(pu_board& board, const irq_source& device);
 
 // The CDMA in simple mode, driven through M_AXI_DP: program SA, DA, BTT (PG034 sequence) once
-// the engine is idle; wait by polling CDMASR, sleeping on its interrupt in between.
+// the engine is idle; wait by polling CDMASR, sleeping on its IOC interrupt in between.
 class cdma_driver {
   public:
     explicit cdma_driver(pu_board& board);
@@ -64,11 +86,13 @@ class cdma_driver {
   private:
     pu_board& board_;
     uint32_t base_;
+    const irq_source& irq_;
     uint64_t submitted_ = 0, completed_ = 0;
 };
 
 // One PU's end of a mailbox to unit `peer`: blocking send/receive built on STATUS polling,
-// sleeping on the mailbox's interrupt in between.
+// sleeping on the mailbox's interrupt in between (RTA with RIT = 0: a word arrived; STA with
+// SIT = depth - 1: room for one).
 class mailbox_end {
   public:
     mailbox_end(pu_board& board, int peer);
@@ -87,8 +111,7 @@ class mailbox_end {
     pu_board& board_;
     std::string name_;
     uint64_t base_ = 0;
-    const irq_source* data_ = nullptr;
-    const irq_source* space_ = nullptr;
+    const irq_source* irq_ = nullptr;
 };
 
 // Runs `body` as stage `stage` of `frame` on this PU and logs its cycles.

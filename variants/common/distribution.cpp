@@ -45,7 +45,8 @@ config::scope derived(const config::scope& s, const std::string& name,
 }
 } // namespace
 
-distribution_system::distribution_system(const config::scope& s, const lnt_params& p, bus_plan& bus)
+distribution_system::distribution_system(const config::scope& s, const lnt_params& p,
+                                         bus_plan& bus, unsigned processing_irqs)
     : scope_(s), p_(p),
       ddr("ddr", derived(s, "ddr", {{"size_bytes", int64_t(ddr_bytes)}}, "the block's DDR map")),
       // Whole rows, strips and sub-images: 64-beat bursts (PG034 allows 2-256; timing-facts:
@@ -57,12 +58,19 @@ distribution_system::distribution_system(const config::scope& s, const lnt_param
                                 {"base_address", int64_t(frame_ring_base)},
                                 {"burst_beats", 64}},
                                "the frame geometry, the DDR map, long bursts (256 B)")),
-      pu0("pu0", s.sub("pu0")) {
+      pu0("pu0", s.sub("pu0")), pu0_irq("pu0", s, 2 + processing_irqs) {
     check_configuration();
+    pu0.irq.bind(pu0_irq.intc.irq());
+    pu0_irq.connect("cdma", dma.irq(), cdma_base + models::cdma::CDMASR,
+                    models::cdma::SR_IOC_IRQ | models::cdma::SR_ERR_IRQ,
+                    "the CDMA to finish a transfer");
+    pu0_irq.connect("camera", camera.irq(), camera_base + models::camera::ISR,
+                    models::camera::INT_FRAME_READY, "a frame from the camera");
     bus.add_master("pu0", pu0.dp().socket);
     bus.add_slave("ddr", ddr_base, ddr.size(), ddr.socket());
     bus.add_slave("cdma", cdma_base, 0x1000, dma.s_axi_lite);
     bus.add_slave("camera", camera_base, 0x1000, camera.s_axi_lite);
+    bus.add_slave("pu0_intc", bus.next_window(intc_base, 0x1000), 0x1000, pu0_irq.intc.s_axi_lite);
     // architecture.md: Ba, Bb 4 KB; Da/Db, Pa/Pb: distribution_layout.hpp.
     const uint64_t row = uint64_t(p.width) * 3, drow = row / 2;
     const uint64_t partition_bytes =
@@ -103,7 +111,7 @@ void distribution_system::connect(bus_plan& bus) {
 }
 
 pu_board distribution_system::pu0_board() {
-    pu_board b{pu0, *map_, p_, log, {}, {}, {}, {}, &camera};
+    pu_board b{pu0, *map_, p_, log, {}, "pu0_intc", pu0_irq.sources, {}, {}, {}};
     const uint64_t row = uint64_t(p_.width) * 3;
     b.lmb.emplace("ring", local_region(pu0.lmb(), pu0_ring, 3 * 2 * row));
     b.lmb.emplace("vsum", local_region(pu0.lmb(), pu0_vsum, row * 2));
@@ -111,8 +119,6 @@ pu_board distribution_system::pu0_board() {
     for (auto [name, buf] :
          {std::pair{"ba", &ba}, {"bb", &bb}, {"da", &da}, {"db", &db}, {"pa", &pa}, {"pb", &pb}})
         b.lmb.emplace(name, local_region(*buf->bram, 0, buf->bram->size()));
-    b.irqs["cdma"] = {&dma.done_event(), [this] { return dma.idle(); },
-                      "the CDMA to finish a transfer"};
     return b;
 }
 

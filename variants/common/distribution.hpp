@@ -77,8 +77,10 @@ class distribution_system {
     // `s` is the variant's scope (`v1`): parameters are `v1.ddr.*`, `v1.pu0.*`, ... . Checks
     // the configuration against the algorithm's parameters (config::error naming the
     // parameter) before anything runs. Adds this block's slaves to `bus` (DDR, CDMA, Ba, Bb,
-    // Da, Db, Pa, Pb) and PU0 as its first master.
-    distribution_system(const config::scope& s, const lnt_params& p, bus_plan& bus);
+    // Da, Db, Pa, Pb) and PU0 as its first master. PU0's interrupt controller has the CDMA's
+    // and the camera's lines and `processing_irqs` the processing system wires.
+    distribution_system(const config::scope& s, const lnt_params& p, bus_plan& bus,
+                        unsigned processing_irqs);
 
     // An on-chip buffer on the bus as region `name` (parameters `<scope>.<name>.*`, default
     // size `default_size`); `needed`: the bytes the firmware keeps in it.
@@ -114,6 +116,7 @@ class distribution_system {
     models::cdma dma;
     models::camera camera;
     models::microblaze pu0;
+    unit_interrupts pu0_irq;
     lmb_buffer ba, bb, da, db, pa, pb;
     std::unique_ptr<models::axi_interconnect> xbar;
 

@@ -52,6 +52,7 @@ inline constexpr uint64_t sensor_address(int frame) {
 // Peripherals and on-chip buffers of the block (AXI windows).
 inline constexpr uint64_t cdma_base = 0x4400'0000;
 inline constexpr uint64_t camera_base = 0x4500'0000;
+inline constexpr uint64_t intc_base = 0x4120'0000;   // one interrupt controller per PU
 inline constexpr uint64_t buffer_base = 0x4000'0000; // on-chip buffers: a 64 KB window each
 inline constexpr uint64_t buffer_window = 0x1'0000;
 

@@ -41,13 +41,21 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
              " columns do not divide into " + std::to_string(n) + " parts of " +
              std::to_string(strip_cols) + "-column strips");
 
-    pu1_ = std::make_unique<models::microblaze>("pu1", s.sub("pu1"));
-    bus.add_master("pu1", pu1_->dp().socket);
-    for (int i = 0; i < n; ++i) {
-        const std::string u = unit_name(2 + i);
-        ps_.push_back(std::make_unique<models::microblaze>(u.c_str(), s.sub(u)));
-        bus.add_master(u, ps_.back()->dp().socket);
-    }
+    // Each PU with its interrupt controller on its Interrupt input.
+    // Mailbox lines: PU1 has one to PU0 and one to each scoring PU; PS0 to PU0, PU1 and every
+    // other scoring PU; the others to PU0, PU1 and PS0.
+    auto add_unit = [&](const std::string& u, unsigned irq_inputs) {
+        auto pu = std::make_unique<models::microblaze>(u.c_str(), s.sub(u));
+        bus.add_master(u, pu->dp().socket);
+        irq_.push_back(std::make_unique<unit_interrupts>(u, s, irq_inputs));
+        pu->irq.bind(irq_.back()->intc.irq());
+        bus.add_slave(u + "_intc", bus.next_window(intc_base, 0x1000), 0x1000,
+                      irq_.back()->intc.s_axi_lite);
+        return pu;
+    };
+    pu1_ = add_unit("pu1", unsigned(1 + n));
+    for (int i = 0; i < n; ++i)
+        ps_.push_back(add_unit(unit_name(2 + i), i == 0 ? unsigned(n + 1) : 3u));
 
     // Mailboxes: PU0-PU1, then for every scoring PU: PU0-PS, PU1-PS, and PS0-PSi for i > 0.
     std::vector<std::pair<int, int>> pairs{{0, 1}};
@@ -59,9 +67,15 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
     for (const auto& [a, b] : pairs) {
         mailbox_pair mp{a, b, nullptr, "mb_" + unit_name(a) + "_" + unit_name(b)};
         mp.box = std::make_unique<models::mailbox>(mp.name.c_str(), s.sub(mp.name));
-        for (unsigned side = 0; side < 2; ++side)
-            bus.add_slave(mp.name + ".s" + std::to_string(side),
-                          bus.next_window(mailbox_base, 0x1000), 0x1000, mp.box->side(side));
+        for (unsigned side = 0; side < 2; ++side) {
+            const region& r =
+                bus.add_slave(mp.name + ".s" + std::to_string(side),
+                              bus.next_window(mailbox_base, 0x1000), 0x1000, mp.box->side(side));
+            interrupts_of(side == 0 ? a : b)
+                .connect(mp.name, mp.box->irq(side), r.base + models::mailbox::IS,
+                         models::mailbox::INT_RTA | models::mailbox::INT_STA,
+                         "a word in or room in " + mp.name);
+        }
         mailboxes_.push_back(std::move(mp));
     }
 
@@ -76,6 +90,14 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
         mb_.push_back(dist.make_buffer(bus, u + "_mb", 32768, ps_bytes));
         k_.push_back(dist.make_buffer(bus, u + "_k", 16384, uint64_t(p.height) * strip_cols));
     }
+}
+
+int mb_processing_system::units(const config::scope& s) {
+    return int(s.get_int("ps_units", 2, 1, 8, "sub-image PUs of the processing system (paper: 2)"));
+}
+
+unsigned mb_processing_system::pu0_irqs(const config::scope& s) {
+    return unsigned(1 + units(s));
 }
 
 std::vector<models::microblaze*> mb_processing_system::units() {
@@ -114,37 +136,28 @@ void mb_processing_system::check_elaborated() {
         ps_layout().check(pu->lmb().size(), s.key(std::string(pu->basename()) + ".lmb.size_bytes"));
 }
 
-void mb_processing_system::add_unit_irqs(pu_board& b, int unit) const {
-    for (const mailbox_pair& mp : mailboxes_) {
-        if (mp.a != unit && mp.b != unit) continue;
-        const unsigned side = mp.a == unit ? 0 : 1;
-        models::mailbox* box = mp.box.get();
-        b.irqs[mp.name + ".data"] = {&box->data_event(side),
-                                     [box, side] { return box->pending(side) > 0; },
-                                     "a word in " + mp.name};
-        b.irqs[mp.name + ".space"] = {&box->space_event(side),
-                                      [box, side] { return box->pending(1 - side) < box->depth(); },
-                                      "room in " + mp.name};
-    }
+unit_interrupts& mb_processing_system::interrupts_of(int unit) {
+    return unit == 0 ? dist_.pu0_irq : *irq_[std::size_t(unit - 1)];
 }
 
-void mb_processing_system::add_mailboxes(pu_board& b, int unit) const {
+void mb_processing_system::add_mailboxes(pu_board& b, int unit) {
     for (const mailbox_pair& mp : mailboxes_) {
         if (mp.a != unit && mp.b != unit) continue;
         const int peer = mp.a == unit ? mp.b : mp.a;
         b.mailbox_to[peer] = mp.name;
         b.mailbox_side[peer] = mp.a == unit ? 0 : 1;
+        b.mailbox_depth[mp.name] = mp.box->depth();
     }
-    add_unit_irqs(b, unit);
 }
 
-void mb_processing_system::add_pu0_mailboxes(pu_board& pu0) const {
+void mb_processing_system::add_pu0_mailboxes(pu_board& pu0) {
+    pu0.irqs = dist_.pu0_irq.sources;
     add_mailboxes(pu0, 0);
 }
 
 pu_board mb_processing_system::pu1_board() {
     const lnt_params& p = dist_.algorithm();
-    pu_board b{*pu1_, dist_.map(), p, dist_.log, {}, {}, {}, {}, nullptr};
+    pu_board b{*pu1_, dist_.map(), p, dist_.log, {}, "pu1_intc", irq_[0]->sources, {}, {}, {}};
     b.lmb.emplace(pu1_local::roi, local_region(*m_.bram, 0, uint64_t(p.roi_pixels()) * 3));
     b.lmb.emplace(pu1_local::keys,
                   local_region(pu1_->lmb(), pu1_hist_keys, uint64_t(p.roi_pixels()) * 2));
@@ -160,7 +173,16 @@ pu_board mb_processing_system::pu1_board() {
 pu_board mb_processing_system::ps_board(int i) {
     const lnt_params& p = dist_.algorithm();
     models::microblaze& pu = *ps_[std::size_t(i)];
-    pu_board b{pu, dist_.map(), p, dist_.log, {}, {}, {}, {}, nullptr};
+    pu_board b{pu,
+               dist_.map(),
+               p,
+               dist_.log,
+               {},
+               std::string(pu.basename()) + "_intc",
+               irq_[std::size_t(i) + 1]->sources,
+               {},
+               {},
+               {}};
     b.lmb.emplace(ps_local::buffer[0],
                   local_region(*ma_[std::size_t(i)].bram, 0, ma_[std::size_t(i)].bram->size()));
     b.lmb.emplace(ps_local::buffer[1],

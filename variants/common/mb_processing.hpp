@@ -21,6 +21,9 @@ class mb_processing_system {
     // PU1 and the scoring PUs (`<scope>.ps_units` of them) as masters after PU0; M, Ma, Mb, K
     // and the mailboxes as slaves. Checks the geometry before anything runs.
     mb_processing_system(distribution_system& dist, bus_plan& bus);
+    // `<scope>.ps_units`, and the mailbox lines the system wires to PU0's controller.
+    static int units(const config::scope& s);
+    static unsigned pu0_irqs(const config::scope& s);
 
     int ps_count() const { return int(ps_.size()); }
     models::microblaze& pu1() { return *pu1_; }
@@ -30,7 +33,7 @@ class mb_processing_system {
     // Boards of PU1 and scoring PU `i`; `add_pu0_mailboxes` gives PU0's board its ends.
     pu_board pu1_board();
     pu_board ps_board(int i);
-    void add_pu0_mailboxes(pu_board& pu0) const;
+    void add_pu0_mailboxes(pu_board& pu0);
     processing_targets targets() const;
     // Checks that need the components (local memory layouts); call after the crossbar exists.
     void check_elaborated();
@@ -49,12 +52,13 @@ class mb_processing_system {
     };
     local_layout pu1_layout() const;
     local_layout ps_layout() const;
-    void add_mailboxes(pu_board& b, int unit) const;
-    void add_unit_irqs(pu_board& b, int unit) const;
+    void add_mailboxes(pu_board& b, int unit);
+    unit_interrupts& interrupts_of(int unit);
 
     distribution_system& dist_;
     std::unique_ptr<models::microblaze> pu1_;
     std::vector<std::unique_ptr<models::microblaze>> ps_;
+    std::vector<std::unique_ptr<unit_interrupts>> irq_; // PU1's, then each scoring PU's
     lmb_buffer m_;
     std::vector<lmb_buffer> ma_, mb_, k_;
     std::vector<mailbox_pair> mailboxes_;

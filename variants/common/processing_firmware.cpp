@@ -89,6 +89,7 @@ void pu1_firmware(pu_board& board, pu1_compute& compute, const std::vector<int>&
     mailbox_end to_pu0(board, 0);
     std::vector<mailbox_end> to_ps;
     for (int unit : scoring) to_ps.emplace_back(board, unit);
+    enable_interrupts(board);
     const local_region& roi = board.local(pu1_local::roi);
     const local_region& keys = board.local(pu1_local::keys);
     const local_region& counts = board.local(pu1_local::counts);
@@ -188,6 +189,7 @@ void ps_firmware(pu_board& board, ps_compute& compute, int index, int count) {
         for (int i = 1; i < count; ++i) peers.emplace_back(board, 2 + i);
     else
         peers.emplace_back(board, 2);
+    enable_interrupts(board);
     const local_region* bufs[2] = {&board.local(ps_local::buffer[0]),
                                    &board.local(ps_local::buffer[1])};
     const local_region& k = board.local(ps_local::k);

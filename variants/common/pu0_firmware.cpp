@@ -1,6 +1,7 @@
 #include "variants/common/pu0_firmware.hpp"
 
 #include "lnt/kernels.hpp"
+#include "models/camera/camera.hpp"
 #include "variants/common/distribution_layout.hpp"
 
 #include <algorithm>
@@ -52,25 +53,19 @@ void pu0_firmware(pu_board& board, pu0_compute& compute, const processing_target
     const uint64_t p_addr[2] = {map.base("pa"), map.base("pb")};
     const uint64_t roi_addr = map.base(targets.roi);
     bool m_in_use = false;
-    models::camera& camera = *board.camera;
 
     const uint32_t cam = uint32_t(map.base("camera"));
-    uint64_t taken = 0; // frames taken from the camera
-    const irq_source frame_ready{&camera.frame_ready_event(),
-                                 [&] { return camera.frames_written() > taken; },
-                                 "a frame from the camera"};
+    const irq_source& camera_irq = board.irq("camera");
+    pu.axi_store32(cam + models::camera::IER, models::camera::INT_FRAME_READY);
+    enable_interrupts(board);
 
     // The firmware runs as long as frames come (the testbench ends the simulation).
     for (;;) {
         // The oldest written frame: sleep on the camera's frame-ready interrupt until one is.
-        while (!(pu.axi_load32(cam + models::camera::STATUS) & models::camera::STATUS_AVAILABLE)) {
-            pu.sync();
-            if (!frame_ready.asserted()) take_interrupt(board, frame_ready);
-        }
-        pu.axi_store32(cam + models::camera::ISR, models::camera::INT_FRAME_READY);
+        while (!(pu.axi_load32(cam + models::camera::STATUS) & models::camera::STATUS_AVAILABLE))
+            sleep_on(board, camera_irq);
         const int frame = int(pu.axi_load32(cam + models::camera::FRAME_INDEX));
         const uint64_t src = pu.axi_load32(cam + models::camera::FRAME_ADDR);
-        ++taken;
         const bool roi_valid = pu.axi_load32(uint32_t(sensor_address(frame))) != 0;
 
         // ---- S1: stream the frame through Ba/Bb, decimate, partition -------------------------

@@ -55,23 +55,26 @@ class local_region {
 
 template <class T>
 struct local_view {
-    const local_region* region;
-    uint64_t offset; // bytes into the region
+    unsigned char* base; // the region's bytes from the view's offset
+    uint64_t limit;      // bytes from `base` to the region's end
+    uint64_t extra;      // port cycles an access of T costs beyond the pipeline's one
     access_counter* counter;
+    const local_region* region; // for the out-of-range error
+    uint64_t offset;
 
     T* at(std::size_t i) const {
-        const uint64_t pos = offset + uint64_t(i) * sizeof(T);
-        if (pos + sizeof(T) > region->size()) region->out_of_range(pos, sizeof(T));
-        return reinterpret_cast<T*>(region->bytes() + pos);
+        const uint64_t pos = uint64_t(i) * sizeof(T);
+        if (pos + sizeof(T) > limit) region->out_of_range(offset + pos, sizeof(T));
+        return reinterpret_cast<T*>(base + pos);
     }
     T load(std::size_t i) const {
         ++counter->loads;
-        counter->port_cycles += region->port_cycles(sizeof(T));
+        counter->port_cycles += extra;
         return *at(i);
     }
     void store(std::size_t i, T v) const {
         ++counter->stores;
-        counter->port_cycles += region->port_cycles(sizeof(T));
+        counter->port_cycles += extra;
         *at(i) = v;
     }
 };
@@ -82,7 +85,9 @@ class pu_ctx {
     void charge(const op_mix& mix, uint64_t times = 1) { pu_.charge(mix, times); }
     template <class T>
     local_view<T> view(const local_region& r, uint64_t offset = 0) {
-        return {&r, offset, &counter_};
+        if (offset > r.size()) r.out_of_range(offset, 0);
+        return {
+            r.bytes() + offset, r.size() - offset, r.port_cycles(sizeof(T)), &counter_, &r, offset};
     }
     // Charges the counted loads and stores; call after each kernel, before the PU interacts.
     void flush() {

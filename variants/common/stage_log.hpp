@@ -44,12 +44,13 @@ class stage_log {
         if (on_frame_done) on_frame_done(n, cycle);
     }
     std::function<void(int frame, uint64_t cycle)> on_frame_done;
-    // What a unit is sleeping on (empty: running), so a run that stops blocked can say.
-    void set_waiting(const std::string& unit, const std::string& what) { waits_[unit] = what; }
+    // `*slot` says what `unit` is sleeping on (null: running), so a run that stops blocked can
+    // say; the slot outlives the simulation run.
+    void watch(const std::string& unit, const std::string* const* slot) { waits_[unit] = slot; }
     std::string describe_waits() const {
         std::string s;
-        for (const auto& [unit, what] : waits_)
-            if (!what.empty()) s += (s.empty() ? "" : "; ") + unit + " waits for " + what;
+        for (const auto& [unit, slot] : waits_)
+            if (*slot) s += (s.empty() ? "" : "; ") + unit + " waits for " + **slot;
         return s.empty() ? "no unit is waiting" : s;
     }
     const std::vector<stage_record>& records() const { return records_; }
@@ -58,7 +59,7 @@ class stage_log {
   private:
     std::vector<stage_record> records_;
     std::map<int, frame_timing> frames_;
-    std::map<std::string, std::string> waits_;
+    std::map<std::string, const std::string* const*> waits_;
 };
 
 } // namespace lnt::variants

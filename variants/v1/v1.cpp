@@ -3,7 +3,9 @@
 namespace lnt::variants::v1 {
 
 platform::platform(const sc_core::sc_module_name& name, config::registry& reg, const lnt_params& p)
-    : sc_module(name), dist(config::scope(reg, "v1"), p, bus), ps(dist, bus) {
+    : sc_module(name),
+      dist(config::scope(reg, "v1"), p, bus, mb_processing_system::pu0_irqs({reg, "v1"})),
+      ps(dist, bus) {
     dist.connect(bus);
     dist.check_elaborated(ps.units());
     ps.check_elaborated();

@@ -315,8 +315,15 @@ TEST(Bench, PrintsOneJsonLineAndWritesNothing) {
     const nlohmann::json j = nlohmann::json::parse(lines[0]);
     EXPECT_EQ(j["variant"], "golden");
     EXPECT_EQ(j["frames"], 2);
-    EXPECT_GE(j["wall_s"].get<double>(), 0.0);
-    EXPECT_GE(j["fps"].get<double>(), 0.0);
+    EXPECT_EQ(j["dropped"], 0);
+    // The whole run includes generating the input; the model alone does not.
+    EXPECT_GT(j["total_s"].get<double>(), 0.0);
+    EXPECT_GT(j["model_s"].get<double>(), 0.0);
+    EXPECT_GT(j["input_s"].get<double>(), 0.0);
+    EXPECT_LE(j["model_s"].get<double>() + j["input_s"].get<double>(), j["total_s"].get<double>());
+    EXPECT_NEAR(j["total_fps"].get<double>(), 2 / j["total_s"].get<double>(), 0.01);
+    EXPECT_NEAR(j["model_fps"].get<double>(), 2 / j["model_s"].get<double>(), 0.01);
+    EXPECT_GT(j["peak_rss_mb"].get<double>(), 1.0);
     EXPECT_TRUE(entries(d.str()).empty()) << "bench wrote into its working directory";
 }
 
@@ -528,7 +535,8 @@ TEST(Variants, BadVariantConfigurationFailsBeforeSimulating) {
     const nlohmann::json j = nlohmann::json::parse(b.out);
     EXPECT_EQ(j["variant"], "v1");
     EXPECT_EQ(j["frames"], 2);
-    EXPECT_GT(j["fps"].get<double>(), 0);
+    EXPECT_GT(j["model_fps"].get<double>(), 0);
+    EXPECT_GT(j["check_s"].get<double>(), 0); // golden ran on the frames the variant processed
     const result p = lnt_sim({"params", "--variant", "v1"});
     EXPECT_TRUE(mentions_all(
         p.out, {"\nv1.pu0.pipeline = 5", "v1.cdma.burst_beats = 64", "sim.quantum_ns"}))
