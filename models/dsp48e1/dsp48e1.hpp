@@ -1,11 +1,12 @@
-// DSP48E1 slice (Virtex-6, UG369): bit-accurate functional core, no SystemC.
+// DSP48E1 slice (Virtex-6, UG369): a bit- and cycle-accurate register-level model, no SystemC.
 //
-// `slice` computes one operation per call from the ports (A, B, C, D, PCIN, CARRYIN ...), the
-// dynamic controls (OPMODE, ALUMODE, INMODE, CARRYINSEL) and the static attributes (USE_DPORT,
-// USE_MULT, USE_SIMD, pattern detector, pipeline registers). It keeps the P register, so
-// operations that feed P back (accumulate, P>>17) see the previous operation's result, as the
-// hardware does when operations go down the pipeline one a cycle. `pipeline` (dsp48e1_pipeline)
-// adds the latency of the registers in use.
+// `slice` holds every register of the primitive (A1/A2, B1/B2, C, D, AD, M, P and the control
+// registers INMODE, OPMODE, ALUMODE, CARRYINSEL, CARRYIN) and is driven the way the hardware is:
+// set this cycle's ports (`in`), clock enables (`ce`) and resets (`rst`), read `out()`, call
+// `clock()` for the rising edge. Each input therefore reaches P after its own registers (C after
+// CREG, A after AREG [+ ADREG] + MREG, OPMODE after OPMODEREG, ...), see `attributes::latency`.
+// `eval()` is the functional shortcut: one operation with every register but P transparent.
+// `pipeline` (dsp48e1_pipeline.hpp) schedules whole operations onto a slice, one a cycle.
 //
 // All port values are raw bit patterns in the low bits of an unsigned integer (A 30 bits,
 // B 18, C 48, D 25, PCIN 48, P 48); `bits()` and `sext()` convert from and to signed values.
@@ -13,6 +14,7 @@
 
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 
 namespace lnt::models::dsp48e1 {
 
@@ -29,18 +31,28 @@ constexpr int64_t sext(uint64_t v, unsigned width) {
     return static_cast<int64_t>(v ^ m) - static_cast<int64_t>(m);
 }
 
-// Thrown for a configuration or control combination UG369 marks illegal or undefined.
+// Thrown for an attribute, control or port combination UG369 marks illegal or undefined. The
+// message names the attribute and, for a dynamic combination, the OPMODE in effect.
 class illegal : public std::invalid_argument {
   public:
     using std::invalid_argument::invalid_argument;
 };
 
-enum class simd_mode : uint8_t { one48, two24, four12 };
+enum class simd_mode : uint8_t { one48, two24, four12 };                   // USE_SIMD
+enum class mult_usage : uint8_t { none, multiply, dynamic };               // USE_MULT
+enum class input_source : uint8_t { direct, cascade };                     // A_INPUT, B_INPUT
+enum class mask_source : uint8_t { mask, c, rounding1, rounding2 };        // SEL_MASK
+enum class autoreset : uint8_t { no_reset, reset_match, reset_not_match }; // AUTORESET_PATDET
+
 constexpr unsigned segments(simd_mode m) {
     return m == simd_mode::one48 ? 1 : m == simd_mode::two24 ? 2 : 4;
 }
 constexpr unsigned segment_width(simd_mode m) {
     return 48 / segments(m);
+}
+// CARRYOUT bits that carry a segment's carry: [3]; [3], [1]; or all four.
+constexpr uint8_t carryout_bits(simd_mode m) {
+    return m == simd_mode::one48 ? 0x8 : m == simd_mode::two24 ? 0xA : 0xF;
 }
 
 // OPMODE fields: X = [1:0], Y = [3:2], Z = [6:4]. Combine one of each with `|`.
@@ -48,9 +60,11 @@ namespace opmode {
 inline constexpr uint8_t x_0 = 0, x_m = 1, x_p = 2, x_ab = 3;
 inline constexpr uint8_t y_0 = 0 << 2, y_m = 1 << 2, y_ones = 2 << 2, y_c = 3 << 2;
 inline constexpr uint8_t z_0 = 0 << 4, z_pcin = 1 << 4, z_p = 2 << 4, z_c = 3 << 4;
-inline constexpr uint8_t z_p_macc_ext = 4 << 4; // P, only with X=0, Y=ones (MACC extend)
+// MACC extend: Z = P, only with X = 0 and Y = 10, which then is 48 copies of MULTSIGNIN.
+inline constexpr uint8_t z_p_macc_ext = 4 << 4;
 inline constexpr uint8_t z_pcin_shr17 = 5 << 4, z_p_shr17 = 6 << 4;
-inline constexpr uint8_t m = x_m | y_m; // the multiplier uses both X and Y
+inline constexpr uint8_t m = x_m | y_m;                       // the multiplier uses X and Y
+inline constexpr uint8_t macc_extend = z_p_macc_ext | y_ones; // 1001000
 } // namespace opmode
 
 // ALUMODE values. The logic functions listed are with Y = 0; with Y = all ones (OPMODE[3:2] =
@@ -65,13 +79,13 @@ inline constexpr uint8_t x_xor_z = 0x4, x_xnor_z = 0x5, x_xnor_z_b = 0x6, x_xor_
 inline constexpr uint8_t x_and_z = 0xC, x_and_not_z = 0xD, x_nand_z = 0xE, not_x_or_z = 0xF;
 } // namespace alumode
 
-// INMODE bits (pre-adder and A/B register selection).
+// INMODE bits (multiplier input selection and pre-adder).
 namespace inmode {
-inline constexpr uint8_t a1 = 1 << 0;     // multiplier A from A1 instead of A2 (timing only)
-inline constexpr uint8_t a_zero = 1 << 1; // A into the pre-adder forced to 0
-inline constexpr uint8_t d_en = 1 << 2;   // D into the pre-adder (else 0)
-inline constexpr uint8_t sub = 1 << 3;    // pre-adder D - A (else D + A)
-inline constexpr uint8_t b1 = 1 << 4;     // multiplier B from B1 instead of B2 (timing only)
+inline constexpr uint8_t a1 = 1 << 0;     // multiplier A from A1 instead of A2 (needs AREG >= 1)
+inline constexpr uint8_t a_zero = 1 << 1; // A into the multiplier/pre-adder forced to 0
+inline constexpr uint8_t d_en = 1 << 2;   // D into the pre-adder (else 0); USE_DPORT only
+inline constexpr uint8_t sub = 1 << 3;    // pre-adder D - A (else D + A); USE_DPORT only
+inline constexpr uint8_t b1 = 1 << 4;     // multiplier B from B1 instead of B2 (needs BREG >= 1)
 } // namespace inmode
 
 // CARRYINSEL values.
@@ -80,50 +94,99 @@ inline constexpr uint8_t carryin = 0, not_pcin47 = 1, carrycascin = 2, pcin47 = 
 inline constexpr uint8_t carrycascout = 4, not_p47 = 5, round_ab = 6, p47 = 7;
 } // namespace carryinsel
 
-// Static attributes of one slice (the HDL generics).
+// Paths from an input to P whose register counts differ (attributes::latency).
+enum class path : uint8_t {
+    a_mult,     // A (or ACIN) into the multiplier through A2: AREG [+ ADREG] + MREG + PREG
+    a1_mult,    // the same through A1 (INMODE[0] = 1)
+    a_concat,   // A into X as A:B: AREG + PREG
+    b_mult,     // B into the multiplier through B2: BREG + MREG + PREG (never through ADREG)
+    b1_mult,    // the same through B1 (INMODE[4] = 1)
+    b_concat,   // B into X as A:B: BREG + PREG
+    c,          // CREG + PREG
+    d,          // DREG + ADREG + MREG + PREG
+    inmode,     // INMODE[3:0] (A1/A2, A zero, pre-adder): INMODEREG [+ ADREG] + MREG + PREG
+    inmode_b,   // INMODE[4] (B1/B2), which selects after ADREG: INMODEREG + MREG + PREG
+    opmode,     // OPMODEREG + PREG
+    alumode,    // ALUMODEREG + PREG
+    carryinsel, // CARRYINSELREG + PREG
+    carryin,    // CARRYINREG + PREG
+    cascade,    // PCIN, CARRYCASCIN, MULTSIGNIN: PREG
+};
+
+// Static attributes of one slice (the HDL generics). IS_*_INVERTED are not attributes here:
+// inverting a control is the driver's business.
 struct attributes {
-    bool use_dport = false; // USE_DPORT: pre-adder D +/- A in front of the multiplier
-    bool use_mult = true;   // USE_MULT = MULTIPLY (false: NONE)
+    input_source a_input = input_source::direct; // A_INPUT: A or ACIN
+    input_source b_input = input_source::direct; // B_INPUT: B or BCIN
+    bool use_dport = false;                      // USE_DPORT: pre-adder D +/- A
+    mult_usage use_mult = mult_usage::multiply;
     simd_mode use_simd = simd_mode::one48;
-    // Pipeline registers: AREG/BREG 0..2, the others 0..1.
-    unsigned areg = 1, breg = 1, creg = 1, dreg = 1, adreg = 1, mreg = 1, preg = 1;
-    bool use_pattern_detect = false;
+    // Pipeline registers: AREG/BREG 0..2 (ACASCREG/BCASCREG: which of them drives ACOUT/BCOUT),
+    // the others 0..1.
+    unsigned areg = 1, breg = 1, acascreg = 1, bcascreg = 1;
+    unsigned creg = 1, dreg = 1, adreg = 1, mreg = 1, preg = 1;
+    unsigned inmodereg = 1, opmodereg = 1, alumodereg = 1, carryinreg = 1, carryinselreg = 1;
+    bool use_pattern_detect = false; // USE_PATTERN_DETECT = PATDET
     uint64_t pattern = 0;
     uint64_t mask = 0x3fffffffffff; // 1 = bit ignored (UG369 default)
     bool sel_pattern_c = false;     // SEL_PATTERN = C (else the PATTERN attribute)
-    bool sel_mask_c = false;        // SEL_MASK = C (else the MASK attribute)
+    mask_source sel_mask = mask_source::mask;
+    autoreset autoreset_patdet = autoreset::no_reset;
 
-    // Throws `illegal` for out-of-range registers or SIMD with the multiplier.
+    bool multiplier() const { return use_mult != mult_usage::none; }
+    // Throws `illegal`, naming the attribute, for values or combinations UG369 does not allow.
     void validate() const;
-    // Cycles from presenting the inputs to the result at P (timing-facts.md, DSP48E1 "latency
-    // from registers"): the slower of the multiplier path (A/B or D/AD registers + MREG) and the
-    // C register, plus PREG. Without the multiplier: A/B or C register + PREG.
+    // Clock edges from presenting an input on `p` to its effect at P (with PREG = 0, at the
+    // output in the same cycle as the last register edge).
+    unsigned latency(path p) const;
+    // The longest path an operation can use: what `pipeline` aligns every input to. With the
+    // defaults (AREG = BREG = MREG = PREG = 1) 3, as timing-facts.md "latency from registers".
     unsigned latency() const;
 };
 
-// One operation's ports and controls.
+// One cycle's data ports and dynamic controls.
 struct inputs {
     uint32_t a = 0;    // A[29:0]; A[24:0] to the multiplier/pre-adder, all 30 bits in A:B
     uint32_t b = 0;    // B[17:0]
     uint64_t c = 0;    // C[47:0]
     uint32_t d = 0;    // D[24:0]
     uint64_t pcin = 0; // PCIN[47:0], the upstream slice's PCOUT
+    uint32_t acin = 0; // ACIN[29:0] (A_INPUT = CASCADE), the upstream slice's ACOUT
+    uint32_t bcin = 0; // BCIN[17:0] (B_INPUT = CASCADE), the upstream slice's BCOUT
     uint8_t opmode = 0;
     uint8_t alumode = 0;
     uint8_t inmode = 0;
     uint8_t carryinsel = 0;
     bool carryin = false;
-    bool carrycascin = false;
+    bool carrycascin = false; // the upstream slice's CARRYCASCOUT
+    bool multsignin = false;  // the upstream slice's MULTSIGNOUT
+};
+
+// Clock enables (CEA1 ... CEP); all on by default.
+struct clock_enables {
+    bool a1 = true, a2 = true, b1 = true, b2 = true, c = true, d = true, ad = true, m = true;
+    bool p = true, inmode = true, ctrl = true, alumode = true, carryin = true;
+};
+
+// Synchronous resets, each over its enable (RSTA ... RSTP). RSTD clears D and AD, RSTCTRL
+// OPMODE and CARRYINSEL, RSTALLCARRYIN the CARRYIN register and the rounding bit beside M.
+struct resets {
+    bool a = false, b = false, c = false, d = false, m = false, p = false;
+    bool inmode = false, ctrl = false, alumode = false, allcarryin = false;
 };
 
 struct outputs {
     uint64_t p = 0;             // P[47:0] (= PCOUT)
+    uint32_t acout = 0;         // ACOUT[29:0]
+    uint32_t bcout = 0;         // BCOUT[17:0]
     uint8_t carryout = 0;       // CARRYOUT[3:0]; bits outside carryout_valid read 0
     uint8_t carryout_valid = 0; // ONE48: bit 3; TWO24: bits 3, 1; FOUR12: all; none with the
                                 // multiplier or a logic function (UG369: not defined there)
     bool carrycascout = false;
     bool multsignout = false;
-    bool patterndetect = false;
+    bool multsignout_valid = false; // false without a multiplier (USE_MULT = NONE) or when M
+                                    // is undefined (CARRYINSEL = 010 as it was loaded or used)
+    bool patterndetect = false;     // both detectors read 1 with USE_PATTERN_DETECT off
     bool patternbdetect = false;
     bool overflow = false; // pattern-detector overflow/underflow (need PREG = 1)
     bool underflow = false;
@@ -145,20 +208,59 @@ class slice {
   public:
     explicit slice(const attributes& attr = {});
 
-    // Computes one operation and loads the output registers (P, CARRYCASCOUT and the pattern
-    // history), which later operations see as feedback. Throws `illegal` for combinations
-    // UG369 leaves undefined (X and Y not both M, P feedback without PREG, Z = 111, ...).
-    outputs eval(const inputs& in);
+    // This cycle's ports, clock enables and resets. They keep their values until changed, as
+    // the wires a co-processor's FSM drives.
+    inputs in;
+    clock_enables ce;
+    resets rst;
 
-    // The output registers as the last operation left them.
-    const outputs& p_reg() const { return p_; }
-    // RSTP/RSTALLCARRYIN: clears P, CARRYCASCOUT and the pattern history.
+    // The outputs during this cycle: the output registers, or with PREG = 0 (and ACOUT/BCOUT
+    // with AREG/BREG = 0) combinationally from `in`; then it throws `illegal` as clock() does.
+    outputs out() const;
+    // The rising edge ending this cycle: every register loads by its own enable and reset.
+    // Throws `illegal` (and changes nothing) when the combination at the ALU this cycle is one
+    // UG369 leaves undefined, whether or not CEP lets its result into P.
+    void clock();
+    // Functional shortcut: one operation with every register but the P stage transparent;
+    // it loads the P stage (P, CARRYCASCOUT, pattern history) as an enabled clock edge would,
+    // so the next operation's feedback (accumulate, P>>17, CARRYINSEL from P) sees it. For
+    // slices driven by eval() only; it ignores and leaves alone `in`, `ce`, `rst`.
+    outputs eval(const inputs& op);
+    // Why eval(op) would throw `illegal`, or empty when it would not.
+    std::string check(const inputs& op) const;
+
+    // The output registers as the last edge (or eval) left them.
+    outputs p_reg() const;
+    // Every register to its power-up value, 0 (GSR).
     void reset();
     const attributes& attr() const { return attr_; }
 
   private:
+    struct registers {
+        uint32_t a1 = 0, a2 = 0, b1 = 0, b2 = 0, d = 0, ad = 0;
+        uint64_t c = 0;
+        uint64_t m = 0;        // the product, sign-extended to 48 bits
+        bool m_defined = true; // false when loaded while CARRYINSEL was 010
+        bool round = false;    // A24 XNOR B17 beside M (CARRYINSEL = 110)
+        uint8_t inmode = 0, opmode = 0, alumode = 0, carryinsel = 0;
+        bool carryin = false;
+        // P stage
+        uint64_t p = 0;
+        uint8_t carryout = 0, carryout_valid = 0;
+        bool carrycascout = false, multsignout = false, multsignout_valid = true;
+        bool pd = false, pbd = false, pd_past = false, pbd_past = false;
+    };
+    struct stage; // one cycle's values after the input and control registers
+
+    stage front(const inputs& ports, bool transparent) const;
+    std::string reason(const stage& s) const;
+    outputs alu(const stage& s, const inputs& ports) const;
+    bool autoreset_due() const;
+    void load_p(registers& r, const outputs& o, bool load, bool clear) const;
+    outputs from_p(const registers& r) const;
+
     attributes attr_;
-    outputs p_;
+    registers r_;
 };
 
 } // namespace lnt::models::dsp48e1

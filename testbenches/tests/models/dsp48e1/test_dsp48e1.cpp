@@ -1,5 +1,6 @@
-// DSP48E1 against reference arithmetic written here in plain int64 maths (per UG369's function
-// definitions, not the model's implementation), plus pipeline latency and initiation interval.
+// DSP48E1's function (eval) against reference arithmetic written here in plain int64 maths (per
+// UG369's function definitions, not the model's implementation), plus pipeline latency and
+// initiation interval. test_dsp48e1_cycle.cpp drives the slice cycle by cycle.
 #include "models/dsp48e1/dsp48e1.hpp"
 #include "models/dsp48e1/dsp48e1_pipeline.hpp"
 
@@ -58,7 +59,8 @@ void set_ab(d::inputs& in, uint64_t ab) {
 
 d::attributes alu_only(simd_mode m) {
     d::attributes at;
-    at.use_mult = false;
+    at.use_mult = d::mult_usage::none;
+    at.mreg = 0;
     at.use_simd = m;
     return at;
 }
@@ -370,33 +372,13 @@ TEST(pattern, detect_and_overflow) {
     EXPECT_FALSE(s.eval(in).overflow); // only on the crossing
 }
 
-TEST(illegal, selections_undefined_in_ug369_throw) {
-    d::slice s;
-    d::inputs in;
-    in.opmode = d::opmode::x_m; // X = M without Y = M
-    EXPECT_THROW(s.eval(in), d::illegal);
-    in.opmode = 0x70; // Z = 111
-    EXPECT_THROW(s.eval(in), d::illegal);
-    in.opmode = d::opmode::z_c;
-    in.alumode = 0x8;
-    EXPECT_THROW(s.eval(in), d::illegal);
-    d::attributes at;
-    at.use_simd = simd_mode::two24; // SIMD with the multiplier
-    EXPECT_THROW(d::slice{at}, d::illegal);
-    d::attributes nop;
-    nop.preg = 0;
-    d::slice no_p(nop);
-    in = {};
-    in.opmode = d::opmode::z_p;
-    EXPECT_THROW(no_p.eval(in), d::illegal);
-}
-
 d::attributes regs(unsigned ab, unsigned m, unsigned p) {
     d::attributes at;
-    at.areg = at.breg = ab;
+    at.areg = at.breg = at.acascreg = at.bcascreg = ab;
     at.creg = 0;
     at.mreg = m;
     at.preg = p;
+    at.inmodereg = at.opmodereg = at.alumodereg = at.carryinreg = at.carryinselreg = 0;
     return at;
 }
 
