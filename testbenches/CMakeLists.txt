@@ -1,5 +1,5 @@
 # The image-stream testbench (shared by every variant), then the tests.
-add_library(lnt_testbench STATIC testbench/testbench.cpp testbench/reports.cpp)
+add_library(lnt_testbench STATIC testbench/testbench.cpp testbench/reports.cpp testbench/faults.cpp)
 target_include_directories(lnt_testbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lnt_testbench PUBLIC lnt_variants lnt_streams lnt_core nlohmann_json::nlohmann_json)
 

@@ -97,6 +97,13 @@ void cdma::raise_error(uint32_t bit) {
     update_irq();
 }
 
+void cdma::plant_fault(uint64_t n, fault kind, unsigned bit, fault_report report) {
+    if (bit > 7)
+        throw std::invalid_argument(std::string(name()) + ": bit " + std::to_string(bit) +
+                                    " of a byte");
+    faults_.emplace(n, planted{kind, bit, std::move(report)});
+}
+
 void cdma::engine() {
     for (;;) {
         sc_core::wait(start_);
@@ -139,10 +146,26 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
     const auto read = [&](size_t k) {
         plan[k].ready = read_free = transfer(tlm::TLM_READ_COMMAND, plan[k], read_free);
     };
+    const uint64_t number = transfers_++;
+    bool flip = false;
+    unsigned flip_bit = 0;
+    for (auto [it, last] = faults_.equal_range(number); it != last; ++it) {
+        const planted& f = it->second;
+        if (f.kind == fault::drop_last_burst && !plan.empty()) {
+            plan.pop_back();
+            f.report("transfer " + std::to_string(number) + " dropped its last burst", begin);
+        } else if (f.kind == fault::flip_last_byte && len > 0) {
+            flip = true, flip_bit = f.bit;
+            f.report("transfer " + std::to_string(number) + " flipped bit " +
+                         std::to_string(f.bit) + " of its last byte",
+                     begin);
+        }
+    }
     if (!plan.empty()) read(0);
     for (size_t k = 0; k < plan.size() && !failed && !abort_; ++k) {
         if (k + 1 < plan.size()) read(k + 1); // read-ahead overlaps this burst's write
         if (failed) break;
+        if (flip && k + 1 == plan.size()) staging_[len - 1] ^= uint8_t(1u << flip_bit);
         write_free = transfer(tlm::TLM_WRITE_COMMAND, plan[k], std::max(plan[k].ready, write_free));
         ++counter("bursts");
     }

@@ -24,9 +24,11 @@
 #pragma once
 
 #include "models/common/component.hpp"
+#include "models/common/fault.hpp"
 #include "models/common/initiator.hpp"
 #include "models/common/register_bank.hpp"
 
+#include <map>
 #include <systemc>
 #include <tlm_utils/simple_target_socket.h>
 #include <vector>
@@ -67,6 +69,12 @@ class cdma : public component {
     // Notified when a transfer ends (done or error), at its end time.
     const sc_core::sc_event& done_event() const { return done_; }
     bool idle() const { return (regs_["CDMASR"].value & SR_IDLE) != 0; }
+
+    // Fault injection: transfer `n` (from 0, in the order they start) skips its last burst and
+    // still completes, or delivers its last byte with bit `bit` flipped.
+    enum class fault { drop_last_burst, flip_last_byte };
+    void plant_fault(uint64_t n, fault kind, unsigned bit, fault_report report);
+    uint64_t transfers_started() const { return transfers_; }
     unsigned burst_bytes() const { return burst_beats_ * data_bytes_; }
 
   private:
@@ -87,6 +95,13 @@ class cdma : public component {
     uint64_t& irq_raised_;               // rising edges of the interrupt output
     sc_core::sc_time access_time_;       // absolute time of the register access being served
     std::vector<unsigned char> staging_; // data of the copy in flight
+    struct planted {
+        fault kind;
+        unsigned bit;
+        fault_report report;
+    };
+    std::multimap<uint64_t, planted> faults_; // by transfer number
+    uint64_t transfers_ = 0;
     sc_core::sc_event start_;
     sc_core::sc_event done_;
     sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS> irq_{"irq"};

@@ -1,6 +1,15 @@
 #include "models/mailbox/mailbox.hpp"
 
+#include <cstdio>
+
 namespace lnt::models {
+namespace {
+std::string hex32(uint32_t v) {
+    char b[12];
+    std::snprintf(b, sizeof b, "%08x", unsigned(v));
+    return b;
+}
+} // namespace
 
 mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& params)
     : component(name, params) {
@@ -25,6 +34,13 @@ mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& param
                     bank["IS"].value |= INT_ERR;
                     ++counter("write_full_errors");
                 } else {
+                    const auto fault = faults_.find(words_written_++);
+                    if (fault != faults_.end()) {
+                        fault->second("word " + std::to_string(fault->first) + " (0x" + hex32(v) +
+                                          ") arrives incremented",
+                                      sc_core::sc_time_stamp());
+                        ++v;
+                    }
                     send.push_back(v);
                     uint64_t& high = *max_level_[i];
                     if (send.size() > high) high = send.size();

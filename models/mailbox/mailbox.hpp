@@ -24,9 +24,11 @@
 #pragma once
 
 #include "models/common/component.hpp"
+#include "models/common/fault.hpp"
 #include "models/common/register_bank.hpp"
 
 #include <deque>
+#include <map>
 #include <memory>
 #include <systemc>
 #include <tlm_utils/simple_target_socket.h>
@@ -75,6 +77,10 @@ class mailbox : public component {
     // Words waiting for side `i` to read.
     size_t pending(unsigned i) const { return fifo_[1 - i].size(); }
 
+    // Fault injection: word `n` (from 0, counting both directions in the order written)
+    // arrives incremented by one.
+    void plant_increment(uint64_t n, fault_report report) { faults_.emplace(n, std::move(report)); }
+
   private:
     void b_transport(int side, tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);
     uint32_t status(unsigned i) const;
@@ -91,6 +97,8 @@ class mailbox : public component {
     std::unique_ptr<socket_type> sockets_[2];
     std::unique_ptr<sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS>> irq_[2];
     uint32_t last_status_[2] = {0, 0};
+    std::map<uint64_t, fault_report> faults_; // by word number
+    uint64_t words_written_ = 0;
     bool irq_level_[2] = {false, false};
     uint64_t* irq_raised_[2] = {nullptr, nullptr}; // rises of side i's interrupt output
     uint64_t* max_level_[2] = {nullptr, nullptr};  // most words fifo_[i] ever held

@@ -26,19 +26,33 @@ namespace {
 using namespace lnt;
 
 const char* usage_text = R"(usage:
-  lnt-sim run   [--variant golden|v1|all] [--input SRC] [--frames N] [--resize] [--overlay]
-                [--trace] [--truth DIR] [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
-                --out DIR
-  lnt-sim bench [--variant golden|v1] [--input SRC] [--frames N] [--resize]
+  lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
+                [--overlay] [--trace] [--truth DIR] [--roi-valid FILE] [--inject FAULT]...
+                [--config FILE] [--set KEY=VALUE]... --out DIR
+  lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
-  lnt-sim params [--variant golden|v1|all] [--config FILE] [--set KEY=VALUE]...
+  lnt-sim params [--variant golden|VARIANT|all] [--config FILE] [--set KEY=VALUE]...
+  lnt-sim map --variant VARIANT [--config FILE] [--set KEY=VALUE]...
   lnt-sim help
 
+VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
+FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N or mailbox:NAME@N
+(lnt-sim map names the memories and mailboxes). Exit codes of run: 0 every output identical
+to golden, 3 an output differs, 4 a unit detected an error or the run hung.
 OLD, NEW: run directories (their summary.json) or summary.json files.
 )";
+
+// The usage text and the variants this build has.
+std::string usage() {
+    std::string s = usage_text;
+    s += "Variants:";
+    for (const variants::variant_entry& e : variants::registry())
+        s += "\n  " + e.name + ": " + e.description;
+    return s + "\n";
+}
 
 struct usage_error : std::runtime_error {
     using std::runtime_error::runtime_error;
@@ -56,6 +70,7 @@ struct options {
     bool overlay = false;
     bool trace = false;
     double tolerance = 0;
+    std::vector<testbench::fault_spec> faults;
 };
 
 const std::vector<std::string>& known_variants() {
@@ -76,7 +91,7 @@ options parse(int argc, char** argv) {
         return o;
     }
     if (o.command != "run" && o.command != "bench" && o.command != "params" &&
-        o.command != "compare")
+        o.command != "compare" && o.command != "map")
         throw usage_error("unknown command '" + o.command + "'");
     auto value = [&](int& i) -> std::string {
         if (i + 1 >= argc) throw usage_error(std::string(argv[i]) + " needs a value");
@@ -120,17 +135,28 @@ options parse(int argc, char** argv) {
             o.stream.truth_dir = value(i);
         else if (o.command == "run" && a == "--out")
             o.out = value(i);
-        else
+        else if (o.command == "run" && a == "--inject") {
+            try {
+                o.faults.push_back(testbench::parse_fault(value(i)));
+            } catch (const config::error& e) {
+                throw usage_error(e.what());
+            }
+        } else
             throw usage_error("unknown option '" + a + "' for '" + o.command + "'");
     }
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
     if (o.trace && o.variant == "golden")
         throw usage_error(
             "--trace records a simulated variant's schedule: use --variant v1 or all");
+    if (!o.faults.empty() && o.variant == "golden")
+        throw usage_error("--inject plants faults in a simulated variant: use --variant");
+    if (o.command == "map" && o.variant == "golden")
+        throw usage_error("map lists a simulated variant's address map: use --variant");
     if (o.command == "compare" && o.positional.size() != 2)
         throw usage_error("compare needs two runs: OLD NEW");
     const auto& names = known_variants();
     const bool all_ok = o.command == "run" || o.command == "params";
+    // "map" and "bench" take one simulated variant; "map" no golden.
     if (o.command != "compare" && !(all_ok && o.variant == "all") &&
         std::find(names.begin(), names.end(), o.variant) == names.end()) {
         std::string list;
@@ -301,6 +327,7 @@ int run(const options& o) {
         testbench::run_options ro;
         ro.trace = o.trace;
         ro.progress = std::ref(progress);
+        ro.faults = o.faults;
         runs.push_back(testbench::run_variant(
             v, reg, p,
             [&](streams::frame& f) {
@@ -358,19 +385,32 @@ int run(const options& o) {
             "  output: %s/%s (masks/, frames.jsonl, stages.csv, frames.csv, components.csv%s%s)\n",
             o.out.c_str(), r.variant.c_str(), o.overlay ? ", overlay/" : "",
             o.trace ? ", trace.json" : "");
-    int failures = 0;
+    int code = 0;
     for (const auto& r : runs) {
+        for (const testbench::fault_record& f : r.faults)
+            std::printf("  fault %s: %s\n", f.spec.c_str(),
+                        f.fired ? (f.what + " at cycle " + std::to_string(f.cycle)).c_str()
+                                : "never fired (its trigger did not come)");
+        if (r.outcome == "detected") {
+            std::printf("  %s: detected: %s\n", r.variant.c_str(), r.detection.c_str());
+            code = 4;
+            continue;
+        }
         if (r.mismatches.empty()) {
-            std::printf("  %s: masks, LUTs and horizons identical to golden on every frame\n",
+            std::printf("  %s: masked: everything the units moved and produced is identical to "
+                        "golden on every frame\n",
                         r.variant.c_str());
             continue;
         }
+        std::printf("  %s: %s: %zu frame%s differ from golden, first at %s\n", r.variant.c_str(),
+                    r.faults.empty() ? "differs" : "sdc", r.mismatches.size(),
+                    r.mismatches.size() == 1 ? "" : "s", r.mismatches.front().c_str());
         for (const std::string& m : r.mismatches)
             std::fprintf(stderr, "lnt-sim: %s differs from golden at %s\n", r.variant.c_str(),
                          m.c_str());
-        ++failures;
+        code = std::max(code, 3);
     }
-    return failures ? 1 : 0;
+    return code;
 }
 
 // Peak resident memory of this process, in MB.
@@ -443,6 +483,23 @@ int params(const options& o) {
     return 0;
 }
 
+// The variant's address map (region, base, size, crossbar slave) and the memories and
+// mailboxes faults can name.
+int map(const options& o) {
+    config::registry reg;
+    const lnt_params p = load_params(o, reg);
+    const variants::address_map m = testbench::declare_parameters(o.variant, reg, p);
+    std::printf("address map of %s (region, base, size, crossbar slave port):\n",
+                o.variant.c_str());
+    for (const variants::region& r : m.regions())
+        std::printf("  %-18s 0x%08llx  %10llu  s%u\n", r.name.c_str(),
+                    static_cast<unsigned long long>(r.base),
+                    static_cast<unsigned long long>(r.size), r.slave);
+    std::printf("memories and mailboxes (flip:MEMORY:..., mailbox:NAME@N):\n");
+    for (const std::string& t : testbench::fault_targets()) std::printf("  %s\n", t.c_str());
+    return 0;
+}
+
 int compare(const options& o) {
     const report::comparison c = report::compare_summaries(
         report::read_summary(o.positional[0]), report::read_summary(o.positional[1]), o.tolerance);
@@ -470,10 +527,11 @@ int main(int argc, char** argv) {
         if (o.command == "bench") return bench(o);
         if (o.command == "params") return params(o);
         if (o.command == "compare") return compare(o);
-        std::fputs(usage_text, stdout);
+        if (o.command == "map") return map(o);
+        std::fputs(usage().c_str(), stdout);
         return 0;
     } catch (const usage_error& e) {
-        std::fprintf(stderr, "lnt-sim: %s\n%s", e.what(), usage_text);
+        std::fprintf(stderr, "lnt-sim: %s\n%s", e.what(), usage().c_str());
         return 2;
     } catch (const std::exception& e) {
         std::string msg = e.what();

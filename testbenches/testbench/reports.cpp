@@ -1,5 +1,7 @@
 #include "testbench/reports.hpp"
 
+#include "testbench/faults.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -96,20 +98,25 @@ std::string frames_csv(const variant_run& run) {
     os << "frame,written_cycle,start_cycle,mask_cycle,latency_cycles,latency_us,processing_cycles,"
           "processing_us,deadline_met,hist_depth,kmeans_iters,horizon,roi_valid,lut_update,lut_"
           "addition,"
-          "lut_replacement,lut_discard\n";
+          "lut_replacement,lut_discard,status\n";
     const double period_cycles = run.frame_period_us * run.clock_mhz;
     const std::map<int, uint64_t> starts = processing_starts(run);
+    std::map<int, std::string> rows; // by frame: processed frames and the camera's drops
+    for (int n : run.dropped) rows[n] = std::to_string(n) + std::string(16, ',') + "dropped\n";
     for (const auto& [n, t] : run.timing) {
+        std::ostringstream row;
         const uint64_t latency = t.mask_cycle - t.written_cycle;
         const uint64_t start = starts.count(n) ? starts.at(n) : t.written_cycle;
-        os << n << ',' << t.written_cycle << ',' << start << ',' << t.mask_cycle << ',' << latency
+        row << n << ',' << t.written_cycle << ',' << start << ',' << t.mask_cycle << ',' << latency
            << ',' << fmt("%.3f", double(latency) / run.clock_mhz) << ',' << t.mask_cycle - start
            << ',' << fmt("%.3f", double(t.mask_cycle - start) / run.clock_mhz) << ','
            << (double(latency) <= period_cycles ? "true" : "false") << ',' << t.hist_depth << ','
            << t.kmeans_iters << ',' << t.horizon << ',' << (t.roi_valid ? "true" : "false") << ','
            << t.lut.updates << ',' << t.lut.additions << ',' << t.lut.replacements << ','
-           << t.lut.discards << '\n';
+           << t.lut.discards << ",processed\n";
+        rows[n] = row.str();
     }
+    for (const auto& [n, text] : rows) os << text;
     return os.str();
 }
 
@@ -145,20 +152,38 @@ nlohmann::json summary_json(const std::vector<variant_run>& runs) {
             first_written = std::min(first_written, t.written_cycle);
             last_mask = std::max(last_mask, t.mask_cycle);
         }
-        nlohmann::json v = {{"variant", run.variant},
-                            {"clock_mhz", run.clock_mhz},
-                            {"frames", run.frames.size()},
-                            {"frame_period_us", run.frame_period_us},
-                            {"stages", nlohmann::json::object()},
-                            {"frame_latency", latency.to_json(run.clock_mhz)},
-                            {"processing_latency", processing.to_json(run.clock_mhz)},
-                            {"deadline_misses", missed},
-                            {"simulation_wall_s", run.wall_s}};
+        // Steady state: one frame every median mask-to-mask interval.
+        std::vector<uint64_t> masks, gaps;
+        for (const auto& [n, t] : run.timing) masks.push_back(t.mask_cycle);
+        std::sort(masks.begin(), masks.end());
+        for (std::size_t i = 1; i < masks.size(); ++i) gaps.push_back(masks[i] - masks[i - 1]);
+        std::sort(gaps.begin(), gaps.end());
+        const double median_gap = gaps.empty() ? 0.0 : double(gaps[gaps.size() / 2]);
+        nlohmann::json faults = nlohmann::json::array();
+        for (const fault_record& f : run.faults)
+            faults.push_back(
+                {{"spec", f.spec}, {"fired", f.fired}, {"what", f.what}, {"cycle", f.cycle}});
+        nlohmann::json v = {
+            {"variant", run.variant},
+            {"clock_mhz", run.clock_mhz},
+            {"frames", run.timing.size()},
+            {"dropped_frames", run.dropped},
+            {"outcome", run.outcome},
+            {"first_difference", run.mismatches.empty() ? "" : run.mismatches[0]},
+            {"detection", run.detection},
+            {"faults", faults},
+            {"steady_state_fps", median_gap > 0 ? run.clock_mhz * 1e6 / median_gap : 0.0},
+            {"frame_period_us", run.frame_period_us},
+            {"stages", nlohmann::json::object()},
+            {"frame_latency", latency.to_json(run.clock_mhz)},
+            {"processing_latency", processing.to_json(run.clock_mhz)},
+            {"deadline_misses", missed},
+            {"simulation_wall_s", run.wall_s}};
         for (const auto& [s, st] : per_stage)
             v["stages"]["S" + std::to_string(s)] = st.to_json(run.clock_mhz);
         const double span_s =
             double(last_mask - std::min(first_written, last_mask)) / (run.clock_mhz * 1e6);
-        v["achieved_fps"] = span_s > 0 ? double(run.frames.size()) / span_s : 0.0;
+        v["achieved_fps"] = span_s > 0 ? double(run.timing.size()) / span_s : 0.0;
         out["variants"].push_back(v);
     }
     return out;
@@ -220,6 +245,13 @@ std::string summary_markdown(const nlohmann::json& summary) {
     for (const auto& v : vs) os << ' ' << cell(v["processing_latency"]) << " |";
     os << "\n| achieved fps |";
     for (const auto& v : vs) os << ' ' << fmt("%.2f", v["achieved_fps"].get<double>()) << " |";
+    os << "\n| steady-state fps (median mask-to-mask interval) |";
+    for (const auto& v : vs) os << ' ' << fmt("%.2f", v.value("steady_state_fps", 0.0)) << " |";
+    os << "\n| dropped frames |";
+    for (const auto& v : vs)
+        os << ' ' << v.value("dropped_frames", nlohmann::json::array()).size() << " |";
+    os << "\n| outcome |";
+    for (const auto& v : vs) os << ' ' << v.value("outcome", std::string("-")) << " |";
     os << "\n| deadline misses |";
     for (const auto& v : vs)
         os << ' ' << v["deadline_misses"].get<int>() << " / " << v["frames"].get<int>() << " |";

@@ -103,8 +103,9 @@ std::unique_ptr<variants::variant> elaborate(const std::string& name, config::re
 
 } // namespace
 
-void declare_parameters(const std::string& variant, config::registry& reg, const lnt_params& p) {
-    elaborate(variant, reg, p);
+variants::address_map declare_parameters(const std::string& variant, config::registry& reg,
+                                         const lnt_params& p) {
+    return elaborate(variant, reg, p)->distribution().map();
 }
 
 const std::vector<std::string>& simulated_variants() {
@@ -126,6 +127,7 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     variants::distribution_system& dist = plat->distribution();
 
     variant_run run;
+    plant_faults(*plat, options.faults, run.faults);
     run.variant = variant;
     run.clock_mhz = dist.pu0.clock_mhz();
     run.frame_period_us = dist.camera.frame_period().to_seconds() * 1e6;
@@ -190,30 +192,39 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     };
 
     const auto start = std::chrono::steady_clock::now();
+    std::string error;
     try {
         sc_core::sc_start();
     } catch (const sc_core::sc_report& r) {
         // An exception in a firmware thread reaches here wrapped by the kernel (E549): keep the
         // firmware's own words.
-        std::string msg = r.get_msg();
+        error = r.get_msg();
         const std::string wrapper = "uncaught exception: ";
-        if (msg.rfind(wrapper, 0) == 0) msg.erase(0, wrapper.size());
-        throw std::runtime_error(msg);
+        if (error.rfind(wrapper, 0) == 0) error.erase(0, wrapper.size());
+    } catch (const std::exception& e) {
+        error = e.what();
     }
     run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     run.check_s = check_s;
     for (uint64_t d : dist.camera.dropped_frames()) run.dropped.push_back(int(d));
     // The units wait for work forever: the run is complete when every frame the stream
     // supplied was processed or dropped.
-    if (!ended || done + run.dropped.size() != run.frames_in)
-        throw std::runtime_error(variant + ": the simulation stopped after " +
-                                 std::to_string(done) + " of " + std::to_string(run.frames_in) +
-                                 " frames: " + dist.log.describe_waits());
-    if (done == 0) throw std::runtime_error(variant + ": no frame was processed");
+    if (error.empty() && (!ended || done + run.dropped.size() != run.frames_in))
+        error = variant + ": the simulation stopped after " + std::to_string(done) + " of " +
+                std::to_string(run.frames_in) + " frames: " + dist.log.describe_waits();
     run.stages = dist.log.records();
-    run.timing = dist.log.frames();
+    for (const auto& [n, t] : dist.log.frames())
+        if (t.mask_cycle) run.timing.emplace(n, t); // frames whose mask reached DDR
     run.components = models::all_statistics();
     run.end_cycle = cycle_of(sc_core::sc_time_stamp());
+    if (!error.empty()) {
+        if (options.faults.empty()) throw std::runtime_error(error);
+        run.outcome = "detected";
+        run.detection = error;
+        return run;
+    }
+    if (done == 0) throw std::runtime_error(variant + ": no frame was processed");
+    run.outcome = run.mismatches.empty() ? "masked" : "sdc";
     return run;
 }
 

@@ -8,6 +8,7 @@
 #include "lnt/golden.hpp"
 #include "models/common/component.hpp"
 #include "streams/streams.hpp"
+#include "testbench/faults.hpp"
 #include "variants/common/stage_log.hpp"
 
 #include <functional>
@@ -41,11 +42,18 @@ struct variant_run {
     // Frames where something the units moved or produced differs from golden: the first
     // difference, naming frame, stage, memory and address.
     std::vector<std::string> mismatches;
+    // masked: every output identical to golden; sdc: an output differs and no unit noticed
+    // (mismatches.front() names the first); detected: a unit raised an error or the run hung
+    // (`detection` says which and why).
+    std::string outcome;
+    std::string detection;
+    std::vector<fault_record> faults;
 };
 
 // Elaborates `variant` without running it, so that its parameters are declared in `reg`
-// (`lnt-sim params`) and checked.
-void declare_parameters(const std::string& variant, config::registry& reg, const lnt_params& p);
+// (`lnt-sim params`) and checked; returns its address map (`lnt-sim map`).
+variants::address_map declare_parameters(const std::string& variant, config::registry& reg,
+                                         const lnt_params& p);
 
 // The SystemC variants this build has (the variant registry's names).
 const std::vector<std::string>& simulated_variants();
@@ -60,6 +68,9 @@ struct run_options {
     // (golden processes exactly the frames the variant processed, in order).
     std::function<void(const variant_frame&, const frame_result&)> on_frame;
     bool keep_frames = true; // keep every frame's mask and LUT in variant_run::frames
+    // Faults to plant: a run with faults classifies its outcome instead of failing when a unit
+    // detects an error or the run hangs.
+    std::vector<fault_spec> faults;
 };
 
 // Elaborates `variant` (parameters from `reg`, checked before anything runs), feeds the frames

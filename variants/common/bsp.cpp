@@ -63,9 +63,9 @@ void enable_interrupts(pu_board& board) {
                          models::axi_intc::MER_ME | models::axi_intc::MER_HIE);
 }
 
-void sleep_on(pu_board& board, const irq_source& device) {
+void sleep_on(pu_board& board, const irq_source& device, const std::string* what) {
     models::microblaze& pu = board.pu;
-    board.waiting = &device.what;
+    board.waiting = what ? what : &device.what;
     pu.wait_interrupt(); // pays the entry
     board.waiting = nullptr;
     pu.charge(mix_irq_save);
@@ -125,6 +125,8 @@ mailbox_end::mailbox_end(pu_board& board, int peer) : board_(board) {
     const unsigned side = board.mailbox_side.at(peer);
     base_ = board.map.base(name_ + ".s" + std::to_string(side));
     irq_ = &board.irq(name_);
+    word_ = "a word in " + name_ + " (receive)";
+    room_ = "room in " + name_ + " (send)";
     // Interrupt when a word arrives (RTA: level > 0) or room appears (STA: level <= depth-1).
     board.pu.axi_store32(uint32_t(base_ + mailbox::RIT), 0);
     board.pu.axi_store32(uint32_t(base_ + mailbox::SIT), board.mailbox_depth.at(name_) - 1);
@@ -136,7 +138,7 @@ void mailbox_end::send(uint32_t word) {
     for (;;) {
         if (!(board_.pu.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_FULL))
             break;
-        sleep_on(board_, *irq_);
+        sleep_on(board_, *irq_, &room_);
     }
     board_.pu.axi_store32(uint32_t(base_ + mailbox::WRITE), word);
     trace_word("send", word, start);
@@ -147,7 +149,7 @@ uint32_t mailbox_end::receive() {
     for (;;) {
         if (!(board_.pu.axi_load32(uint32_t(base_ + mailbox::STATUS)) & mailbox::STATUS_EMPTY))
             break;
-        sleep_on(board_, *irq_);
+        sleep_on(board_, *irq_, &word_);
     }
     const uint32_t word = board_.pu.axi_load32(uint32_t(base_ + mailbox::READ));
     trace_word("receive", word, start);

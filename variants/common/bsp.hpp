@@ -67,7 +67,8 @@ void enable_interrupts(pu_board& board);
 // Sleeps until an interrupt, then runs the handler: saves context, reads the pending inputs,
 // clears each at its device, acknowledges them at the controller, restores and returns. The caller
 // then re-checks the device's status (a wake for another device is not lost: its status says so).
-void sleep_on(pu_board& board, const irq_source& device);
+// `what` (default: the source's) says what the firmware waits for, for a blocked run's report.
+void sleep_on(pu_board& board, const irq_source& device, const std::string* what = nullptr);
 
 // The CDMA in simple mode, driven through M_AXI_DP: program SA, DA, BTT (PG034 sequence) once
 // the engine is idle; wait by polling CDMASR, sleeping on its IOC interrupt in between.
@@ -112,6 +113,7 @@ class mailbox_end {
     std::string name_;
     uint64_t base_ = 0;
     const irq_source* irq_ = nullptr;
+    std::string room_, word_; // what send and receive wait for
 };
 
 // Runs `body` as stage `stage` of `frame` on this PU and logs its cycles.

@@ -95,21 +95,29 @@ void expect_error(const result& r, const std::vector<std::string>& needles) {
     EXPECT_TRUE(mentions_all(lines[0], needles));
 }
 
-// The usage text (src/cli/main.cpp); Help checks `help` prints exactly this.
+// The usage text (src/cli/main.cpp) with the variant registry's list; Help checks `help` prints
+// exactly this.
 const std::string& usage_text() {
     static const std::string text = R"(usage:
-  lnt-sim run   [--variant golden|v1|all] [--input SRC] [--frames N] [--resize] [--overlay]
-                [--trace] [--truth DIR] [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
-                --out DIR
-  lnt-sim bench [--variant golden|v1] [--input SRC] [--frames N] [--resize]
+  lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
+                [--overlay] [--trace] [--truth DIR] [--roi-valid FILE] [--inject FAULT]...
+                [--config FILE] [--set KEY=VALUE]... --out DIR
+  lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
-  lnt-sim params [--variant golden|v1|all] [--config FILE] [--set KEY=VALUE]...
+  lnt-sim params [--variant golden|VARIANT|all] [--config FILE] [--set KEY=VALUE]...
+  lnt-sim map --variant VARIANT [--config FILE] [--set KEY=VALUE]...
   lnt-sim help
 
+VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
+FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N or mailbox:NAME@N
+(lnt-sim map names the memories and mailboxes). Exit codes of run: 0 every output identical
+to golden, 3 an output differs, 4 a unit detected an error or the run hung.
 OLD, NEW: run directories (their summary.json) or summary.json files.
+Variants:
+  v1: MicroBlaze PUs, AXI crossbar, CDMA and mailboxes; every stage in software
 )";
     return text;
 }

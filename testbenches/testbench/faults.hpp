@@ -1,0 +1,48 @@
+// Fault injection (lnt-sim run --inject SPEC): faults planted in a variant's memories, CDMA
+// transfers and mailbox words, and what each did.
+//   flip:MEMORY:BYTE:BIT@CYCLE  at PU cycle CYCLE, flip bit BIT of byte BYTE of memory MEMORY
+//                               (its component name, e.g. v1.m, v1.ddr, v1.pu1.lmb)
+//   cdma-drop@N                 the N-th CDMA transfer (from 0) skips its last burst
+//   cdma-flip:BIT@N             the N-th CDMA transfer delivers its last byte with BIT flipped
+//   mailbox:NAME@N              the N-th word through mailbox NAME (e.g. v1.mb_pu0_pu1) arrives
+//                               incremented by one
+#pragma once
+
+#include "variants/common/variant.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace lnt::testbench {
+
+struct fault_spec {
+    enum class kind { flip, cdma_drop, cdma_flip, mailbox };
+    kind type = kind::flip;
+    std::string text;   // as given
+    std::string target; // memory or mailbox name
+    uint64_t byte = 0;
+    unsigned bit = 0;
+    uint64_t when = 0; // cycle (flip) or transfer/word number
+};
+
+// Parses one spec; a malformed one is a config::error that names it and the syntax.
+fault_spec parse_fault(const std::string& text);
+
+struct fault_record {
+    std::string spec;
+    bool fired = false;
+    std::string what;   // what it did, as the model reported it
+    uint64_t cycle = 0; // when, in PU cycles
+};
+
+// Plants `faults` in the elaborated variant (before sc_start). Unknown targets are
+// config::errors listing what exists. `records` receives one entry per fault and is updated
+// as they fire; it must outlive the simulation.
+void plant_faults(variants::variant& v, const std::vector<fault_spec>& faults,
+                  std::vector<fault_record>& records);
+
+// The memories and mailboxes of the elaborated design that faults can name.
+std::vector<std::string> fault_targets();
+
+} // namespace lnt::testbench
