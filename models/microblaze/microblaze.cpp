@@ -12,32 +12,6 @@ namespace {
 
 constexpr uint64_t milli = 1000;
 
-const char* class_name(lnt::op o) {
-    switch (o) {
-    case lnt::op::alu:
-        return "alu";
-    case lnt::op::load:
-        return "load";
-    case lnt::op::store:
-        return "store";
-    case lnt::op::mul:
-        return "mul";
-    case lnt::op::bshift:
-        return "bshift";
-    case lnt::op::div:
-        return "div";
-    case lnt::op::branch_taken:
-        return "branch_taken";
-    case lnt::op::branch_not_taken:
-        return "branch_not_taken";
-    case lnt::op::fsl_put:
-        return "fsl_put";
-    case lnt::op::fsl_get:
-        return "fsl_get";
-    }
-    return "?";
-}
-
 uint64_t to_milli(double cycles) {
     return static_cast<uint64_t>(std::llround(cycles * milli));
 }
@@ -102,7 +76,6 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
       fsl_stall_(counter("fsl_stall_cycles")), hazard_stall_(counter("hazard_stall_cycles")),
       irq_waits_(counter("irq_waits")), wait_cycles_(counter("wait_cycles")),
       end_cycles_(counter("cycles")) {
-    using lnt::op;
     const bool five = cfg_.pipeline == 5;
     const auto set = [&](op o, double cycles) {
         cost_[static_cast<std::size_t>(o)] = to_milli(cycles);
@@ -122,8 +95,8 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
     set(op::branch_not_taken, 1);
     set(op::fsl_put, 1);
     set(op::fsl_get, 2);
-    for (std::size_t i = 0; i < lnt::op_count; ++i) {
-        const std::string n = class_name(static_cast<op>(i));
+    for (std::size_t i = 0; i < op_count; ++i) {
+        const std::string n = op_name(static_cast<op>(i));
         instr_[i] = &counter("instr." + n);
         op_cycles_[i] = &counter("cycles." + n);
     }
@@ -191,7 +164,7 @@ void microblaze::advance_to(const sc_core::sc_time& t) {
     time_.advance_to(t);
 }
 
-void microblaze::count(lnt::op o, uint64_t n, uint64_t m) {
+void microblaze::count(op o, uint64_t n, uint64_t m) {
     const auto i = static_cast<std::size_t>(o);
     *instr_[i] += n;
     instructions_ += n;
@@ -204,32 +177,32 @@ void microblaze::add_hazard(uint64_t m) {
     hazard_stall_ = hazard_milli_ / milli;
 }
 
-void microblaze::charge(const lnt::op_mix& mix, uint64_t times) {
+void microblaze::charge(const op_mix& mix, uint64_t times) {
     uint64_t total = 0;
-    for (std::size_t i = 0; i < lnt::op_count; ++i) {
+    for (std::size_t i = 0; i < op_count; ++i) {
         const uint64_t n = uint64_t{mix.n[i]} * times;
         if (!n) continue;
-        count(static_cast<lnt::op>(i), n, cost_[i]);
+        count(static_cast<op>(i), n, cost_[i]);
         total += n * cost_[i];
     }
     if (cfg_.pipeline == 5) {
-        const uint64_t loads = uint64_t{mix[lnt::op::load]} * times;
-        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[lnt::op::mul]} * times : 0;
+        const uint64_t loads = uint64_t{mix[op::load]} * times;
+        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[op::mul]} * times : 0;
         add_hazard(loads * to_milli(cfg_.load_use_stall) + muls * to_milli(cfg_.mul_use_stall));
     }
     spend(total);
 }
 
-void microblaze::charge(lnt::op o, uint64_t n) {
-    lnt::op_mix mix;
+void microblaze::charge(op o, uint64_t n) {
+    op_mix mix;
     mix.n[static_cast<std::size_t>(o)] = 1;
     charge(mix, n);
 }
 
 void microblaze::charge_shift(unsigned amount, uint64_t n) {
-    const uint64_t each = cfg_.use_barrel ? cost_[static_cast<std::size_t>(lnt::op::bshift)]
-                                          : uint64_t{amount} * milli;
-    count(lnt::op::bshift, n, each);
+    const uint64_t each =
+        cfg_.use_barrel ? cost_[static_cast<std::size_t>(op::bshift)] : uint64_t{amount} * milli;
+    count(op::bshift, n, each);
     spend(each * n);
 }
 
@@ -244,10 +217,10 @@ void microblaze::access_lmb(tlm::tlm_command cmd, uint32_t addr, void* data, uns
     // DMI answers at once with the LMB's latency; the instruction's cost replaces it.
     lmb_port_.issue(cmd, addr, data, len, sc_core::sc_time_stamp());
     ++lmb_accesses_;
-    const lnt::op o = cmd == tlm::TLM_READ_COMMAND ? lnt::op::load : lnt::op::store;
+    const op o = cmd == tlm::TLM_READ_COMMAND ? op::load : op::store;
     const uint64_t m = cost_[static_cast<std::size_t>(o)] + lmb_extra_milli_;
     count(o, 1, m);
-    if (o == lnt::op::load && cfg_.pipeline == 5) add_hazard(to_milli(cfg_.load_use_stall));
+    if (o == op::load && cfg_.pipeline == 5) add_hazard(to_milli(cfg_.load_use_stall));
     spend(m);
 }
 
@@ -270,7 +243,7 @@ void microblaze::access_axi(tlm::tlm_command cmd, uint32_t addr, void* data, uns
     const uint64_t stall = took > 0 ? took - 1 : 0;
     axi_stall_ += stall;
     add_stall_cycles(stall);
-    count(read ? lnt::op::load : lnt::op::store, 1, took * milli);
+    count(read ? op::load : op::store, 1, took * milli);
 }
 
 void microblaze::axi_read_block(uint32_t addr, void* dst, uint32_t bytes, unsigned width) {
@@ -279,7 +252,7 @@ void microblaze::axi_read_block(uint32_t addr, void* dst, uint32_t bytes, unsign
         uint32_t v = 0;
         access_axi(tlm::TLM_READ_COMMAND, addr + off, &v, width);
         std::memcpy(out + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
@@ -289,7 +262,7 @@ void microblaze::axi_write_block(uint32_t addr, const void* src, uint32_t bytes,
         uint32_t v = 0;
         std::memcpy(&v, in + off, width);
         access_axi(tlm::TLM_WRITE_COMMAND, addr + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
@@ -298,7 +271,7 @@ void microblaze::axi_to_lmb(uint32_t axi_addr, uint32_t lmb_addr, uint32_t bytes
         uint32_t v = 0;
         access_axi(tlm::TLM_READ_COMMAND, axi_addr + off, &v, width);
         access_lmb(tlm::TLM_WRITE_COMMAND, lmb_addr + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
@@ -307,14 +280,14 @@ void microblaze::lmb_to_axi(uint32_t lmb_addr, uint32_t axi_addr, uint32_t bytes
         uint32_t v = 0;
         access_lmb(tlm::TLM_READ_COMMAND, lmb_addr + off, &v, width);
         access_axi(tlm::TLM_WRITE_COMMAND, axi_addr + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
 uint32_t microblaze::poll32(uint32_t addr, uint32_t mask, uint32_t want) {
     for (;;) {
         const uint32_t v = axi_load32(addr);
-        charge(poll_loop_mix);
+        loop(firmware_loop::poll_round);
         if ((v & mask) == want) return v;
     }
 }
@@ -338,7 +311,7 @@ void microblaze::put(unsigned port, uint32_t data, bool control) {
     fsl_link& link = fsl_port(fsl_masters_, port, "master");
     const sc_core::sc_time start = time_.now();
     link.put({data, control}, time_);
-    count(lnt::op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
+    count(op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
     after_fsl(start, link.put_cycles());
 }
 
@@ -346,7 +319,7 @@ fsl_word microblaze::get(unsigned port) {
     fsl_link& link = fsl_port(fsl_slaves_, port, "slave");
     const sc_core::sc_time start = time_.now();
     const fsl_word w = link.get(time_);
-    count(lnt::op::fsl_get, 1, cycles_in(time_.now() - start) * milli);
+    count(op::fsl_get, 1, cycles_in(time_.now() - start) * milli);
     after_fsl(start, link.get_cycles());
     return w;
 }
@@ -356,7 +329,7 @@ bool microblaze::nput(unsigned port, uint32_t data, bool control) {
     const sc_core::sc_time start = time_.now();
     const bool ok = link.nput({data, control}, time_);
     const uint64_t took = cycles_in(time_.now() - start);
-    count(lnt::op::fsl_put, 1, took * milli);
+    count(op::fsl_put, 1, took * milli);
     add_busy_cycles(took);
     return ok;
 }
@@ -366,7 +339,7 @@ bool microblaze::nget(unsigned port, fsl_word& w) {
     const sc_core::sc_time start = time_.now();
     const bool ok = link.nget(w, time_);
     const uint64_t took = cycles_in(time_.now() - start);
-    count(lnt::op::fsl_get, 1, took * milli);
+    count(op::fsl_get, 1, took * milli);
     add_busy_cycles(took);
     return ok;
 }

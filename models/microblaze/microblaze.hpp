@@ -11,7 +11,8 @@
 // configured pipeline (5-stage or 3-stage, timing-facts.md "MicroBlaze"); a missing hardware
 // multiplier, barrel shifter or divider costs its software sequence instead. Load-use and
 // multiply-use hazards of the 5-stage pipeline are average stalls per instruction (parameters).
-// Fractions of a cycle accumulate exactly (in 1/1000 cycle) and time advances by whole cycles.
+// The LNT kernels' loops cost the mixes of the loop table (loop_costs.hpp). Fractions of a cycle
+// accumulate exactly (in 1/1000 cycle) and time advances by whole cycles.
 //
 // Memories. The PU owns its LMB BRAM (models/memory lmb_bram, parameters under `<pu>.lmb`),
 // reached through DMI: a load or store costs its instruction class, plus any LMB latency beyond
@@ -21,11 +22,13 @@
 #pragma once
 
 #include "config/params.hpp"
-#include "lnt/exec.hpp"
+#include "lnt/loops.hpp"
 #include "models/common/component.hpp"
 #include "models/common/initiator.hpp"
 #include "models/fsl/fsl_link.hpp"
 #include "models/memory/bram.hpp"
+#include "models/microblaze/instructions.hpp"
+#include "models/microblaze/loop_costs.hpp"
 
 #include <array>
 #include <cstdint>
@@ -89,9 +92,14 @@ class microblaze : public component {
     const sc_core::sc_event& finished_event() const { return finished_event_; }
 
     // ---- HAL: call only from the firmware ----------------------------------------------------
-    // Execution context for the LNT kernels (lnt/exec.hpp).
-    void charge(const lnt::op_mix& mix, uint64_t times = 1);
-    void charge(lnt::op o, uint64_t n = 1);
+    // Execution context for the LNT kernels (lnt/exec.hpp): `trips` of kernel loop `l` at the
+    // table's mix (loop_costs.hpp).
+    void loop(lnt::loop l, uint64_t trips = 1) { charge(cost_of(l).mix, trips); }
+    // `trips` of a HAL or firmware loop of the table.
+    void loop(firmware_loop l, uint64_t trips = 1) { charge(cost_of(l).mix, trips); }
+    // The firmware's own instructions.
+    void charge(const op_mix& mix, uint64_t times = 1);
+    void charge(op o, uint64_t n = 1);
     // `n` shifts by `amount` bits: one barrel-shift instruction each, or `amount` single-bit
     // shifts without the barrel shifter.
     void charge_shift(unsigned amount, uint64_t n = 1);
@@ -125,17 +133,15 @@ class microblaze : public component {
 
     // Bulk moves through M_AXI_DP, costed as the loop of single accesses they are: per element
     // of `width` bytes (1, 2 or 4) one AXI access, the LMB access on the other side if any, and
-    // `block_loop_mix` (pointer/counter update, compare, branch back).
+    // a trip of firmware_loop::copy_element (offset update, compare, branch back).
     void axi_read_block(uint32_t addr, void* dst, uint32_t bytes, unsigned width = 4);
     void axi_write_block(uint32_t addr, const void* src, uint32_t bytes, unsigned width = 4);
     void axi_to_lmb(uint32_t axi_addr, uint32_t lmb_addr, uint32_t bytes, unsigned width = 4);
     void lmb_to_axi(uint32_t lmb_addr, uint32_t axi_addr, uint32_t bytes, unsigned width = 4);
-    static constexpr lnt::op_mix block_loop_mix{2, 0, 0, 0, 0, 0, 1, 0};
 
-    // Polls a 32-bit register until (value & mask) == want; each round one AXI load plus
-    // `poll_loop_mix` (andi, cmp, branch back). Returns the last value read.
+    // Polls a 32-bit register until (value & mask) == want; each round one AXI load plus a trip
+    // of firmware_loop::poll_round (andi, cmp, branch back). Returns the last value read.
     uint32_t poll32(uint32_t addr, uint32_t mask, uint32_t want);
-    static constexpr lnt::op_mix poll_loop_mix{2, 0, 0, 0, 0, 0, 1, 0};
 
     // FSL. Blocking put/get stall while the link is full/empty; nput/nget return false (carry
     // set) instead. Cycles are the link's (fsl_link parameters).
@@ -171,9 +177,9 @@ class microblaze : public component {
     // fsl_stall_cycles, hazard_stall_cycles, irq_waits, wait_cycles, cycles (local cycle when
     // the firmware ended). busy_cycles: cycles not waiting for an interrupt/event;
     // stall_cycles: AXI + FSL stalls.
-    uint64_t instructions(lnt::op o) const { return *instr_[static_cast<std::size_t>(o)]; }
+    uint64_t instructions(op o) const { return *instr_[static_cast<std::size_t>(o)]; }
     // Cost of one instruction of class `o` in this configuration, in 1/1000 cycle.
-    uint64_t cost_millicycles(lnt::op o) const { return cost_[static_cast<std::size_t>(o)]; }
+    uint64_t cost_millicycles(op o) const { return cost_[static_cast<std::size_t>(o)]; }
 
   private:
     void thread();
@@ -185,12 +191,12 @@ class microblaze : public component {
     void access_axi(tlm::tlm_command cmd, uint32_t addr, void* data, unsigned len);
     fsl_link& fsl_port(std::array<fsl_link*, 16>& ports, unsigned i, const char* kind);
     void after_fsl(const sc_core::sc_time& start, unsigned nominal_cycles);
-    void count(lnt::op o, uint64_t n, uint64_t milli);
+    void count(op o, uint64_t n, uint64_t milli);
     void add_hazard(uint64_t milli);
     void waited(const sc_core::sc_time& from);
 
     config_values cfg_;
-    std::array<uint64_t, lnt::op_count> cost_{}; // per instruction, 1/1000 cycle
+    std::array<uint64_t, op_count> cost_{}; // per instruction, 1/1000 cycle
     lmb_bram lmb_;
     initiator_port lmb_port_;
     initiator_port dp_;
@@ -206,9 +212,9 @@ class microblaze : public component {
     std::vector<span_record> spans_;
     std::vector<span_record> open_spans_;
 
-    std::array<uint64_t*, lnt::op_count> instr_{};
-    std::array<uint64_t*, lnt::op_count> op_cycles_{};
-    std::array<uint64_t, lnt::op_count> class_milli_{};
+    std::array<uint64_t*, op_count> instr_{};
+    std::array<uint64_t*, op_count> op_cycles_{};
+    std::array<uint64_t, op_count> class_milli_{};
     uint64_t hazard_milli_ = 0;
     uint64_t& instructions_;
     uint64_t& lmb_accesses_;

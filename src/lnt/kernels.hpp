@@ -1,13 +1,9 @@
 // The LNT kernels, stage by stage (lnt-algorithm.md S1-S10): the one source of arithmetic.
 //
 // Every kernel is a template on an execution context `Ctx` and memory views (exec.hpp). The
-// golden model runs them on plain arrays with `free_ctx`; a MicroBlaze's firmware runs the same
-// code with a context that charges the instruction mix of each loop iteration and views that
-// go through the modelled memories. Trip counts therefore come from the data in both.
-//
-// Next to each loop is its instruction mix per iteration: what mb-gcc -O2 emits for it on a
-// MicroBlaze with barrel shifter and hardware multiplier (loads/stores through views are
-// charged by the views and so are not in the mix).
+// golden model runs them on plain arrays with `free_ctx`; a variant runs the same code with a
+// context that costs each named loop (loops.hpp) on its processing unit and views that go
+// through the modelled memories. Trip counts therefore come from the data in both.
 #pragma once
 
 #include "lnt/exec.hpp"
@@ -40,14 +36,6 @@ inline rgb3 unpack_key(uint32_t key, int shift) {
 // ---------------------------------------------------------------------------------------------
 // S1: decimation. One decimated row from the five source rows 2i-2 .. 2i+2 (border rows
 // already resolved by clamp101), `width` source pixels each; `vsum` is scratch of width*3.
-
-// Vertical tap per element: lbu x5 (views), 4 add, 2 bsli ((r1+r3)<<2, r2<<2, r2<<1 folds to
-// one add + 2 shifts), shi (view), addik, cmp, bnei.
-inline constexpr op_mix mix_decimate_vertical{/*alu*/ 8, 0, 0, 0, /*bs*/ 3, 0, /*br*/ 1, 0};
-// Horizontal tap per output channel value: lhu x5 (scratch in LMB), 6 add/addik, 3 bsli,
-// bsrli >>8, sb (view), index update, cmp, bnei.
-inline constexpr op_mix mix_decimate_horizontal{8, 5, 0, 0, 4, 0, 1, 0};
-
 template <class Ctx, class Row, class Scratch, class Out>
 void decimate_row(Ctx& ctx, const Row (&rows)[5], int width, Scratch vsum, Out out) {
     const int elems = width * 3;
@@ -57,7 +45,7 @@ void decimate_row(Ctx& ctx, const Row (&rows)[5], int width, Scratch vsum, Out o
                            (uint32_t(rows[2].load(e)) << 2) + (uint32_t(rows[2].load(e)) << 1);
         vsum.store(e, uint16_t(s));
     }
-    ctx.charge(mix_decimate_vertical, uint64_t(elems));
+    ctx.loop(loop::decimate_vertical, uint64_t(elems));
     const int out_w = width / 2;
     for (int j = 0; j < out_w; ++j) {
         const int x = 2 * j;
@@ -71,32 +59,21 @@ void decimate_row(Ctx& ctx, const Row (&rows)[5], int width, Scratch vsum, Out o
             out.store(std::size_t(j) * 3 + c, uint8_t((s + 128) >> 8));
         }
     }
-    ctx.charge(mix_decimate_horizontal, uint64_t(out_w) * 3);
+    ctx.loop(loop::decimate_horizontal, uint64_t(out_w) * 3);
 }
 
 // ---------------------------------------------------------------------------------------------
 // S2: ROI sums (for the mean) over n interleaved RGB pixels.
-// Per pixel: lbu x3 (view), 3 add, addik, cmp, bnei.
-inline constexpr op_mix mix_roi_sum{5, 0, 0, 0, 0, 0, 1, 0};
-
 template <class Ctx, class Px>
 rgb3 roi_mean(Ctx& ctx, Px roi, int n, int log2_n) {
     uint32_t a[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i)
         for (int c = 0; c < 3; ++c) a[c] += roi.load(std::size_t(i) * 3 + c);
-    ctx.charge(mix_roi_sum, uint64_t(n));
+    ctx.loop(loop::roi_sum, uint64_t(n));
     return {int32_t(a[0] >> log2_n), int32_t(a[1] >> log2_n), int32_t(a[2] >> log2_n)};
 }
 
 // S2: sparse histogram by linear search (section 5.1.1). Keys/Counts are views of capacity n.
-// Per pixel: lbu x3 (view), 3 bsrli, 2 bslli, 2 or (pack the key), loop setup 2.
-inline constexpr op_mix mix_hist_pixel{7, 0, 0, 0, 5, 0, 1, 0};
-// Per probe: lhu key (view), cmp, beqi (not taken), addik, cmp with depth, blti (taken).
-inline constexpr op_mix mix_hist_probe{3, 0, 0, 0, 0, 0, 1, 1};
-// Found: lhu/addik/sh count (views) + branch out; new: store key and count, depth++.
-inline constexpr op_mix mix_hist_found{1, 0, 0, 0, 0, 0, 1, 0};
-inline constexpr op_mix mix_hist_new{2, 0, 0, 0, 0, 0, 0, 1};
-
 template <class Ctx, class Px, class Keys, class Counts>
 void build_histogram(Ctx& ctx, Px roi, int n, int shift, Keys keys, Counts counts, uint32_t& depth,
                      uint64_t& probes) {
@@ -119,17 +96,14 @@ void build_histogram(Ctx& ctx, Px roi, int n, int shift, Keys keys, Counts count
             ++depth;
         }
     }
-    ctx.charge(mix_hist_pixel, uint64_t(n));
-    ctx.charge(mix_hist_probe, probes);
-    ctx.charge(mix_hist_found, found);
-    ctx.charge(mix_hist_new, uint64_t(n) - found);
+    ctx.loop(loop::hist_pixel, uint64_t(n));
+    ctx.loop(loop::hist_probe, probes);
+    ctx.loop(loop::hist_found, found);
+    ctx.loop(loop::hist_new, uint64_t(n) - found);
 }
 
 // ---------------------------------------------------------------------------------------------
 // S3: ROI variance around the 8-bit mean.
-// Per pixel and channel: lbu (view), rsub, mul, add, addc (64-bit accumulate), loop 3.
-inline constexpr op_mix mix_roi_var{6, 0, 0, 1, 0, 0, 1, 0};
-
 template <class Ctx, class Px>
 rgb3 roi_variance(Ctx& ctx, Px roi, int n, int log2_n, const rgb3& mu) {
     uint64_t s[3] = {0, 0, 0};
@@ -138,26 +112,22 @@ rgb3 roi_variance(Ctx& ctx, Px roi, int n, int log2_n, const rgb3& mu) {
             const int64_t d = int64_t(roi.load(std::size_t(i) * 3 + c)) - mu[c];
             s[c] += uint64_t(d * d);
         }
-    ctx.charge(mix_roi_var, uint64_t(n) * 3);
+    ctx.loop(loop::roi_var, uint64_t(n) * 3);
     return {int32_t(s[0] >> log2_n), int32_t(s[1] >> log2_n), int32_t(s[2] >> log2_n)};
 }
 
 // S3: statistics in the perception sub-space (eq. 6-7 as written).
-inline constexpr op_mix mix_shift_stats{2, 0, 0, 0, 6, 0, 0, 0};
 template <class Ctx>
 void shift_stats(Ctx& ctx, const rgb3& mu, const rgb3& var, int shift, rgb3& mu_s, rgb3& var_s) {
     for (int c = 0; c < 3; ++c) {
         mu_s[c] = mu[c] >> shift;
         var_s[c] = var[c] >> shift;
     }
-    ctx.charge(mix_shift_stats);
+    ctx.loop(loop::shift_stats);
 }
 
 // ---------------------------------------------------------------------------------------------
 // S4: initial centroids on the grey diagonal, the one nearest mu' (L1) replaced by mu'.
-// Per centroid: 3 (sub, abs as 2 ops), 2 add, compare, branch; plus the init and replacement.
-inline constexpr op_mix mix_init_centroid{11, 0, 3, 0, 0, 0, 1, 1};
-
 template <class Ctx>
 std::vector<rgb3> initial_centroids(Ctx& ctx, int k, int levels, const rgb3& mu_s) {
     std::vector<rgb3> c(static_cast<std::size_t>(k));
@@ -171,21 +141,12 @@ std::vector<rgb3> initial_centroids(Ctx& ctx, int k, int levels, const rgb3& mu_
         if (d < best_d) best_d = d, best = i;
     }
     c[std::size_t(best)] = mu_s;
-    ctx.charge(mix_init_centroid, uint64_t(k));
+    ctx.loop(loop::init_centroid, uint64_t(k));
     return c;
 }
 
 // ---------------------------------------------------------------------------------------------
 // S5: K-means on the histogram entries (L1 assignment, count-weighted rounded update).
-// Assign, per entry: lhu key (view), unpack 2 bsrli + 3 andi, per centroid 9 ALU (3 rsub,
-// 3 abs as sra/xor/sub folded to 2, 2 add) + cmp + branch; store assignment; loop.
-inline constexpr op_mix mix_assign_entry{6, 0, 1, 0, 2, 0, 1, 0};
-inline constexpr op_mix mix_assign_centroid{10, 3, 0, 0, 0, 0, 0, 1};
-// Accumulate, per entry: lhu count (view), lbu assignment, 3 mul n*t, 4 add (W and sums), loop.
-inline constexpr op_mix mix_accumulate_entry{6, 5, 4, 3, 0, 0, 1, 0};
-// Update, per cluster: 3 idiv, 3 add (rounding), compare old/new 3, branches.
-inline constexpr op_mix mix_update_cluster{10, 4, 3, 0, 1, 3, 1, 1};
-
 struct kmeans_result {
     std::vector<rgb3> centroids;
     std::vector<int64_t> weights; // W_k of the last update
@@ -216,8 +177,8 @@ kmeans_result kmeans(Ctx& ctx, Keys keys, Counts counts, uint32_t depth, int shi
             }
             r.assign[e] = uint8_t(best);
         }
-        ctx.charge(mix_assign_entry, depth);
-        ctx.charge(mix_assign_centroid, uint64_t(depth) * k);
+        ctx.loop(loop::assign_entry, depth);
+        ctx.loop(loop::assign_centroid, uint64_t(depth) * k);
 
         std::fill(r.weights.begin(), r.weights.end(), 0);
         std::fill(sums.begin(), sums.end(), 0);
@@ -228,7 +189,7 @@ kmeans_result kmeans(Ctx& ctx, Keys keys, Counts counts, uint32_t depth, int shi
             r.weights[c] += n;
             for (int ch = 0; ch < 3; ++ch) sums[std::size_t(c) * 3 + ch] += n * t[ch];
         }
-        ctx.charge(mix_accumulate_entry, depth);
+        ctx.loop(loop::accumulate_entry, depth);
 
         bool changed = false;
         for (int c = 0; c < k; ++c) {
@@ -240,7 +201,7 @@ kmeans_result kmeans(Ctx& ctx, Keys keys, Counts counts, uint32_t depth, int shi
                 centroids[c][ch] = v;
             }
         }
-        ctx.charge(mix_update_cluster, uint64_t(k));
+        ctx.loop(loop::update_cluster, uint64_t(k));
         r.history.push_back(centroids);
         if (!changed) break;
     }
@@ -250,10 +211,6 @@ kmeans_result kmeans(Ctx& ctx, Keys keys, Counts counts, uint32_t depth, int shi
 
 // ---------------------------------------------------------------------------------------------
 // S6: covariance matrix sums per cluster, regularised (+W on the diagonal).
-// Per entry: lhu key + count (view), unpack 5, lbu assignment, 3 rsub, 6 mul d*d, 6 mul by n,
-// 6 x 64-bit accumulate (add + addc, loads/stores of the sums), loop.
-inline constexpr op_mix mix_cms_entry{22, 13, 12, 12, 2, 0, 1, 0};
-
 template <class Ctx, class Keys, class Counts>
 std::vector<training_model> covariance_sums(Ctx& ctx, Keys keys, Counts counts, uint32_t depth,
                                             int shift, const kmeans_result& km) {
@@ -268,7 +225,7 @@ std::vector<training_model> covariance_sums(Ctx& ctx, Keys keys, Counts counts, 
         for (int a = 0; a < 3; ++a)
             for (int b = a; b < 3; ++b) cms[c].e[sym_index(a, b)] += n * d[a] * d[b];
     }
-    ctx.charge(mix_cms_entry, depth);
+    ctx.loop(loop::cms_entry, depth);
     std::vector<training_model> models;
     for (int c = 0; c < k; ++c) {
         const int64_t w = km.weights[c];
@@ -280,10 +237,7 @@ std::vector<training_model> covariance_sums(Ctx& ctx, Keys keys, Counts counts, 
 }
 
 // ---------------------------------------------------------------------------------------------
-// S7: adjugate and determinant, exact. On a 32-bit MicroBlaze each 64x64 product is a
-// software routine of 4 mul + 6 add; the 6 minors and the determinant are 15 such products.
-inline constexpr op_mix mix_adjugate{15 * 6 + 20, 12, 12, 15 * 4, 0, 0, 2, 0};
-
+// S7: adjugate and determinant, exact.
 inline sym3 adjugate(const sym3& m) {
     const int64_t c00 = m.e[0], c01 = m.e[1], c02 = m.e[2], c11 = m.e[3], c12 = m.e[4],
                   c22 = m.e[5];
@@ -307,7 +261,7 @@ void invert_training_models(Ctx& ctx, std::vector<training_model>& models) {
         t.acms = adjugate(t.cms);
         t.dcms = determinant(t.cms, t.acms);
     }
-    ctx.charge(mix_adjugate, models.size());
+    ctx.loop(loop::invert_model, models.size());
 }
 
 // lhs <= th * rhs, exactly, also when th * rhs would not fit in 127 bits (then it holds).
@@ -318,12 +272,7 @@ inline bool le_scaled(i128 lhs, int64_t th, i128 rhs) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// S8: LUT update (eq. 13-17, 23-28). Each match test is the 3x3 adjugate/determinant of S and
-// a quadratic form in 128-bit arithmetic: about 40 64x64 products in software.
-inline constexpr op_mix mix_match_test{40 * 6 + 30, 24, 8, 40 * 4, 0, 0, 3, 2};
-inline constexpr op_mix mix_update_model{30, 12, 12, 6, 0, 3, 2, 1};
-inline constexpr op_mix mix_halve_model{14, 7, 7, 0, 7, 0, 1, 0};
-inline constexpr op_mix mix_slot_scan{3, 1, 0, 0, 0, 0, 1, 1};
+// S8: LUT update (eq. 13-17, 23-28).
 
 // Does training model t match learned model l (eq. 13 without division)?
 inline bool models_match(const learned_model& l, const training_model& t, int64_t th_match) {
@@ -350,9 +299,9 @@ lut_actions update_lut(Ctx& ctx, std::vector<learned_model>& lut,
         const training_model& t = training[ti];
         std::size_t slot = lut.size();
         for (std::size_t s = 0; s < lut.size() && slot == lut.size(); ++s) {
-            ctx.charge(mix_slot_scan);
+            ctx.loop(loop::slot_scan);
             if (!lut[s].used) continue;
-            ctx.charge(mix_match_test);
+            ctx.loop(loop::match_test);
             if (models_match(lut[s], t, p.th_match)) slot = s;
         }
         if (slot < lut.size()) {
@@ -363,22 +312,22 @@ lut_actions update_lut(Ctx& ctx, std::vector<learned_model>& lut,
                     int32_t((int64_t(l.mu[c]) * l.w + int64_t(t.mu[c]) * t.w + (wsum >> 1)) / wsum);
             for (int i = 0; i < 6; ++i) l.cms.e[i] += t.cms.e[i];
             l.w = wsum;
-            ctx.charge(mix_update_model);
+            ctx.loop(loop::update_model);
             while (l.w > p.w_cap) {
                 l.w >>= 1;
                 for (auto& v : l.cms.e) v >>= 1;
                 ++act.halvings;
-                ctx.charge(mix_halve_model);
+                ctx.loop(loop::halve_model);
             }
             l.acms = adjugate(l.cms); // the slot changed: refresh its cached inverse (S8 step 4)
             l.dcms = determinant(l.cms, l.acms);
-            ctx.charge(mix_adjugate);
+            ctx.loop(loop::refresh_inverse);
             ++act.updates;
             continue;
         }
         std::size_t empty = lut.size();
         for (std::size_t s = 0; s < lut.size() && empty == lut.size(); ++s) {
-            ctx.charge(mix_slot_scan);
+            ctx.loop(loop::slot_scan);
             if (!lut[s].used) empty = s;
         }
         if (empty < lut.size()) {
@@ -395,7 +344,7 @@ lut_actions update_lut(Ctx& ctx, std::vector<learned_model>& lut,
         std::size_t lightest = 0;
         for (std::size_t s = 1; s < lut.size(); ++s)
             if (lut[s].w < lut[lightest].w) lightest = s;
-        ctx.charge(mix_slot_scan, aside.size() + lut.size());
+        ctx.loop(loop::slot_scan, aside.size() + lut.size());
         const training_model& t = training[aside[heaviest]];
         if (lut[lightest].w < t.w) {
             lut[lightest] = learned_model{true, t.mu, t.cms, t.w, t.acms, t.dcms};
@@ -411,10 +360,6 @@ lut_actions update_lut(Ctx& ctx, std::vector<learned_model>& lut,
 
 // ---------------------------------------------------------------------------------------------
 // S9: horizon detection. Ground-like test per decimated pixel; row sums; max adjacent drop.
-// Per pixel: lbu x3 (view), 3 bsrli, 3 rsub, 3 mul, 3 cmp + 3 branches (not taken), or-reduce,
-// add to row sum, loop.
-inline constexpr op_mix mix_ground_pixel{10, 0, 0, 3, 3, 0, 1, 3};
-
 template <class Ctx, class Px>
 uint32_t nonground_row_sum(Ctx& ctx, Px row, int cols, int shift, const rgb3& mu_s,
                            const rgb3& var_s) {
@@ -427,12 +372,9 @@ uint32_t nonground_row_sum(Ctx& ctx, Px row, int cols, int shift, const rgb3& mu
         }
         sum += ground ? 0 : 1;
     }
-    ctx.charge(mix_ground_pixel, uint64_t(cols));
+    ctx.loop(loop::ground_pixel, uint64_t(cols));
     return sum;
 }
-
-// Per row: load two sums, rsub, cmp, branch, possibly 2 moves.
-inline constexpr op_mix mix_horizon_row{4, 2, 0, 0, 0, 0, 1, 1};
 
 // h = argmax_r (S[r-1] - S[r]), lowest r on ties; 0 when no drop is positive.
 template <class Ctx, class Sums>
@@ -444,7 +386,7 @@ int horizon_from_row_sums(Ctx& ctx, Sums sums, int rows) {
             int64_t(sums.load(std::size_t(r) - 1)) - int64_t(sums.load(std::size_t(r)));
         if (d > best_d) best_d = d, best = r;
     }
-    ctx.charge(mix_horizon_row, uint64_t(rows > 0 ? rows - 1 : 0));
+    ctx.loop(loop::horizon_row, uint64_t(rows > 0 ? rows - 1 : 0));
     return best;
 }
 
@@ -457,12 +399,6 @@ struct score_model {
     i128 dcms = 0;
 };
 std::vector<score_model> scoring_models(const std::vector<learned_model>& lut);
-
-// Per model tested: 3 rsub, quadratic form with 6 acms entries (9 mul, 8 add, each a 64-bit
-// software sequence: x4), compare with th*dcms (128-bit: 6 ops), branch.
-inline constexpr op_mix mix_score_model{40, 12, 0, 36, 0, 0, 1, 1};
-// Per pixel: lbu x3 (view), 3 bsrli, store mask byte (view), loop.
-inline constexpr op_mix mix_score_pixel{3, 0, 0, 0, 3, 0, 1, 0};
 
 // Whether a shifted colour is navigable; `tests` counts the models evaluated.
 inline bool pixel_navigable(const std::vector<score_model>& models, const rgb3& p, int64_t th,
@@ -492,8 +428,8 @@ uint64_t score_row(Ctx& ctx, Px row, int width, int shift, const std::vector<sco
         mask.store(std::size_t(x), pixel_navigable(models, p, th, t) ? 255 : 0);
         tests += t;
     }
-    ctx.charge(mix_score_pixel, uint64_t(width));
-    ctx.charge(mix_score_model, tests);
+    ctx.loop(loop::score_pixel, uint64_t(width));
+    ctx.loop(loop::score_model, tests);
     return tests;
 }
 

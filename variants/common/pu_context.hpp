@@ -1,16 +1,17 @@
 // Running the LNT kernels (src/lnt/kernels.hpp) as MicroBlaze firmware.
 //
-// `pu_ctx` is the kernels' execution context on a PU: instruction mixes go to the PU's cost
-// model. `local_view` is a kernel view over an array in a BRAM on the PU's data LMB (its own
-// local memory, or port A of a dual-port PS buffer): every element access is one load or store
-// instruction. Because those memories are private to the PU (no other master contends on that
-// port), each access costs exactly its instruction's cycles, so the accesses are counted during
-// a kernel and charged when it returns (flush), which is the same local time as charging one
-// by one, at a fraction of the simulation cost. An access costs its instruction plus whatever
-// the memory's port adds beyond the one cycle the pipeline's memory stage hides (a slower
-// BRAM, or an access wider than the port: `latency_cycles`, `word_bytes`). The data are the
-// memory's own bytes (a DMI pointer), so what the kernels compute really flows through the modelled
-// memories.
+// `pu_ctx` is the kernels' execution context on a PU: each named kernel loop costs its mix in
+// the PU's loop table (models/microblaze/loop_costs.cpp); the firmware's own loops cost their
+// table entries (firmware_loop) or the mixes it gives. `local_view` is a kernel view over an array
+// in a BRAM on the PU's data LMB (its own local memory, or port A of a dual-port PS buffer): every
+// element access is one load or store instruction. Because those memories are private to the PU (no
+// other master contends on that port), each access costs exactly its instruction's cycles, so the
+// accesses are counted during a kernel and charged when it returns (flush), which is the same local
+// time as charging one by one, at a fraction of the simulation cost. An access costs its
+// instruction plus whatever the memory's port adds beyond the one cycle the pipeline's memory stage
+// hides (a slower BRAM, or an access wider than the port: `latency_cycles`, `word_bytes`). The data
+// are the memory's own bytes (a DMI pointer), so what the kernels compute really flows through the
+// modelled memories.
 #pragma once
 
 #include "lnt/exec.hpp"
@@ -76,9 +77,16 @@ struct local_view {
     }
 };
 
+// The firmware's own loops: named in the loop table, or mixes in MicroBlaze instruction classes.
+using models::firmware_loop;
+using models::op;
+using models::op_mix;
+
 class pu_ctx {
   public:
     explicit pu_ctx(models::microblaze& pu) : pu_(pu) {}
+    void loop(lnt::loop l, uint64_t trips = 1) { pu_.loop(l, trips); }
+    void loop(models::firmware_loop l, uint64_t trips = 1) { pu_.loop(l, trips); }
     void charge(const op_mix& mix, uint64_t times = 1) { pu_.charge(mix, times); }
     template <class T>
     local_view<T> view(const local_region& r, uint64_t offset = 0) {

@@ -19,11 +19,11 @@
 #include <tuple>
 #include <vector>
 
-using lnt::op;
-using lnt::op_mix;
 using lnt::models::fsl_link;
 using lnt::models::fsl_word;
 using lnt::models::microblaze;
+using lnt::models::op;
+using lnt::models::op_mix;
 using lnt::models::timeline;
 using sc_core::SC_NS;
 using sc_core::sc_time;
@@ -93,7 +93,7 @@ TEST_P(cost, instruction_mix_costs_what_the_configuration_says) {
     const op_mix mix{5, 2, 1, 1, 2, 1, 1, 1}; // alu load store mul bs div bt bnt
     constexpr uint64_t times = 1001;
     double per_iteration = 0;
-    for (std::size_t i = 0; i < lnt::op_count; ++i)
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i)
         per_iteration += mix.n[i] * expected_cost(op(i), pipeline, mul, barrel, div);
     uint64_t before = 0, after = 0;
     r.pu->run([&](microblaze& m) {
