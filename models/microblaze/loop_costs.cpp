@@ -47,21 +47,20 @@ std::vector<loop_cost> build() {
     // ---- the kernel loops, in the order of lnt::loop ----
     std::vector<loop_cost> t;
     // ---- S1 ----
-    t.push_back(
-        entry(loop::decimate_vertical,
-              {
-                  {6, load, "lbu: the element in rows 2i-2 .. 2i+2, the centre row's twice", view},
-                  {5, alu, "addk: r0 + r4, r1 + r3, then the three terms summed in"},
-                  {3, bs, "bslli: (r1 + r3) << 2, centre << 2, centre << 1"},
-                  {1, store, "shi: the sum into vsum", view},
-                  {2, alu, "addik: element offset, vsum offset"},
-                  {1, alu, "cmp: against 3 * width"},
-                  {1, taken, "bltid: back to the loop head"},
-              }));
+    t.push_back(entry(loop::decimate_vertical,
+                      {
+                          {5, load, "lbu: the element in rows 2i-2 .. 2i+2", view},
+                          {5, alu, "addk: r0 + r4, r1 + r3, then the three terms summed in"},
+                          {3, bs, "bslli: (r1 + r3) << 2, centre << 2, centre << 1"},
+                          {1, store, "shi: the sum into vsum", view},
+                          {2, alu, "addik: element offset, vsum offset"},
+                          {1, alu, "cmp: against 3 * width"},
+                          {1, taken, "bltid: back to the loop head"},
+                      }));
     t.push_back(entry(
         loop::decimate_horizontal,
         {
-            {5, load, "lhu: vsum at columns x-2 .. x+2 (reflected at the borders)"},
+            {5, load, "lhu: vsum at columns x-2 .. x+2 (reflected at the borders)", view},
             {5, alu, "addk: v0 + v4, v1 + v3, then the three terms summed in"},
             {3, bs, "bslli: (v1 + v3) << 2, v2 << 2, v2 << 1"},
             {1, alu, "addik: + 128 (rounding)"},
@@ -283,17 +282,18 @@ std::vector<loop_cost> build() {
                                       {1, alu, "cmp: against 3 * cols"},
                                       {1, taken, "bltid: back to the loop head"},
                                   }));
-    t.push_back(entry(loop::horizon_row,
-                      {
-                          {2, load, "lwi: S[r-1], S[r]"},
-                          {1, alu, "rsubk: d = S[r-1] - S[r]"},
-                          {1, alu, "cmp: against the best drop"},
-                          {1, not_taken, "bgei: not a larger drop (falls through)"},
-                          {1, alu, "addik: r + 1"},
-                          {1, alu, "cmp: against the rows"},
-                          {1, taken, "bltid: back to the loop head"},
-                      },
-                      "A new best drop's two moves are not counted."));
+    t.push_back(
+        entry(loop::horizon_row,
+              {
+                  {1, load, "lwi: S[r] (S[r-1] is the previous trip's, in a register)", view},
+                  {1, alu, "rsubk: d = S[r-1] - S[r]"},
+                  {1, alu, "cmp: against the best drop"},
+                  {1, not_taken, "bgei: not a larger drop (falls through)"},
+                  {1, alu, "addik: r + 1"},
+                  {1, alu, "cmp: against the rows"},
+                  {1, taken, "bltid: back to the loop head"},
+              },
+              "A new best drop's two moves are not counted."));
     // ---- S10 ----
     t.push_back(entry(loop::score_pixel,
                       {

@@ -40,9 +40,10 @@ template <class Ctx, class Row, class Scratch, class Out>
 void decimate_row(Ctx& ctx, const Row (&rows)[5], int width, Scratch vsum, Out out) {
     const int elems = width * 3;
     for (int e = 0; e < elems; ++e) {
+        const uint32_t centre = rows[2].load(e); // weight 6 = 4 + 2: one load, two taps
         const uint32_t s = uint32_t(rows[0].load(e)) + rows[4].load(e) +
-                           ((uint32_t(rows[1].load(e)) + rows[3].load(e)) << 2) +
-                           (uint32_t(rows[2].load(e)) << 2) + (uint32_t(rows[2].load(e)) << 1);
+                           ((uint32_t(rows[1].load(e)) + rows[3].load(e)) << 2) + (centre << 2) +
+                           (centre << 1);
         vsum.store(e, uint16_t(s));
     }
     ctx.loop(loop::decimate_vertical, uint64_t(elems));
@@ -376,17 +377,21 @@ uint32_t nonground_row_sum(Ctx& ctx, Px row, int cols, int shift, const rgb3& mu
     return sum;
 }
 
-// h = argmax_r (S[r-1] - S[r]), lowest r on ties; 0 when no drop is positive.
+// h = argmax_r (S[r-1] - S[r]), lowest r on ties; 0 when no drop is positive. Each sum is
+// loaded once: the previous row's is kept.
 template <class Ctx, class Sums>
 int horizon_from_row_sums(Ctx& ctx, Sums sums, int rows) {
+    if (rows < 1) return 0;
     int best = 0;
     int64_t best_d = 0;
+    int64_t previous = sums.load(0);
     for (int r = 1; r < rows; ++r) {
-        const int64_t d =
-            int64_t(sums.load(std::size_t(r) - 1)) - int64_t(sums.load(std::size_t(r)));
+        const int64_t current = sums.load(std::size_t(r));
+        const int64_t d = previous - current;
         if (d > best_d) best_d = d, best = r;
+        previous = current;
     }
-    ctx.loop(loop::horizon_row, uint64_t(rows > 0 ? rows - 1 : 0));
+    ctx.loop(loop::horizon_row, uint64_t(rows - 1));
     return best;
 }
 

@@ -53,4 +53,15 @@ TEST(table, has_every_loop_with_its_sequence_and_an_estimate_source) {
     }
 }
 
+// The double counts issue 7 found: vsum and the row sums are views, their loads are the views'.
+TEST(table, view_loads_are_not_in_the_mixes) {
+    EXPECT_EQ(cost_of(loop::decimate_horizontal).mix[op::load], 0u);
+    EXPECT_EQ(cost_of(loop::decimate_vertical).mix[op::load], 0u);
+    EXPECT_EQ(cost_of(loop::horizon_row).mix[op::load], 0u);
+    uint32_t vertical_view_loads = 0;
+    for (const auto& i : cost_of(loop::decimate_vertical).sequence)
+        if (i.via_view && i.cls == op::load) vertical_view_loads += i.count;
+    EXPECT_EQ(vertical_view_loads, 5u) << "one load per source row, the centre row's once";
+}
+
 } // namespace
