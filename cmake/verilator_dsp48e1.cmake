@@ -31,8 +31,11 @@ function(lnt_dsp48e1_oracle target)
     find_program(LNT_YOSYS_CONFIG yosys-config)
     set(datdir /usr/share/yosys)
     if(LNT_YOSYS_CONFIG)
-        execute_process(COMMAND ${LNT_YOSYS_CONFIG} --datdir OUTPUT_VARIABLE datdir
-                        OUTPUT_STRIP_TRAILING_WHITESPACE)
+        execute_process(COMMAND ${LNT_YOSYS_CONFIG} --datdir OUTPUT_VARIABLE out
+                        RESULT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+        if(rc EQUAL 0 AND NOT out STREQUAL "")
+            set(datdir ${out})
+        endif()
     endif()
     set(cells_sim ${datdir}/xilinx/cells_sim.v)
     if(NOT EXISTS ${cells_sim})
