@@ -10,7 +10,8 @@ constexpr const char* estimate =
     "estimate: the code mb-gcc -O2 is assumed to emit for the kernel's C++, not compiled code";
 
 constexpr op alu = op::alu, load = op::load, store = op::store, mul = op::mul, bs = op::bshift,
-             div = op::div, taken = op::branch_taken, not_taken = op::branch_not_taken;
+             div = op::div, taken = op::branch_taken, not_taken = op::branch_not_taken,
+             taken_no_slot = op::branch_taken_unfilled;
 constexpr bool view = true;
 
 loop_cost entry(const char* name, int stage, const char* trip, std::vector<insn> sequence,
@@ -98,7 +99,9 @@ std::vector<loop_cost> build() {
                           {1, not_taken, "beqi: not this key (falls through)"},
                           {1, alu, "addik: e + 1"},
                           {1, alu, "cmp: e against depth"},
-                          {1, taken, "bltid: next entry"},
+                          {1, taken_no_slot,
+                           "blti: next entry (every instruction of the search "
+                           "feeds one of its branches: no delay-slot filler)"},
                       },
                       "A search's last probe leaves through one of its two branches (counted in "
                       "hist_found or hist_new), so this counts one branch too many a pixel."));
@@ -292,6 +295,7 @@ std::vector<loop_cost> build() {
                   {1, alu, "addik: r + 1"},
                   {1, alu, "cmp: against the rows"},
                   {1, taken, "bltid: back to the loop head"},
+                  {1, alu, "addk: S[r-1] = S[r] for the next trip (in the delay slot)"},
               },
               "A new best drop's two moves are not counted."));
     // ---- S10 ----
@@ -364,7 +368,9 @@ std::vector<loop_cost> build() {
                  {1, load, "lwi: the register (M_AXI_DP, the HAL's access)", view},
                  {1, alu, "andi: the mask"},
                  {1, alu, "cmp: against the value wanted"},
-                 {1, taken, "bnei: poll again"},
+                 {1, taken_no_slot,
+                  "bnei: poll again (nothing independent of it for a delay "
+                  "slot)"},
              });
     if (t.size() != lnt::loop_count + firmware_loop_count)
         throw std::logic_error("firmware loop table incomplete");

@@ -6,7 +6,10 @@
 // A sequence lists every instruction of one trip, grouped by what it does. Accesses through the
 // kernel's views are listed for reading but not counted in the mix: the view charges them (an
 // LMB load or store, plus whatever the memory's port adds). The mix is derived from the
-// sequence, so the two cannot disagree.
+// sequence, so the two cannot disagree. A taken branch (`bltid`) costs 2 cycles when its delay
+// slot is filled, 3 when not (the PU's `delay_slot_filled`); a filled slot holds one of the
+// instructions listed, not an extra one. A branch with no instruction independent of it to put
+// in its slot (a search loop's, a poll's) is `branch_taken_unfilled` and costs 3.
 //
 // Every entry is an estimate: written from the kernel's C++ as mb-gcc -O2 would compile it for a
 // MicroBlaze with barrel shifter and hardware multiplier, not read from compiled code.

@@ -58,6 +58,13 @@ microblaze::config_values read_params(const config::scope& p) {
         p.get_int("axi_response_cycles", 1, 0, 100,
                   "cycles from the AXI response to the instruction completing (estimate, as "
                   "axi_issue_cycles)"));
+    c.delay_slot_filled = p.get_real(
+        "delay_slot_filled", 1.0, 0.0, 1.0,
+        "fraction of the taken branches that have an instruction for their delay slot whose slot "
+        "the compiler fills: 2 cycles filled, 3 not (timing-facts.md 'branch taken, no delay "
+        "slot / with delay slot' 3 / 2); estimate 1: mb-gcc -O2 fills delay slots (GCC's "
+        "delayed-branch pass); branches with no instruction for the slot are "
+        "branch_taken_unfilled, 3");
     c.irq_entry_cycles = static_cast<uint64_t>(p.get_int(
         "irq_entry_cycles", 3, 0, 1000,
         "cycles from the interrupt to the handler: the taken branch to the vector "
@@ -91,7 +98,9 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
     // Without the barrel shifter: that many single-bit shifts, one ALU cycle each.
     set(op::bshift, cfg_.use_barrel ? (five ? 1 : 2) : cfg_.soft_shift_amount);
     set(op::div, cfg_.use_div ? (five ? 34 : 35) : static_cast<double>(cfg_.soft_div_cycles));
-    set(op::branch_taken, 3);
+    // The delay-slot instruction itself is one of the mix's, costed by its own class.
+    set(op::branch_taken, 3 - cfg_.delay_slot_filled);
+    set(op::branch_taken_unfilled, 3);
     set(op::branch_not_taken, 1);
     set(op::fsl_put, 1);
     set(op::fsl_get, 2);

@@ -11,6 +11,7 @@
 // configured pipeline (5-stage or 3-stage, timing-facts.md "MicroBlaze"); a missing hardware
 // multiplier, barrel shifter or divider costs its software sequence instead. Load-use and
 // multiply-use hazards of the 5-stage pipeline are average stalls per instruction (parameters).
+// A taken branch costs 2 or 3 cycles by whether its delay slot is filled (`delay_slot_filled`).
 // The LNT kernels' loops cost the mixes of the loop table (loop_costs.hpp). Fractions of a cycle
 // accumulate exactly (in 1/1000 cycle) and time advances by whole cycles.
 //
@@ -66,6 +67,7 @@ class microblaze : public component {
         double soft_shift_amount; // average shift amount without the barrel shifter
         uint64_t soft_mul_cycles; // software multiply routine
         uint64_t soft_div_cycles; // software divide routine
+        double delay_slot_filled; // fraction of fillable taken branches with a filled slot
         uint64_t axi_issue_cycles, axi_response_cycles;
         uint64_t irq_entry_cycles;
     };

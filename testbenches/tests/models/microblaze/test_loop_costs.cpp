@@ -48,7 +48,10 @@ TEST(table, has_every_loop_with_its_sequence_and_an_estimate_source) {
         EXPECT_EQ(c.mix.instructions(), listed) << c.name << ": the mix is the listed sequence";
         // Every loop but the straight-line shift_stats branches somewhere in a trip.
         if (std::string(c.name) != "shift_stats") {
-            EXPECT_GE(c.mix[op::branch_taken] + c.mix[op::branch_not_taken], 1u) << c.name;
+            EXPECT_GE(c.mix[op::branch_taken] + c.mix[op::branch_taken_unfilled] +
+                          c.mix[op::branch_not_taken],
+                      1u)
+                << c.name;
         }
     }
 }

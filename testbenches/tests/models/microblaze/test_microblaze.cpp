@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -70,6 +71,8 @@ double expected_cost(op o, unsigned pipeline, bool mul, bool barrel, bool div) {
     case op::div:
         return div ? (five ? 34 : 35) : 100; // soft_div_cycles
     case op::branch_taken:
+        return 2; // delay slot filled (delay_slot_filled 1)
+    case op::branch_taken_unfilled:
         return 3;
     case op::branch_not_taken:
         return 1;
@@ -163,6 +166,34 @@ TEST(cost_params, fractional_stalls_accumulate_exactly) {
     EXPECT_EQ(after, 10u);
     EXPECT_EQ(r.pu->stat("cycles.load"), 10u);
 }
+
+// timing-facts.md "branch taken, no delay slot / with delay slot": 3 / 2, both pipelines.
+class delay_slot : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+
+TEST_P(delay_slot, taken_branch_costs_2_filled_3_not) {
+    const auto [filled, pipeline] = GetParam();
+    rig r({{"pu.delay_slot_filled", filled}, {"pu.pipeline", std::to_string(pipeline)}});
+    uint64_t taken = 0, not_taken = 0;
+    r.pu->run([&](microblaze& m) {
+        m.charge(op::branch_taken, 10);
+        taken = m.cycle();
+        m.charge(op::branch_not_taken, 10);
+        not_taken = m.cycle() - taken;
+    });
+    sc_core::sc_start();
+    EXPECT_EQ(taken, uint64_t(std::llround(10 * (3 - std::stod(filled)))));
+    EXPECT_EQ(not_taken, 10u);
+    EXPECT_EQ(r.pu->instructions(op::branch_taken), 10u) << "the slot is no extra instruction";
+}
+
+INSTANTIATE_TEST_SUITE_P(fractions, delay_slot,
+                         ::testing::Combine(::testing::Values("0", "0.5", "1"),
+                                            ::testing::Values(5, 3)),
+                         [](const auto& p) {
+                             std::string f = std::get<0>(p.param);
+                             std::replace(f.begin(), f.end(), '.', '_');
+                             return "filled_" + f + "_p" + std::to_string(std::get<1>(p.param));
+                         });
 
 TEST(cost_params, barrel_present_ignores_the_shift_amount) {
     rig r({{"pu.pipeline", "3"}});
@@ -340,9 +371,9 @@ TEST(axi, block_helpers_cost_the_loop_of_single_accesses) {
     EXPECT_EQ(copied, src);
     EXPECT_EQ(local[0], 0x01);
     EXPECT_EQ(local[1], 0x10);
-    // Per word: AXI load 5 + LMB store 1 + loop (2 ALU + taken branch 3).
-    EXPECT_EQ(to_lmb, 16u * (5 + 1 + 5));
-    EXPECT_EQ(bytes_read, 8u * (5 + 5));
+    // Per word: AXI load 5 + LMB store 1 + copy_element (2 ALU + taken branch 2).
+    EXPECT_EQ(to_lmb, 16u * (5 + 1 + 4));
+    EXPECT_EQ(bytes_read, 8u * (5 + 4));
 }
 
 TEST(axi, polling_a_register_costs_each_round) {
@@ -362,7 +393,8 @@ TEST(axi, polling_a_register_costs_each_round) {
         done = m.cycle();
     });
     sc_core::sc_start();
-    // Rounds of 5 (load) + 5 (andi, cmp, branch); the first read at or after 100 succeeds.
+    // Rounds of 5 (load) + 5 (andi, cmp, a taken branch with nothing for its delay slot: 3); the
+    // first read at or after 100 succeeds.
     EXPECT_GE(done, 100u);
     EXPECT_LE(done, 100u + 2 * 10);
     EXPECT_EQ(done % 10, 0u);
@@ -482,10 +514,10 @@ TEST(spans, record_start_and_end_cycles) {
     ASSERT_EQ(got.size(), 2u);
     EXPECT_EQ(got[0].name, "S2.hist");
     EXPECT_EQ(got[0].start_cycle, 105u);
-    EXPECT_EQ(got[0].end_cycle, 135u);
+    EXPECT_EQ(got[0].end_cycle, 125u);
     EXPECT_EQ(got[1].name, "S2");
     EXPECT_EQ(got[1].start_cycle, 5u);
-    EXPECT_EQ(got[1].end_cycle, 135u);
+    EXPECT_EQ(got[1].end_cycle, 125u);
     EXPECT_EQ(r.pu->spans().size(), 2u);
 }
 
