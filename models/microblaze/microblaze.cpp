@@ -18,12 +18,11 @@ uint64_t to_milli(double cycles) {
 
 microblaze::config_values read_params(const config::scope& p) {
     microblaze::config_values c{};
-    c.pipeline = static_cast<unsigned>(
-        p.get_int("pipeline", 5, 3, 5,
-                  "pipeline stages: 5 (C_AREA_OPTIMIZED=0) or 3 (=1); instruction costs from "
-                  "timing-facts.md MicroBlaze table"));
-    if (c.pipeline != 3 && c.pipeline != 5)
-        throw config::error("parameter '" + p.key("pipeline") + "' must be 3 or 5");
+    c.pipeline = p.get_string("pipeline", "5", {"5", "3"},
+                              "pipeline stages: 5 (C_AREA_OPTIMIZED=0) or 3 (=1), nothing else; "
+                              "instruction costs from timing-facts.md MicroBlaze table") == "5"
+                     ? 5
+                     : 3;
     c.use_hw_mul = p.get_bool("use_hw_mul", true,
                               "hardware multiplier (C_USE_HW_MUL); timing-facts.md mul 1 / 3");
     c.use_barrel = p.get_bool("use_barrel", true,
@@ -39,9 +38,11 @@ microblaze::config_values read_params(const config::scope& p) {
         "average stall cycles per hardware mul in the 5-stage pipeline (timing-facts.md: "
         "+1-2 if used next; estimate: 1)");
     c.soft_shift_amount = p.get_real(
-        "soft_shift_amount", 4.0, 0.0, 31.0,
-        "average shift amount, in single-bit shifts, of a shift without the barrel shifter "
-        "(timing-facts.md: a shift by n costs n instructions; estimate of n)");
+        "soft_shift_amount", 4.0, 1.0, 31.0,
+        "without the barrel shifter (use_barrel = false; no effect with it): the cycles of each "
+        "shift instruction, as the average amount of a shift done by single-bit shifts "
+        "(timing-facts.md: a shift by n costs n instructions; estimate of n: the loop table's "
+        "shifts are by 1 to 10)");
     c.soft_mul_cycles = static_cast<uint64_t>(
         p.get_int("soft_mul_cycles", 40, 1, 10000,
                   "cycles of the software multiply routine without C_USE_HW_MUL (timing-facts.md: "

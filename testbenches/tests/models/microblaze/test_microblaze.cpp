@@ -195,6 +195,24 @@ INSTANTIATE_TEST_SUITE_P(fractions, delay_slot,
                              return "filled_" + f + "_p" + std::to_string(std::get<1>(p.param));
                          });
 
+TEST(cost_params, pipeline_is_5_or_3_and_says_so) {
+    {
+        rig r;
+        bool listed = false;
+        for (const auto& d : r.reg.declared())
+            if (d.key == "pu.pipeline") listed = d.range_text == "5|3";
+        EXPECT_TRUE(listed) << r.reg.describe();
+    }
+    lnt::config::registry reg;
+    reg.set("pu.pipeline", "4", "test");
+    try {
+        microblaze pu("pu4", lnt::config::scope(reg, "pu"));
+        FAIL() << "pipeline 4 accepted";
+    } catch (const lnt::config::error& e) {
+        EXPECT_NE(std::string(e.what()).find("5|3"), std::string::npos) << e.what();
+    }
+}
+
 TEST(cost_params, barrel_present_ignores_the_shift_amount) {
     rig r({{"pu.pipeline", "3"}});
     uint64_t after = 0;
