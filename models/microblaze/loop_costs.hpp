@@ -12,7 +12,9 @@
 // in its slot (a search loop's, a poll's) is `branch_taken_unfilled` and costs 3.
 //
 // Every entry is an estimate: written from the kernel's C++ as mb-gcc -O2 would compile it for a
-// MicroBlaze with barrel shifter and hardware multiplier, not read from compiled code.
+// MicroBlaze with barrel shifter and hardware multiplier, not read from compiled code. The PU's
+// `scale.S<n>` parameters scale a stage's kernel loops to calibrate them against a board; the
+// firmware's loops belong to no stage and are not scaled.
 #pragma once
 
 #include "lnt/loops.hpp"

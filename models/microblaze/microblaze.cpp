@@ -16,7 +16,8 @@ uint64_t to_milli(double cycles) {
     return static_cast<uint64_t>(std::llround(cycles * milli));
 }
 
-microblaze::config_values read_params(const config::scope& p) {
+microblaze::config_values read_params(const config::scope& p,
+                                      const std::vector<int>& kernel_stages) {
     microblaze::config_values c{};
     c.pipeline = p.get_string("pipeline", "5", {"5", "3"},
                               "pipeline stages: 5 (C_AREA_OPTIMIZED=0) or 3 (=1), nothing else; "
@@ -70,13 +71,27 @@ microblaze::config_values read_params(const config::scope& p) {
         "irq_entry_cycles", 3, 0, 1000,
         "cycles from the interrupt to the handler: the taken branch to the vector "
         "(timing-facts.md branch taken 3); the handler's own code is the firmware's charge"));
+    c.stage_scale.fill(1.0);
+    for (int s : kernel_stages) {
+        if (s < 1 || s > microblaze::stages)
+            throw std::invalid_argument(p.prefix() + ": kernel stage " + std::to_string(s) +
+                                        " is not one of 1..10");
+        const std::string n = std::to_string(s);
+        c.runs_stage[std::size_t(s - 1)] = true;
+        c.stage_scale[std::size_t(s - 1)] = p.get_real(
+            "scale.S" + n, 1.0, 0.1, 10.0,
+            "calibration of S" + n + " on this PU: multiplies the cycles of S" + n +
+                "'s kernel-loop mixes (models/microblaze/loop_costs.cpp, estimates); view "
+                "accesses, bus transfers and firmware loops are not scaled");
+    }
     return c;
 }
 
 } // namespace
 
-microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope& params)
-    : component(name, params), irq("irq"), cfg_(read_params(params)),
+microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope& params,
+                       const std::vector<int>& kernel_stages)
+    : component(name, params), irq("irq"), cfg_(read_params(params, kernel_stages)),
       lmb_("lmb", params.sub("lmb")), lmb_port_("lmb_port", *this), dp_("M_AXI_DP", *this),
       instructions_(counter("instructions")), lmb_accesses_(counter("lmb_accesses")),
       axi_reads_(counter("axi_reads")), axi_writes_(counter("axi_writes")),
@@ -105,6 +120,10 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
     set(op::branch_not_taken, 1);
     set(op::fsl_put, 1);
     set(op::fsl_get, 2);
+    for (int s = 0; s < stages; ++s)
+        for (std::size_t i = 0; i < op_count; ++i)
+            stage_cost_[std::size_t(s)][i] = static_cast<uint64_t>(
+                std::llround(double(cost_[i]) * cfg_.stage_scale[std::size_t(s)]));
     for (std::size_t i = 0; i < op_count; ++i) {
         const std::string n = op_name(static_cast<op>(i));
         instr_[i] = &counter("instr." + n);
@@ -187,13 +206,26 @@ void microblaze::add_hazard(uint64_t m) {
     hazard_stall_ = hazard_milli_ / milli;
 }
 
+void microblaze::loop(lnt::loop l, uint64_t trips) {
+    const int stage = lnt::info(l).stage;
+    if (!cfg_.runs_stage[std::size_t(stage - 1)])
+        throw firmware_error(std::string(name()) + ": kernel loop " + lnt::info(l).name +
+                             " belongs to S" + std::to_string(stage) +
+                             ", which is not one of this PU's kernel stages");
+    charge(cost_of(l).mix, trips, stage_cost_[std::size_t(stage - 1)]);
+}
+
 void microblaze::charge(const op_mix& mix, uint64_t times) {
+    charge(mix, times, cost_);
+}
+
+void microblaze::charge(const op_mix& mix, uint64_t times, const cost_table& cost) {
     uint64_t total = 0;
     for (std::size_t i = 0; i < op_count; ++i) {
         const uint64_t n = uint64_t{mix.n[i]} * times;
         if (!n) continue;
-        count(static_cast<op>(i), n, cost_[i]);
-        total += n * cost_[i];
+        count(static_cast<op>(i), n, cost[i]);
+        total += n * cost[i];
     }
     if (cfg_.pipeline == 5) {
         const uint64_t loads = uint64_t{mix[op::load]} * times;

@@ -12,8 +12,9 @@
 // multiplier, barrel shifter or divider costs its software sequence instead. Load-use and
 // multiply-use hazards of the 5-stage pipeline are average stalls per instruction (parameters).
 // A taken branch costs 2 or 3 cycles by whether its delay slot is filled (`delay_slot_filled`).
-// The LNT kernels' loops cost the mixes of the loop table (loop_costs.hpp). Fractions of a cycle
-// accumulate exactly (in 1/1000 cycle) and time advances by whole cycles.
+// The LNT kernels' loops cost the mixes of the loop table (loop_costs.hpp), scaled by the PU's
+// per-stage calibration factors (`scale.S<n>`). Fractions of a cycle accumulate exactly (in
+// 1/1000 cycle) and time advances by whole cycles.
 //
 // Memories. The PU owns its LMB BRAM (models/memory lmb_bram, parameters under `<pu>.lmb`),
 // reached through DMI: a load or store costs its instruction class, plus any LMB latency beyond
@@ -58,6 +59,8 @@ class microblaze : public component {
   public:
     using firmware = std::function<void(microblaze&)>;
 
+    static constexpr int stages = 10; // S1..S10
+
     // Resolved configuration (parameters under the PU's scope).
     struct config_values {
         unsigned pipeline; // 5 or 3
@@ -70,10 +73,16 @@ class microblaze : public component {
         double delay_slot_filled; // fraction of fillable taken branches with a filled slot
         uint64_t axi_issue_cycles, axi_response_cycles;
         uint64_t irq_entry_cycles;
+        std::array<bool, stages> runs_stage;    // S<n> at [n - 1]: its kernel loops run here
+        std::array<double, stages> stage_scale; // calibration of those loops' mixes
     };
 
     // Parameters under `params` (see README.md); the LMB BRAM's under `params.lmb`.
-    microblaze(const sc_core::sc_module_name& name, const config::scope& params);
+    // `kernel_stages`: the stages (1..10) whose kernel loops this PU runs. Only those have a
+    // `scale.S<n>` parameter, so setting another is an unknown-parameter error; a loop of
+    // another stage is a firmware_error.
+    microblaze(const sc_core::sc_module_name& name, const config::scope& params,
+               const std::vector<int>& kernel_stages = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10});
 
     // ---- Wiring (before sc_start) -----------------------------------------------------------
     // M_AXI_DP: bind `dp().socket` to the interconnect or a target.
@@ -95,11 +104,11 @@ class microblaze : public component {
 
     // ---- HAL: call only from the firmware ----------------------------------------------------
     // Execution context for the LNT kernels (lnt/exec.hpp): `trips` of kernel loop `l` at the
-    // table's mix (loop_costs.hpp).
-    void loop(lnt::loop l, uint64_t trips = 1) { charge(cost_of(l).mix, trips); }
-    // `trips` of a HAL or firmware loop of the table.
+    // table's mix (loop_costs.hpp), scaled by the loop's stage's `scale.S<n>`.
+    void loop(lnt::loop l, uint64_t trips = 1);
+    // `trips` of a HAL or firmware loop of the table (no stage: not scaled).
     void loop(firmware_loop l, uint64_t trips = 1) { charge(cost_of(l).mix, trips); }
-    // The firmware's own instructions.
+    // The firmware's own instructions (not scaled).
     void charge(const op_mix& mix, uint64_t times = 1);
     void charge(op o, uint64_t n = 1);
     // `n` shifts by `amount` bits: one barrel-shift instruction each, or `amount` single-bit
@@ -193,12 +202,15 @@ class microblaze : public component {
     void access_axi(tlm::tlm_command cmd, uint32_t addr, void* data, unsigned len);
     fsl_link& fsl_port(std::array<fsl_link*, 16>& ports, unsigned i, const char* kind);
     void after_fsl(const sc_core::sc_time& start, unsigned nominal_cycles);
+    using cost_table = std::array<uint64_t, op_count>; // per instruction, 1/1000 cycle
+    void charge(const op_mix& mix, uint64_t times, const cost_table& cost);
     void count(op o, uint64_t n, uint64_t milli);
     void add_hazard(uint64_t milli);
     void waited(const sc_core::sc_time& from);
 
     config_values cfg_;
-    std::array<uint64_t, op_count> cost_{}; // per instruction, 1/1000 cycle
+    cost_table cost_{};
+    std::array<cost_table, stages> stage_cost_{}; // cost_ scaled by each stage's factor
     lmb_bram lmb_;
     initiator_port lmb_port_;
     initiator_port dp_;

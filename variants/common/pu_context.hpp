@@ -1,17 +1,18 @@
 // Running the LNT kernels (src/lnt/kernels.hpp) as MicroBlaze firmware.
 //
 // `pu_ctx` is the kernels' execution context on a PU: each named kernel loop costs its mix in
-// the PU's loop table (models/microblaze/loop_costs.cpp); the firmware's own loops cost their
-// table entries (firmware_loop) or the mixes it gives. `local_view` is a kernel view over an array
-// in a BRAM on the PU's data LMB (its own local memory, or port A of a dual-port PS buffer): every
-// element access is one load or store instruction. Because those memories are private to the PU (no
-// other master contends on that port), each access costs exactly its instruction's cycles, so the
-// accesses are counted during a kernel and charged when it returns (flush), which is the same local
-// time as charging one by one, at a fraction of the simulation cost. An access costs its
-// instruction plus whatever the memory's port adds beyond the one cycle the pipeline's memory stage
-// hides (a slower BRAM, or an access wider than the port: `latency_cycles`, `word_bytes`). The data
-// are the memory's own bytes (a DMI pointer), so what the kernels compute really flows through the
-// modelled memories.
+// the PU's loop table (models/microblaze/loop_costs.cpp), scaled by the PU's calibration of the
+// loop's stage; the firmware's own loops cost their table entries (firmware_loop) or the mixes
+// it gives, unscaled. `local_view` is a kernel view over an array in a BRAM on the PU's data
+// LMB (its own local memory, or port A of a dual-port PS buffer): every element access is one load
+// or store instruction. Because those memories are private to the PU (no other master contends on
+// that port), each access costs exactly its instruction's cycles, so the accesses are counted
+// during a kernel and charged when it returns (flush), which is the same local time as charging one
+// by one, at a fraction of the simulation cost. An access costs its instruction plus whatever
+// the memory's port adds beyond the one cycle the pipeline's memory stage hides (a slower
+// BRAM, or an access wider than the port: `latency_cycles`, `word_bytes`). The data are the
+// memory's own bytes (a DMI pointer), so what the kernels compute really flows through the modelled
+// memories.
 #pragma once
 
 #include "lnt/exec.hpp"

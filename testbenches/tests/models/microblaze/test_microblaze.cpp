@@ -224,6 +224,79 @@ TEST(cost_params, barrel_present_ignores_the_shift_amount) {
     EXPECT_EQ(after, 10u); // 2 cycles a barrel shift in the 3-stage pipeline
 }
 
+// ---- Kernel loops and their calibration -------------------------------------------------------
+
+// Cycles of `times` trips of `mix` at the default costs (expected_cost, 5-stage, mul, barrel).
+uint64_t default_cycles(const op_mix& mix, uint64_t times) {
+    double c = 0;
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i)
+        c += mix.n[i] * expected_cost(op(i), 5, true, true, false);
+    return static_cast<uint64_t>(std::llround(c * double(times)));
+}
+
+TEST(kernel_loops, a_stage_scale_scales_only_that_stages_kernel_loops) {
+    rig r({{"pu.scale.S1", "2"}});
+    const op_mix& vertical = lnt::models::cost_of(lnt::loop::decimate_vertical).mix;
+    const op_mix& roi_sum = lnt::models::cost_of(lnt::loop::roi_sum).mix;
+    const op_mix& copy = lnt::models::cost_of(lnt::models::firmware_loop::copy_element).mix;
+    uint64_t s1 = 0, s2 = 0, firmware = 0, mix = 0;
+    r.pu->run([&](microblaze& m) {
+        uint64_t t = m.cycle();
+        const auto lap = [&] {
+            const uint64_t d = m.cycle() - t;
+            t = m.cycle();
+            return d;
+        };
+        m.loop(lnt::loop::decimate_vertical, 10);
+        s1 = lap();
+        m.loop(lnt::loop::roi_sum, 10);
+        s2 = lap();
+        m.loop(lnt::models::firmware_loop::copy_element, 10);
+        firmware = lap();
+        m.charge(vertical, 10);
+        mix = lap();
+    });
+    sc_core::sc_start();
+    EXPECT_EQ(s1, 2 * default_cycles(vertical, 10));
+    EXPECT_EQ(s2, default_cycles(roi_sum, 10));
+    EXPECT_EQ(firmware, default_cycles(copy, 10));
+    EXPECT_EQ(mix, default_cycles(vertical, 10)) << "the firmware's own mixes are not scaled";
+    EXPECT_EQ(r.pu->instructions(op::alu),
+              10u * (2 * vertical[op::alu] + roi_sum[op::alu] + copy[op::alu]))
+        << "a scale changes cycles, not instructions";
+}
+
+TEST(kernel_loops, only_the_pus_kernel_stages_have_scales_and_run) {
+    lnt::config::registry reg;
+    reg.set("pu.scale.S9", "1.5", "test");
+    reg.set("pu.scale.S2", "1.5", "test");
+    microblaze pu("pu", lnt::config::scope(reg, "pu"), {1, 9});
+    lnt::models::axi_bram stub("stub", lnt::config::scope(reg, "stub"));
+    pu.dp().socket.bind(stub.socket());
+    std::vector<std::string> scales;
+    for (const auto& d : reg.declared())
+        if (d.key.rfind("pu.scale.", 0) == 0) scales.push_back(d.key);
+    EXPECT_EQ(scales, (std::vector<std::string>{"pu.scale.S1", "pu.scale.S9"}));
+    try {
+        reg.check_all_used();
+        FAIL() << "a scale for a stage the PU does not run was accepted";
+    } catch (const lnt::config::error& e) {
+        EXPECT_NE(std::string(e.what()).find("pu.scale.S2"), std::string::npos) << e.what();
+        EXPECT_EQ(std::string(e.what()).find("pu.scale.S9"), std::string::npos) << e.what();
+    }
+    std::string message;
+    pu.run([&](microblaze& m) {
+        m.loop(lnt::loop::ground_pixel, 1);
+        try {
+            m.loop(lnt::loop::roi_sum, 1);
+        } catch (const lnt::models::firmware_error& e) {
+            message = e.what();
+        }
+    });
+    sc_core::sc_start();
+    EXPECT_NE(message.find("roi_sum belongs to S2"), std::string::npos) << message;
+}
+
 // ---- LMB --------------------------------------------------------------------------------------
 
 class lmb_cost : public ::testing::TestWithParam<std::tuple<int, int>> {};
