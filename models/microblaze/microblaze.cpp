@@ -12,44 +12,18 @@ namespace {
 
 constexpr uint64_t milli = 1000;
 
-const char* class_name(lnt::op o) {
-    switch (o) {
-    case lnt::op::alu:
-        return "alu";
-    case lnt::op::load:
-        return "load";
-    case lnt::op::store:
-        return "store";
-    case lnt::op::mul:
-        return "mul";
-    case lnt::op::bshift:
-        return "bshift";
-    case lnt::op::div:
-        return "div";
-    case lnt::op::branch_taken:
-        return "branch_taken";
-    case lnt::op::branch_not_taken:
-        return "branch_not_taken";
-    case lnt::op::fsl_put:
-        return "fsl_put";
-    case lnt::op::fsl_get:
-        return "fsl_get";
-    }
-    return "?";
-}
-
 uint64_t to_milli(double cycles) {
     return static_cast<uint64_t>(std::llround(cycles * milli));
 }
 
-microblaze::config_values read_params(const config::scope& p) {
+microblaze::config_values read_params(const config::scope& p,
+                                      const std::vector<int>& kernel_stages) {
     microblaze::config_values c{};
-    c.pipeline = static_cast<unsigned>(
-        p.get_int("pipeline", 5, 3, 5,
-                  "pipeline stages: 5 (C_AREA_OPTIMIZED=0) or 3 (=1); instruction costs from "
-                  "timing-facts.md MicroBlaze table"));
-    if (c.pipeline != 3 && c.pipeline != 5)
-        throw config::error("parameter '" + p.key("pipeline") + "' must be 3 or 5");
+    c.pipeline = p.get_string("pipeline", "5", {"5", "3"},
+                              "pipeline stages: 5 (C_AREA_OPTIMIZED=0) or 3 (=1), nothing else; "
+                              "instruction costs from timing-facts.md MicroBlaze table") == "5"
+                     ? 5
+                     : 3;
     c.use_hw_mul = p.get_bool("use_hw_mul", true,
                               "hardware multiplier (C_USE_HW_MUL); timing-facts.md mul 1 / 3");
     c.use_barrel = p.get_bool("use_barrel", true,
@@ -65,9 +39,11 @@ microblaze::config_values read_params(const config::scope& p) {
         "average stall cycles per hardware mul in the 5-stage pipeline (timing-facts.md: "
         "+1-2 if used next; estimate: 1)");
     c.soft_shift_amount = p.get_real(
-        "soft_shift_amount", 4.0, 0.0, 31.0,
-        "average shift amount, in single-bit shifts, of a shift without the barrel shifter "
-        "(timing-facts.md: a shift by n costs n instructions; estimate of n)");
+        "soft_shift_amount", 4.0, 1.0, 31.0,
+        "without the barrel shifter (use_barrel = false; no effect with it): the cycles of each "
+        "shift instruction, as the average amount of a shift done by single-bit shifts "
+        "(timing-facts.md: a shift by n costs n instructions; estimate of n: the loop table's "
+        "shifts are by 1 to 10)");
     c.soft_mul_cycles = static_cast<uint64_t>(
         p.get_int("soft_mul_cycles", 40, 1, 10000,
                   "cycles of the software multiply routine without C_USE_HW_MUL (timing-facts.md: "
@@ -84,17 +60,38 @@ microblaze::config_values read_params(const config::scope& p) {
         p.get_int("axi_response_cycles", 1, 0, 100,
                   "cycles from the AXI response to the instruction completing (estimate, as "
                   "axi_issue_cycles)"));
+    c.delay_slot_filled = p.get_real(
+        "delay_slot_filled", 1.0, 0.0, 1.0,
+        "fraction of the taken branches that have an instruction for their delay slot whose slot "
+        "the compiler fills: 2 cycles filled, 3 not (timing-facts.md 'branch taken, no delay "
+        "slot / with delay slot' 3 / 2); estimate 1: mb-gcc -O2 fills delay slots (GCC's "
+        "delayed-branch pass); branches with no instruction for the slot are "
+        "branch_taken_unfilled, 3");
     c.irq_entry_cycles = static_cast<uint64_t>(p.get_int(
         "irq_entry_cycles", 3, 0, 1000,
         "cycles from the interrupt to the handler: the taken branch to the vector "
         "(timing-facts.md branch taken 3); the handler's own code is the firmware's charge"));
+    c.stage_scale.fill(1.0);
+    for (int s : kernel_stages) {
+        if (s < 1 || s > microblaze::stages)
+            throw std::invalid_argument(p.prefix() + ": kernel stage " + std::to_string(s) +
+                                        " is not one of 1..10");
+        const std::string n = std::to_string(s);
+        c.runs_stage[std::size_t(s - 1)] = true;
+        c.stage_scale[std::size_t(s - 1)] = p.get_real(
+            "scale.S" + n, 1.0, 0.1, 10.0,
+            "calibration of S" + n + " on this PU: multiplies the cycles of S" + n +
+                "'s kernel-loop mixes (models/microblaze/loop_costs.cpp, estimates); view "
+                "accesses, bus transfers and firmware loops are not scaled");
+    }
     return c;
 }
 
 } // namespace
 
-microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope& params)
-    : component(name, params), irq("irq"), cfg_(read_params(params)),
+microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope& params,
+                       const std::vector<int>& kernel_stages)
+    : component(name, params), irq("irq"), cfg_(read_params(params, kernel_stages)),
       lmb_("lmb", params.sub("lmb")), lmb_port_("lmb_port", *this), dp_("M_AXI_DP", *this),
       instructions_(counter("instructions")), lmb_accesses_(counter("lmb_accesses")),
       axi_reads_(counter("axi_reads")), axi_writes_(counter("axi_writes")),
@@ -102,7 +99,6 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
       fsl_stall_(counter("fsl_stall_cycles")), hazard_stall_(counter("hazard_stall_cycles")),
       irq_waits_(counter("irq_waits")), wait_cycles_(counter("wait_cycles")),
       end_cycles_(counter("cycles")) {
-    using lnt::op;
     const bool five = cfg_.pipeline == 5;
     const auto set = [&](op o, double cycles) {
         cost_[static_cast<std::size_t>(o)] = to_milli(cycles);
@@ -118,12 +114,18 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
     // Without the barrel shifter: that many single-bit shifts, one ALU cycle each.
     set(op::bshift, cfg_.use_barrel ? (five ? 1 : 2) : cfg_.soft_shift_amount);
     set(op::div, cfg_.use_div ? (five ? 34 : 35) : static_cast<double>(cfg_.soft_div_cycles));
-    set(op::branch_taken, 3);
+    // The delay-slot instruction itself is one of the mix's, costed by its own class.
+    set(op::branch_taken, 3 - cfg_.delay_slot_filled);
+    set(op::branch_taken_unfilled, 3);
     set(op::branch_not_taken, 1);
     set(op::fsl_put, 1);
     set(op::fsl_get, 2);
-    for (std::size_t i = 0; i < lnt::op_count; ++i) {
-        const std::string n = class_name(static_cast<op>(i));
+    for (int s = 0; s < stages; ++s)
+        for (std::size_t i = 0; i < op_count; ++i)
+            stage_cost_[std::size_t(s)][i] = static_cast<uint64_t>(
+                std::llround(double(cost_[i]) * cfg_.stage_scale[std::size_t(s)]));
+    for (std::size_t i = 0; i < op_count; ++i) {
+        const std::string n = op_name(static_cast<op>(i));
         instr_[i] = &counter("instr." + n);
         op_cycles_[i] = &counter("cycles." + n);
     }
@@ -191,7 +193,7 @@ void microblaze::advance_to(const sc_core::sc_time& t) {
     time_.advance_to(t);
 }
 
-void microblaze::count(lnt::op o, uint64_t n, uint64_t m) {
+void microblaze::count(op o, uint64_t n, uint64_t m) {
     const auto i = static_cast<std::size_t>(o);
     *instr_[i] += n;
     instructions_ += n;
@@ -204,32 +206,45 @@ void microblaze::add_hazard(uint64_t m) {
     hazard_stall_ = hazard_milli_ / milli;
 }
 
-void microblaze::charge(const lnt::op_mix& mix, uint64_t times) {
+void microblaze::loop(lnt::loop l, uint64_t trips) {
+    const int stage = lnt::info(l).stage;
+    if (!cfg_.runs_stage[std::size_t(stage - 1)])
+        throw firmware_error(std::string(name()) + ": kernel loop " + lnt::info(l).name +
+                             " belongs to S" + std::to_string(stage) +
+                             ", which is not one of this PU's kernel stages");
+    charge(cost_of(l).mix, trips, stage_cost_[std::size_t(stage - 1)]);
+}
+
+void microblaze::charge(const op_mix& mix, uint64_t times) {
+    charge(mix, times, cost_);
+}
+
+void microblaze::charge(const op_mix& mix, uint64_t times, const cost_table& cost) {
     uint64_t total = 0;
-    for (std::size_t i = 0; i < lnt::op_count; ++i) {
+    for (std::size_t i = 0; i < op_count; ++i) {
         const uint64_t n = uint64_t{mix.n[i]} * times;
         if (!n) continue;
-        count(static_cast<lnt::op>(i), n, cost_[i]);
-        total += n * cost_[i];
+        count(static_cast<op>(i), n, cost[i]);
+        total += n * cost[i];
     }
     if (cfg_.pipeline == 5) {
-        const uint64_t loads = uint64_t{mix[lnt::op::load]} * times;
-        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[lnt::op::mul]} * times : 0;
+        const uint64_t loads = uint64_t{mix[op::load]} * times;
+        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[op::mul]} * times : 0;
         add_hazard(loads * to_milli(cfg_.load_use_stall) + muls * to_milli(cfg_.mul_use_stall));
     }
     spend(total);
 }
 
-void microblaze::charge(lnt::op o, uint64_t n) {
-    lnt::op_mix mix;
+void microblaze::charge(op o, uint64_t n) {
+    op_mix mix;
     mix.n[static_cast<std::size_t>(o)] = 1;
     charge(mix, n);
 }
 
 void microblaze::charge_shift(unsigned amount, uint64_t n) {
-    const uint64_t each = cfg_.use_barrel ? cost_[static_cast<std::size_t>(lnt::op::bshift)]
-                                          : uint64_t{amount} * milli;
-    count(lnt::op::bshift, n, each);
+    const uint64_t each =
+        cfg_.use_barrel ? cost_[static_cast<std::size_t>(op::bshift)] : uint64_t{amount} * milli;
+    count(op::bshift, n, each);
     spend(each * n);
 }
 
@@ -244,10 +259,10 @@ void microblaze::access_lmb(tlm::tlm_command cmd, uint32_t addr, void* data, uns
     // DMI answers at once with the LMB's latency; the instruction's cost replaces it.
     lmb_port_.issue(cmd, addr, data, len, sc_core::sc_time_stamp());
     ++lmb_accesses_;
-    const lnt::op o = cmd == tlm::TLM_READ_COMMAND ? lnt::op::load : lnt::op::store;
+    const op o = cmd == tlm::TLM_READ_COMMAND ? op::load : op::store;
     const uint64_t m = cost_[static_cast<std::size_t>(o)] + lmb_extra_milli_;
     count(o, 1, m);
-    if (o == lnt::op::load && cfg_.pipeline == 5) add_hazard(to_milli(cfg_.load_use_stall));
+    if (o == op::load && cfg_.pipeline == 5) add_hazard(to_milli(cfg_.load_use_stall));
     spend(m);
 }
 
@@ -270,7 +285,7 @@ void microblaze::access_axi(tlm::tlm_command cmd, uint32_t addr, void* data, uns
     const uint64_t stall = took > 0 ? took - 1 : 0;
     axi_stall_ += stall;
     add_stall_cycles(stall);
-    count(read ? lnt::op::load : lnt::op::store, 1, took * milli);
+    count(read ? op::load : op::store, 1, took * milli);
 }
 
 void microblaze::axi_read_block(uint32_t addr, void* dst, uint32_t bytes, unsigned width) {
@@ -279,7 +294,7 @@ void microblaze::axi_read_block(uint32_t addr, void* dst, uint32_t bytes, unsign
         uint32_t v = 0;
         access_axi(tlm::TLM_READ_COMMAND, addr + off, &v, width);
         std::memcpy(out + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
@@ -289,7 +304,7 @@ void microblaze::axi_write_block(uint32_t addr, const void* src, uint32_t bytes,
         uint32_t v = 0;
         std::memcpy(&v, in + off, width);
         access_axi(tlm::TLM_WRITE_COMMAND, addr + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
@@ -298,7 +313,7 @@ void microblaze::axi_to_lmb(uint32_t axi_addr, uint32_t lmb_addr, uint32_t bytes
         uint32_t v = 0;
         access_axi(tlm::TLM_READ_COMMAND, axi_addr + off, &v, width);
         access_lmb(tlm::TLM_WRITE_COMMAND, lmb_addr + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
@@ -307,14 +322,14 @@ void microblaze::lmb_to_axi(uint32_t lmb_addr, uint32_t axi_addr, uint32_t bytes
         uint32_t v = 0;
         access_lmb(tlm::TLM_READ_COMMAND, lmb_addr + off, &v, width);
         access_axi(tlm::TLM_WRITE_COMMAND, axi_addr + off, &v, width);
-        charge(block_loop_mix);
+        loop(firmware_loop::copy_element);
     }
 }
 
 uint32_t microblaze::poll32(uint32_t addr, uint32_t mask, uint32_t want) {
     for (;;) {
         const uint32_t v = axi_load32(addr);
-        charge(poll_loop_mix);
+        loop(firmware_loop::poll_round);
         if ((v & mask) == want) return v;
     }
 }
@@ -338,7 +353,7 @@ void microblaze::put(unsigned port, uint32_t data, bool control) {
     fsl_link& link = fsl_port(fsl_masters_, port, "master");
     const sc_core::sc_time start = time_.now();
     link.put({data, control}, time_);
-    count(lnt::op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
+    count(op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
     after_fsl(start, link.put_cycles());
 }
 
@@ -346,7 +361,7 @@ fsl_word microblaze::get(unsigned port) {
     fsl_link& link = fsl_port(fsl_slaves_, port, "slave");
     const sc_core::sc_time start = time_.now();
     const fsl_word w = link.get(time_);
-    count(lnt::op::fsl_get, 1, cycles_in(time_.now() - start) * milli);
+    count(op::fsl_get, 1, cycles_in(time_.now() - start) * milli);
     after_fsl(start, link.get_cycles());
     return w;
 }
@@ -356,7 +371,7 @@ bool microblaze::nput(unsigned port, uint32_t data, bool control) {
     const sc_core::sc_time start = time_.now();
     const bool ok = link.nput({data, control}, time_);
     const uint64_t took = cycles_in(time_.now() - start);
-    count(lnt::op::fsl_put, 1, took * milli);
+    count(op::fsl_put, 1, took * milli);
     add_busy_cycles(took);
     return ok;
 }
@@ -366,7 +381,7 @@ bool microblaze::nget(unsigned port, fsl_word& w) {
     const sc_core::sc_time start = time_.now();
     const bool ok = link.nget(w, time_);
     const uint64_t took = cycles_in(time_.now() - start);
-    count(lnt::op::fsl_get, 1, took * milli);
+    count(op::fsl_get, 1, took * milli);
     add_busy_cycles(took);
     return ok;
 }

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -19,11 +20,11 @@
 #include <tuple>
 #include <vector>
 
-using lnt::op;
-using lnt::op_mix;
 using lnt::models::fsl_link;
 using lnt::models::fsl_word;
 using lnt::models::microblaze;
+using lnt::models::op;
+using lnt::models::op_mix;
 using lnt::models::timeline;
 using sc_core::SC_NS;
 using sc_core::sc_time;
@@ -70,6 +71,8 @@ double expected_cost(op o, unsigned pipeline, bool mul, bool barrel, bool div) {
     case op::div:
         return div ? (five ? 34 : 35) : 100; // soft_div_cycles
     case op::branch_taken:
+        return 2; // delay slot filled (delay_slot_filled 1)
+    case op::branch_taken_unfilled:
         return 3;
     case op::branch_not_taken:
         return 1;
@@ -93,7 +96,7 @@ TEST_P(cost, instruction_mix_costs_what_the_configuration_says) {
     const op_mix mix{5, 2, 1, 1, 2, 1, 1, 1}; // alu load store mul bs div bt bnt
     constexpr uint64_t times = 1001;
     double per_iteration = 0;
-    for (std::size_t i = 0; i < lnt::op_count; ++i)
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i)
         per_iteration += mix.n[i] * expected_cost(op(i), pipeline, mul, barrel, div);
     uint64_t before = 0, after = 0;
     r.pu->run([&](microblaze& m) {
@@ -164,6 +167,52 @@ TEST(cost_params, fractional_stalls_accumulate_exactly) {
     EXPECT_EQ(r.pu->stat("cycles.load"), 10u);
 }
 
+// timing-facts.md "branch taken, no delay slot / with delay slot": 3 / 2, both pipelines.
+class delay_slot : public ::testing::TestWithParam<std::tuple<const char*, int>> {};
+
+TEST_P(delay_slot, taken_branch_costs_2_filled_3_not) {
+    const auto [filled, pipeline] = GetParam();
+    rig r({{"pu.delay_slot_filled", filled}, {"pu.pipeline", std::to_string(pipeline)}});
+    uint64_t taken = 0, not_taken = 0;
+    r.pu->run([&](microblaze& m) {
+        m.charge(op::branch_taken, 10);
+        taken = m.cycle();
+        m.charge(op::branch_not_taken, 10);
+        not_taken = m.cycle() - taken;
+    });
+    sc_core::sc_start();
+    EXPECT_EQ(taken, uint64_t(std::llround(10 * (3 - std::stod(filled)))));
+    EXPECT_EQ(not_taken, 10u);
+    EXPECT_EQ(r.pu->instructions(op::branch_taken), 10u) << "the slot is no extra instruction";
+}
+
+INSTANTIATE_TEST_SUITE_P(fractions, delay_slot,
+                         ::testing::Combine(::testing::Values("0", "0.5", "1"),
+                                            ::testing::Values(5, 3)),
+                         [](const auto& p) {
+                             std::string f = std::get<0>(p.param);
+                             std::replace(f.begin(), f.end(), '.', '_');
+                             return "filled_" + f + "_p" + std::to_string(std::get<1>(p.param));
+                         });
+
+TEST(cost_params, pipeline_is_5_or_3_and_says_so) {
+    {
+        rig r;
+        bool listed = false;
+        for (const auto& d : r.reg.declared())
+            if (d.key == "pu.pipeline") listed = d.range_text == "5|3";
+        EXPECT_TRUE(listed) << r.reg.describe();
+    }
+    lnt::config::registry reg;
+    reg.set("pu.pipeline", "4", "test");
+    try {
+        microblaze pu("pu4", lnt::config::scope(reg, "pu"));
+        FAIL() << "pipeline 4 accepted";
+    } catch (const lnt::config::error& e) {
+        EXPECT_NE(std::string(e.what()).find("5|3"), std::string::npos) << e.what();
+    }
+}
+
 TEST(cost_params, barrel_present_ignores_the_shift_amount) {
     rig r({{"pu.pipeline", "3"}});
     uint64_t after = 0;
@@ -173,6 +222,79 @@ TEST(cost_params, barrel_present_ignores_the_shift_amount) {
     });
     sc_core::sc_start();
     EXPECT_EQ(after, 10u); // 2 cycles a barrel shift in the 3-stage pipeline
+}
+
+// ---- Kernel loops and their calibration -------------------------------------------------------
+
+// Cycles of `times` trips of `mix` at the default costs (expected_cost, 5-stage, mul, barrel).
+uint64_t default_cycles(const op_mix& mix, uint64_t times) {
+    double c = 0;
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i)
+        c += mix.n[i] * expected_cost(op(i), 5, true, true, false);
+    return static_cast<uint64_t>(std::llround(c * double(times)));
+}
+
+TEST(kernel_loops, a_stage_scale_scales_only_that_stages_kernel_loops) {
+    rig r({{"pu.scale.S1", "2"}});
+    const op_mix& vertical = lnt::models::cost_of(lnt::loop::decimate_vertical).mix;
+    const op_mix& roi_sum = lnt::models::cost_of(lnt::loop::roi_sum).mix;
+    const op_mix& copy = lnt::models::cost_of(lnt::models::firmware_loop::copy_element).mix;
+    uint64_t s1 = 0, s2 = 0, firmware = 0, mix = 0;
+    r.pu->run([&](microblaze& m) {
+        uint64_t t = m.cycle();
+        const auto lap = [&] {
+            const uint64_t d = m.cycle() - t;
+            t = m.cycle();
+            return d;
+        };
+        m.loop(lnt::loop::decimate_vertical, 10);
+        s1 = lap();
+        m.loop(lnt::loop::roi_sum, 10);
+        s2 = lap();
+        m.loop(lnt::models::firmware_loop::copy_element, 10);
+        firmware = lap();
+        m.charge(vertical, 10);
+        mix = lap();
+    });
+    sc_core::sc_start();
+    EXPECT_EQ(s1, 2 * default_cycles(vertical, 10));
+    EXPECT_EQ(s2, default_cycles(roi_sum, 10));
+    EXPECT_EQ(firmware, default_cycles(copy, 10));
+    EXPECT_EQ(mix, default_cycles(vertical, 10)) << "the firmware's own mixes are not scaled";
+    EXPECT_EQ(r.pu->instructions(op::alu),
+              10u * (2 * vertical[op::alu] + roi_sum[op::alu] + copy[op::alu]))
+        << "a scale changes cycles, not instructions";
+}
+
+TEST(kernel_loops, only_the_pus_kernel_stages_have_scales_and_run) {
+    lnt::config::registry reg;
+    reg.set("pu.scale.S9", "1.5", "test");
+    reg.set("pu.scale.S2", "1.5", "test");
+    microblaze pu("pu", lnt::config::scope(reg, "pu"), {1, 9});
+    lnt::models::axi_bram stub("stub", lnt::config::scope(reg, "stub"));
+    pu.dp().socket.bind(stub.socket());
+    std::vector<std::string> scales;
+    for (const auto& d : reg.declared())
+        if (d.key.rfind("pu.scale.", 0) == 0) scales.push_back(d.key);
+    EXPECT_EQ(scales, (std::vector<std::string>{"pu.scale.S1", "pu.scale.S9"}));
+    try {
+        reg.check_all_used();
+        FAIL() << "a scale for a stage the PU does not run was accepted";
+    } catch (const lnt::config::error& e) {
+        EXPECT_NE(std::string(e.what()).find("pu.scale.S2"), std::string::npos) << e.what();
+        EXPECT_EQ(std::string(e.what()).find("pu.scale.S9"), std::string::npos) << e.what();
+    }
+    std::string message;
+    pu.run([&](microblaze& m) {
+        m.loop(lnt::loop::ground_pixel, 1);
+        try {
+            m.loop(lnt::loop::roi_sum, 1);
+        } catch (const lnt::models::firmware_error& e) {
+            message = e.what();
+        }
+    });
+    sc_core::sc_start();
+    EXPECT_NE(message.find("roi_sum belongs to S2"), std::string::npos) << message;
 }
 
 // ---- LMB --------------------------------------------------------------------------------------
@@ -340,9 +462,9 @@ TEST(axi, block_helpers_cost_the_loop_of_single_accesses) {
     EXPECT_EQ(copied, src);
     EXPECT_EQ(local[0], 0x01);
     EXPECT_EQ(local[1], 0x10);
-    // Per word: AXI load 5 + LMB store 1 + loop (2 ALU + taken branch 3).
-    EXPECT_EQ(to_lmb, 16u * (5 + 1 + 5));
-    EXPECT_EQ(bytes_read, 8u * (5 + 5));
+    // Per word: AXI load 5 + LMB store 1 + copy_element (2 ALU + taken branch 2).
+    EXPECT_EQ(to_lmb, 16u * (5 + 1 + 4));
+    EXPECT_EQ(bytes_read, 8u * (5 + 4));
 }
 
 TEST(axi, polling_a_register_costs_each_round) {
@@ -362,7 +484,8 @@ TEST(axi, polling_a_register_costs_each_round) {
         done = m.cycle();
     });
     sc_core::sc_start();
-    // Rounds of 5 (load) + 5 (andi, cmp, branch); the first read at or after 100 succeeds.
+    // Rounds of 5 (load) + 5 (andi, cmp, a taken branch with nothing for its delay slot: 3); the
+    // first read at or after 100 succeeds.
     EXPECT_GE(done, 100u);
     EXPECT_LE(done, 100u + 2 * 10);
     EXPECT_EQ(done % 10, 0u);
@@ -482,10 +605,10 @@ TEST(spans, record_start_and_end_cycles) {
     ASSERT_EQ(got.size(), 2u);
     EXPECT_EQ(got[0].name, "S2.hist");
     EXPECT_EQ(got[0].start_cycle, 105u);
-    EXPECT_EQ(got[0].end_cycle, 135u);
+    EXPECT_EQ(got[0].end_cycle, 125u);
     EXPECT_EQ(got[1].name, "S2");
     EXPECT_EQ(got[1].start_cycle, 5u);
-    EXPECT_EQ(got[1].end_cycle, 135u);
+    EXPECT_EQ(got[1].end_cycle, 125u);
     EXPECT_EQ(r.pu->spans().size(), 2u);
 }
 
