@@ -372,6 +372,27 @@ std::vector<loop_cost> build() {
                   "bnei: poll again (nothing independent of it for a delay "
                   "slot)"},
              });
+    firmware(firmware_loop::irq_context, "irq_context",
+             "an interrupt handler's prologue and epilogue (variants/common/bsp.cpp sleep_on)",
+             {
+                 {17, store,
+                  "swi: r3-r12, r14-r18 and MSR, the registers mb-gcc's interrupt_handler "
+                  "attribute saves"},
+                 {17, load, "lwi: the same, restored"},
+                 {4, alu, "addik r1 twice: the stack frame; mfs, mts: MSR"},
+                 {1, taken, "rtid r14, 0: return from the interrupt"},
+             },
+             "The jump to the vector (0x10) is the PU's irq_entry_cycles.");
+    firmware(firmware_loop::irq_dispatch, "irq_dispatch",
+             "one pending source of the interrupt controller in the handler",
+             {
+                 {2, alu, "andi, bsrli-free bit test of IPR"},
+                 {1, not_taken, "beqi: the bit is set"},
+                 {1, load, "lwi: the source's handler from the vector table"},
+                 {2, alu, "argument and return address"},
+                 {2, taken, "brald: the handler; rtsd back"},
+             },
+             "The clear at the device and the IAR write are the HAL's AXI accesses.");
     if (t.size() != lnt::loop_count + firmware_loop_count)
         throw std::logic_error("firmware loop table incomplete");
     return t;

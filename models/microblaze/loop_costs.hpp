@@ -39,8 +39,10 @@ enum class firmware_loop : uint8_t {
     copy_segment, // a segment of a strided copy (strip rows, mask blocks)
     lut_word,     // a word of the LUT's serialisation or deserialisation
     poll_round,   // a round of poll32
+    irq_context,  // an interrupt handler's context save, restore and return
+    irq_dispatch, // one pending source in the handler
 };
-inline constexpr std::size_t firmware_loop_count = 4;
+inline constexpr std::size_t firmware_loop_count = 6;
 
 struct loop_cost {
     const char* name;

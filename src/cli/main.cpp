@@ -397,9 +397,9 @@ int run(const options& o) {
             continue;
         }
         if (r.mismatches.empty()) {
-            std::printf("  %s: masked: everything the units moved and produced is identical to "
-                        "golden on every frame\n",
-                        r.variant.c_str());
+            std::printf("  %s: %severything the units moved and produced is identical to golden "
+                        "on every frame\n",
+                        r.variant.c_str(), r.faults.empty() ? "" : "masked: ");
             continue;
         }
         std::printf("  %s: %s: %zu frame%s differ from golden, first at %s\n", r.variant.c_str(),

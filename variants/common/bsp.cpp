@@ -43,15 +43,6 @@ void unit_interrupts::connect(const std::string& device, sc_core::sc_signal_in_i
     sources[device] = {input, ack_address, ack_value, what};
 }
 
-namespace {
-// Estimates (no timing-facts row): the interrupt_handler prologue and epilogue of mb-gcc save
-// and restore the 17 volatile registers and MSR (swi/lwi) and return with rtid; dispatching
-// one source is a bit test, a table lookup and an indirect call.
-constexpr op_mix mix_irq_save{2, 0, 17, 0, 0, 0, 0, 0};
-constexpr op_mix mix_irq_restore{2, 17, 0, 0, 0, 0, 1, 0};
-constexpr op_mix mix_irq_dispatch{4, 1, 0, 0, 0, 0, 2, 1};
-} // namespace
-
 void enable_interrupts(pu_board& board) {
     board.intc_base = uint32_t(board.map.base(board.intc));
     board.log.watch(board.pu.basename(), &board.waiting);
@@ -68,18 +59,17 @@ void sleep_on(pu_board& board, const irq_source& device, const std::string* what
     board.waiting = what ? what : &device.what;
     pu.wait_interrupt(); // pays the entry
     board.waiting = nullptr;
-    pu.charge(mix_irq_save);
+    pu.loop(models::firmware_loop::irq_context);
     // As XIntc's handler: the pending inputs once (IPR), each cleared at its device, then all
     // acknowledged at once; an input that rises meanwhile keeps the output up and re-enters.
     const uint32_t base = board.intc_base;
     const uint32_t pending = pu.axi_load32(base + models::axi_intc::IPR);
     for (const auto& [name, src] : board.irqs) {
         if (!(pending >> src.input & 1)) continue;
-        pu.charge(mix_irq_dispatch);
+        pu.loop(models::firmware_loop::irq_dispatch);
         pu.axi_store32(uint32_t(src.ack_address), src.ack_value);
     }
     if (pending) pu.axi_store32(base + models::axi_intc::IAR, pending);
-    pu.charge(mix_irq_restore);
 }
 
 // ---- CDMA -------------------------------------------------------------------------------------

@@ -45,8 +45,8 @@ config::scope derived(const config::scope& s, const std::string& name,
 }
 } // namespace
 
-distribution_system::distribution_system(const config::scope& s, const lnt_params& p,
-                                         bus_plan& bus, unsigned processing_irqs)
+distribution_system::distribution_system(const config::scope& s, const lnt_params& p, bus_plan& bus,
+                                         unsigned processing_irqs)
     : scope_(s), p_(p),
       ddr("ddr", derived(s, "ddr", {{"size_bytes", int64_t(ddr_bytes)}}, "the block's DDR map")),
       // Whole rows, strips and sub-images: 64-beat bursts (PG034 allows 2-256; timing-facts:
@@ -58,7 +58,8 @@ distribution_system::distribution_system(const config::scope& s, const lnt_param
                                 {"base_address", int64_t(frame_ring_base)},
                                 {"burst_beats", 64}},
                                "the frame geometry, the DDR map, long bursts (256 B)")),
-      pu0("pu0", s.sub("pu0")), pu0_irq("pu0", s, 2 + processing_irqs) {
+      pu0("pu0", s.sub("pu0"), {1}), // T_S has no kernel loops
+      pu0_irq("pu0", s, 2 + processing_irqs) {
     check_configuration();
     pu0.irq.bind(pu0_irq.intc.irq());
     pu0_irq.connect("cdma", dma.irq(), cdma_base + models::cdma::CDMASR,

@@ -44,8 +44,8 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
     // Each PU with its interrupt controller on its Interrupt input.
     // Mailbox lines: PU1 has one to PU0 and one to each scoring PU; PS0 to PU0, PU1 and every
     // other scoring PU; the others to PU0, PU1 and PS0.
-    auto add_unit = [&](const std::string& u, unsigned irq_inputs) {
-        auto pu = std::make_unique<models::microblaze>(u.c_str(), s.sub(u));
+    auto add_unit = [&](const std::string& u, const std::vector<int>& stages, unsigned irq_inputs) {
+        auto pu = std::make_unique<models::microblaze>(u.c_str(), s.sub(u), stages);
         bus.add_master(u, pu->dp().socket);
         irq_.push_back(std::make_unique<unit_interrupts>(u, s, irq_inputs));
         pu->irq.bind(irq_.back()->intc.irq());
@@ -53,9 +53,9 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
                       irq_.back()->intc.s_axi_lite);
         return pu;
     };
-    pu1_ = add_unit("pu1", unsigned(1 + n));
+    pu1_ = add_unit("pu1", {2, 3, 4, 5, 6, 7, 8}, unsigned(1 + n));
     for (int i = 0; i < n; ++i)
-        ps_.push_back(add_unit(unit_name(2 + i), i == 0 ? unsigned(n + 1) : 3u));
+        ps_.push_back(add_unit(unit_name(2 + i), {9, 10}, i == 0 ? unsigned(n + 1) : 3u));
 
     // Mailboxes: PU0-PU1, then for every scoring PU: PU0-PS, PU1-PS, and PS0-PSi for i > 0.
     std::vector<std::pair<int, int>> pairs{{0, 1}};

@@ -9,24 +9,19 @@ namespace {
 
 using namespace distribution;
 
-// Word copy loop: lwi (view), swi (view), addik, cmp, bnei.
-constexpr op_mix mix_copy_word{2, 0, 0, 0, 0, 0, 1, 0};
-// Serialising one LUT word (mask, shift, or move) and the loop around it.
-constexpr op_mix mix_lut_word{3, 0, 0, 0, 1, 0, 1, 0};
-
 // The LUT in local memory: every word loaded (and charged) into the working copy.
 std::vector<learned_model> load_lut(pu_ctx& ctx, const local_region& mem, int slots) {
     const auto in = ctx.view<uint32_t>(mem);
     std::vector<uint32_t> words(std::size_t(slots) * lut_slot_words);
     for (std::size_t w = 0; w < words.size(); ++w) words[w] = in.load(w);
-    ctx.charge(mix_lut_word, words.size());
+    ctx.loop(firmware_loop::lut_word, words.size());
     return deserialize_lut(words, slots);
 }
 void store_lut(pu_ctx& ctx, const local_region& mem, const std::vector<learned_model>& lut) {
     const std::vector<uint32_t> words = serialize_lut(lut);
     const auto out = ctx.view<uint32_t>(mem);
     for (std::size_t w = 0; w < words.size(); ++w) out.store(w, words[w]);
-    ctx.charge(mix_lut_word, words.size());
+    ctx.loop(firmware_loop::lut_word, words.size());
 }
 
 } // namespace
@@ -271,7 +266,7 @@ void ps_firmware(pu_board& board, ps_compute& compute, int index, int count) {
                 if (t > 0) to_pu0.expect(msg_mask_free);
                 // Nothing above 2h is navigable: those mask rows are cleared, not scored.
                 for (uint32_t i = 0; i < uint32_t(y0) * strip_cols / 4; ++i) mask.store(i, 0);
-                ctx.charge(mix_copy_word, uint64_t(y0) * strip_cols / 4);
+                ctx.loop(firmware_loop::copy_element, uint64_t(y0) * strip_cols / 4);
                 for (int r = 0; r < p.height - y0; ++r)
                     compute.score_row(ctx, ctx.view<uint8_t>(*bufs[buf], uint64_t(r) * seg),
                                       strip_cols, p.shift, models, p.th_score,

@@ -12,11 +12,6 @@ namespace {
 using namespace distribution;
 using models::firmware_error;
 
-// Word copy loop: lwi (view), swi (view), addik, cmp, bnei.
-constexpr op_mix mix_copy_word{2, 0, 0, 0, 0, 0, 1, 0};
-// Per 20-column segment of the partition/transposition loops: address arithmetic and loop.
-constexpr op_mix mix_segment{6, 0, 0, 1, 0, 0, 1, 0};
-
 } // namespace
 
 void pu0_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&rows)[5], int width,
@@ -112,7 +107,7 @@ void pu0_firmware(pu_board& board, pu0_compute& compute, const processing_target
                 const auto in = ctx.view<uint32_t>(*b[q % 2]);
                 const auto win = ctx.view<uint32_t>(ring, uint64_t(q % 3) * pair);
                 for (uint32_t w = 0; w < pair / 4; ++w) win.store(w, in.load(w));
-                ctx.charge(mix_copy_word, pair / 4);
+                ctx.loop(firmware_loop::copy_element, pair / 4);
                 const int y0 = 2 * q, block = y0 / partition_rows, x = block % 2;
                 if (y0 % partition_rows == 0) dma.ensure_done(p_seq[x]);
                 for (int r = 0; r < 2; ++r) {
@@ -123,8 +118,8 @@ void pu0_firmware(pu_board& board, pu0_compute& compute, const processing_target
                         const uint32_t from = (uint32_t(r) * row + uint32_t(s) * seg) / 4;
                         for (uint32_t w = 0; w < seg / 4; ++w) to.store(w, in.load(from + w));
                     }
-                    ctx.charge(mix_segment, uint64_t(strips));
-                    ctx.charge(mix_copy_word, uint64_t(strips) * seg / 4);
+                    ctx.loop(firmware_loop::copy_segment, uint64_t(strips));
+                    ctx.loop(firmware_loop::copy_element, uint64_t(strips) * seg / 4);
                 }
                 ctx.flush();
                 if (q + 2 < pairs)
@@ -221,8 +216,9 @@ void pu0_firmware(pu_board& board, pu0_compute& compute, const processing_target
                                  from.load((uint32_t(s) * consolidation_rows + uint32_t(r)) *
                                                strip_cols / 4 +
                                            w));
-            ctx.charge(mix_segment, uint64_t(consolidation_rows) * strips);
-            ctx.charge(mix_copy_word, uint64_t(consolidation_rows) * strips * strip_cols / 4);
+            ctx.loop(firmware_loop::copy_segment, uint64_t(consolidation_rows) * strips);
+            ctx.loop(firmware_loop::copy_element,
+                     uint64_t(consolidation_rows) * strips * strip_cols / 4);
             ctx.flush();
             drain = dma.copy(p_addr[1], mask_dst + uint64_t(y) * p.width,
                              uint32_t(consolidation_rows) * p.width);
