@@ -76,6 +76,7 @@ class cdma : public component {
     void plant_fault(uint64_t n, fault kind, unsigned bit, fault_report report);
     uint64_t transfers_started() const { return transfers_; }
     unsigned burst_bytes() const { return burst_beats_ * data_bytes_; }
+    unsigned burst_beats() const { return burst_beats_; }
 
   private:
     void b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay);

@@ -180,6 +180,10 @@ void distribution_system::check_elaborated(const std::vector<models::microblaze*
                  " differs from " + scope_.key("pu0") +
                  ".clock_mhz = " + std::to_string(pu0.clock_mhz()) + ": the PUs share one clock");
     pu0_layout().check(pu0.lmb().size(), scope_.key("pu0.lmb.size_bytes"));
+    // Memories on PU0's local bus run at its clock (LMB_Clk is the processor's).
+    models::check_unit_clock(pu0.lmb(), pu0);
+    for (const lmb_buffer* b : {&ba, &bb, &da, &db, &pa, &pb})
+        models::check_unit_clock(*b->bram, pu0);
     const uint64_t ddr_need = sensor_address(sensor_ring - 1) + 4 - ddr_base;
     if (ddr.size() < ddr_need)
         fail(scope_.key("ddr.size_bytes") + " = " + std::to_string(ddr.size()) + " is below the " +
@@ -187,6 +191,11 @@ void distribution_system::check_elaborated(const std::vector<models::microblaze*
     camera.check_ring_inside(frame_ring_base, decimated_base - frame_ring_base,
                              "the DDR map's frame-ring window");
     camera.check_burst_fits(xbar->timing().max_burst_beats, scope_.key("xbar.max_burst_beats"));
+    if (dma.burst_beats() > xbar->timing().max_burst_beats)
+        fail(scope_.key("cdma.burst_beats") + " = " + std::to_string(dma.burst_beats()) +
+             " exceeds " + scope_.key("xbar.max_burst_beats") + " = " +
+             std::to_string(xbar->timing().max_burst_beats) +
+             ": the interconnect would reject the CDMA's bursts");
     if (camera.frame_bytes() != uint64_t(p_.width) * p_.height * 3)
         fail(scope_.key("camera.width") + " x " + scope_.key("camera.height") +
              " must be lnt.width x lnt.height (" + std::to_string(p_.width) + "x" +

@@ -67,6 +67,13 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
     for (const auto& [a, b] : pairs) {
         mailbox_pair mp{a, b, nullptr, "mb_" + unit_name(a) + "_" + unit_name(b)};
         mp.box = std::make_unique<models::mailbox>(mp.name.c_str(), s.sub(mp.name));
+        // Both ends of a double-buffered exchange post a message before reading the other's:
+        // with one word each way, both directions fill and both ends wait to send.
+        if (mp.box->depth() < 2)
+            throw config::error(s.sub(mp.name).key("depth") + " = " +
+                                std::to_string(mp.box->depth()) +
+                                ": the firmware's double buffering needs at least 2 words each "
+                                "way (with 1 both ends wait to send)");
         for (unsigned side = 0; side < 2; ++side) {
             const region& r =
                 bus.add_slave(mp.name + ".s" + std::to_string(side),
@@ -134,6 +141,14 @@ void mb_processing_system::check_elaborated() {
     pu1_layout().check(pu1_->lmb().size(), s.key("pu1.lmb.size_bytes"));
     for (auto& pu : ps_)
         ps_layout().check(pu->lmb().size(), s.key(std::string(pu->basename()) + ".lmb.size_bytes"));
+    // Memories on a PU's local bus run at its clock.
+    models::check_unit_clock(pu1_->lmb(), *pu1_);
+    models::check_unit_clock(*m_.bram, *pu1_);
+    for (std::size_t i = 0; i < ps_.size(); ++i) {
+        models::check_unit_clock(ps_[i]->lmb(), *ps_[i]);
+        for (const lmb_buffer* b : {&ma_[i], &mb_[i], &k_[i]})
+            models::check_unit_clock(*b->bram, *ps_[i]);
+    }
 }
 
 unit_interrupts& mb_processing_system::interrupts_of(int unit) {

@@ -553,3 +553,46 @@ TEST(v1, unknown_variant_is_an_error) {
     const std::string e = config_error({}, "v9");
     EXPECT_NE(e.find("v9"), std::string::npos) << e;
 }
+
+// Settings that used to fail mid-run (a CDMA slave error, a deadlock, a camera write outside
+// DDR) or to do nothing are errors before simulation, naming the parameter. One process per
+// case (SystemC elaborates once per process).
+struct inconsistent_case {
+    std::string name;
+    std::vector<std::string> sets;
+    std::vector<std::string> named;
+};
+class v1_inconsistent : public ::testing::TestWithParam<inconsistent_case> {};
+
+TEST_P(v1_inconsistent, is_an_error_before_simulation) {
+    const std::string e = config_error(GetParam().sets);
+    for (const std::string& n : GetParam().named)
+        EXPECT_NE(e.find(n), std::string::npos) << join(GetParam().sets) << ": " << e;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    v1, v1_inconsistent,
+    ::testing::Values(
+        inconsistent_case{
+            "mailbox_depth_1", {"v1.mb_pu0_pu2.depth=1"}, {"v1.mb_pu0_pu2.depth", "at least 2"}},
+        inconsistent_case{"xbar_burst_below_camera",
+                          {"v1.xbar.max_burst_beats=16"},
+                          {"v1.camera.burst_beats", "v1.xbar.max_burst_beats"}},
+        inconsistent_case{"xbar_burst_below_cdma",
+                          {"v1.xbar.max_burst_beats=16", "v1.camera.burst_beats=16"},
+                          {"v1.cdma.burst_beats", "v1.xbar.max_burst_beats"}},
+        inconsistent_case{"camera_ring_outside_ddr",
+                          {"v1.camera.base_address=0x10000000"},
+                          {"v1.camera.base_address"}},
+        inconsistent_case{"lmb_clock_not_the_pu",
+                          {"v1.pu1.lmb.clock_mhz=50"},
+                          {"v1.pu1.lmb.clock_mhz", "v1.pu1.clock_mhz"}},
+        inconsistent_case{"port_a_clock_not_the_pu",
+                          {"v1.pu2_ma.clock_mhz=50"},
+                          {"v1.pu2_ma.clock_mhz", "v1.pu2.clock_mhz"}},
+        // 49408 bytes hold every region at its offset, not the data and the code together.
+        inconsistent_case{"lmb_too_small_for_data_and_code",
+                          {"v1.pu1.lmb.size_bytes=49408"},
+                          {"v1.pu1.lmb.size_bytes", "estimated"}},
+        inconsistent_case{"pipeline_4", {"v1.pu0.pipeline=4"}, {"v1.pu0.pipeline"}}),
+    [](const ::testing::TestParamInfo<inconsistent_case>& i) { return i.param.name; });
