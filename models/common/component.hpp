@@ -36,7 +36,10 @@ class component : public sc_core::sc_module {
     const config::scope& params() const { return params_; }
     double clock_mhz() const { return clock_mhz_; }
     const sc_core::sc_time& clock_period() const { return period_; }
-    sc_core::sc_time cycles(uint64_t n) const { return period_ * static_cast<double>(n); }
+    // Whole cycles in integer time units (no floating-point rounding on the hot path).
+    sc_core::sc_time cycles(uint64_t n) const {
+        return sc_core::sc_time::from_value(period_.value() * n);
+    }
     // Whole cycles in `t`, rounded up (a partial cycle occupies the clock edge after it).
     uint64_t cycles_in(const sc_core::sc_time& t) const;
 

@@ -402,6 +402,10 @@ struct score_model {
     int64_t w = 0;
     sym3 acms;
     i128 dcms = 0;
+    bool operator==(const score_model& o) const {
+        return mu == o.mu && w == o.w && acms == o.acms && dcms == o.dcms;
+    }
+    bool operator!=(const score_model& o) const { return !(*this == o); }
 };
 std::vector<score_model> scoring_models(const std::vector<learned_model>& lut);
 
@@ -421,21 +425,30 @@ inline bool pixel_navigable(const std::vector<score_model>& models, const rgb3& 
 }
 
 // Scores one full-resolution row (y >= 2h): mask bytes 255/0; returns the model tests made.
-template <class Ctx, class Px, class Mask>
-uint64_t score_row(Ctx& ctx, Px row, int width, int shift, const std::vector<score_model>& models,
-                   int64_t th, Mask mask) {
+// `navigable(p, tests)` decides a shifted colour: pixel_navigable over the models, or a cache
+// of its answers (it is a pure function of the colour and the models).
+template <class Ctx, class Px, class Mask, class Navigable>
+uint64_t score_row_with(Ctx& ctx, Px row, int width, int shift, Navigable&& navigable, Mask mask) {
     uint64_t tests = 0;
     for (int x = 0; x < width; ++x) {
         const rgb3 p{int32_t(row.load(std::size_t(x) * 3) >> shift),
                      int32_t(row.load(std::size_t(x) * 3 + 1) >> shift),
                      int32_t(row.load(std::size_t(x) * 3 + 2) >> shift)};
         uint32_t t = 0;
-        mask.store(std::size_t(x), pixel_navigable(models, p, th, t) ? 255 : 0);
+        mask.store(std::size_t(x), navigable(p, t) ? 255 : 0);
         tests += t;
     }
     ctx.loop(loop::score_pixel, uint64_t(width));
     ctx.loop(loop::score_model, tests);
     return tests;
+}
+
+template <class Ctx, class Px, class Mask>
+uint64_t score_row(Ctx& ctx, Px row, int width, int shift, const std::vector<score_model>& models,
+                   int64_t th, Mask mask) {
+    return score_row_with(
+        ctx, row, width, shift,
+        [&](const rgb3& p, uint32_t& t) { return pixel_navigable(models, p, th, t); }, mask);
 }
 
 } // namespace lnt

@@ -72,7 +72,30 @@ int ps_compute::horizon(pu_ctx& ctx, word_view sums, int rows) {
 }
 void ps_compute::score_row(pu_ctx& ctx, byte_view row, int width, int shift,
                            const std::vector<score_model>& models, int64_t th, byte_view mask) {
-    lnt::score_row(ctx, row, width, shift, models, th, mask);
+    if (models != cached_models_ || th != cached_th_ || shift != cached_shift_) {
+        cached_models_ = models;
+        cached_th_ = th;
+        cached_shift_ = shift;
+        cache_.resize(std::size_t(1) << (3 * key_bits(shift)));
+        if (++generation_ == 0) { // wrapped: forget every entry
+            for (verdict& v : cache_) v.generation = 0;
+            generation_ = 1;
+        }
+    }
+    score_row_with(
+        ctx, row, width, shift,
+        [&](const rgb3& p, uint32_t& tests) {
+            verdict& v = cache_[pack_key(uint32_t(p[0]), uint32_t(p[1]), uint32_t(p[2]), shift)];
+            if (v.generation != generation_) {
+                uint32_t t = 0;
+                v.navigable = pixel_navigable(models, p, th, t);
+                v.tests = uint16_t(t);
+                v.generation = generation_;
+            }
+            tests = v.tests;
+            return v.navigable != 0;
+        },
+        mask);
 }
 
 // ---- PU1 --------------------------------------------------------------------------------------

@@ -57,6 +57,20 @@ class ps_compute {
     // S10: one full-resolution row of a strip into its mask bytes.
     virtual void score_row(pu_ctx& ctx, byte_view row, int width, int shift,
                            const std::vector<score_model>& models, int64_t th, byte_view mask);
+
+  private:
+    // The simulator's cache of pixel_navigable for the current models (not the PU's: the PU
+    // tests every pixel, and is charged every test the cache remembers).
+    struct verdict {
+        uint32_t generation = 0;
+        uint8_t navigable = 0;
+        uint16_t tests = 0;
+    };
+    std::vector<verdict> cache_;
+    std::vector<score_model> cached_models_;
+    int64_t cached_th_ = 0;
+    int cached_shift_ = -1;
+    uint32_t generation_ = 0;
 };
 
 // Names the processing firmware looks up on its board (its local memory regions).
