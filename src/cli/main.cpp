@@ -15,7 +15,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
+#include <exception>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -183,15 +187,12 @@ lnt_params load_params(const options& o, config::registry& reg) {
     return p;
 }
 
-std::vector<streams::frame> load_frames(const options& o, const lnt_params& p, std::string& desc) {
+// The input stream: frames are read or generated when they are needed, never held.
+std::unique_ptr<streams::frame_stream> open_input(const options& o, const lnt_params& p) {
     streams::stream_options so = o.stream;
     so.width = p.width;
     so.height = p.height;
-    auto stream = streams::open_stream(o.input, so);
-    desc = stream->description();
-    std::vector<streams::frame> frames;
-    for (streams::frame f; stream->next(f);) frames.push_back(std::move(f));
-    return frames;
+    return streams::open_stream(o.input, so);
 }
 
 std::string frame_name(int index) {
@@ -200,74 +201,130 @@ std::string frame_name(int index) {
     return buf;
 }
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// "frame N" on stderr when it is a terminal; the stream's length is known only at its end.
 class progress_line {
   public:
-    progress_line(std::string what, std::size_t total)
-        : what_(std::move(what)), total_(total), tty_(isatty(STDERR_FILENO)) {}
+    explicit progress_line(std::string what)
+        : what_(std::move(what)), tty_(isatty(STDERR_FILENO)) {}
     ~progress_line() {
         if (tty_ && shown_) std::fprintf(stderr, "\r\033[K");
     }
     void operator()(int done) {
         if (!tty_) return;
         shown_ = true;
-        std::fprintf(stderr, "\r  %s: frame %d/%zu", what_.c_str(), done, total_);
+        std::fprintf(stderr, "\r  %s: frame %d", what_.c_str(), done);
     }
 
   private:
     std::string what_;
-    std::size_t total_;
     bool tty_, shown_ = false;
 };
 
-// Golden results with the float reference's quality figures, per frame.
-struct golden_run {
-    std::vector<frame_result> results;
-    std::vector<report::frame_quality> quality;
-    double wall_s = 0;
+// One output directory, DIR/golden or DIR/VARIANT, filled as frames complete: masks/,
+// overlay/ (--overlay) and frames.jsonl, a line a frame. It is built in a staging directory
+// and moved into place by commit(): a run that fails before leaves nothing of it.
+class frame_outputs {
+  public:
+    frame_outputs(const options& o, const std::string& name)
+        : dir_(o.out, name), overlay_(o.overlay), jsonl_path_(dir_.path("frames.jsonl")) {
+        dir_.make_subdir("masks");
+        if (overlay_) dir_.make_subdir("overlay");
+        jsonl_.open(jsonl_path_, std::ios::binary);
+        if (!jsonl_) throw std::runtime_error(jsonl_path_ + ": cannot write");
+    }
+    // `image` is the input frame, which the overlay is drawn on.
+    void add(int frame, const nlohmann::json& record, const mask_image& mask, int horizon,
+             const rgb_image& image) {
+        jsonl_ << record.dump() << "\n";
+        report::write_mask_png(dir_.path("masks/" + frame_name(frame) + ".png"), mask);
+        if (overlay_)
+            report::write_rgb_png(dir_.path("overlay/" + frame_name(frame) + ".png"),
+                                  report::overlay(image, mask, horizon));
+    }
+    // A file beside frames.jsonl, in the staging directory.
+    std::string path(const std::string& name) const { return dir_.path(name); }
+    void commit() {
+        jsonl_.close();
+        if (!jsonl_) throw std::runtime_error(jsonl_path_ + ": cannot write");
+        dir_.commit();
+    }
+
+  private:
+    report::staged_dir dir_;
+    bool overlay_;
+    std::string jsonl_path_;
+    std::ofstream jsonl_;
 };
 
-golden_run run_golden(const lnt_params& p, const std::vector<streams::frame>& frames) {
-    golden_run g;
-    golden_model model(p);
-    float_model reference(p);
-    progress_line progress("golden", frames.size());
-    const auto start = std::chrono::steady_clock::now();
-    for (const streams::frame& f : frames) {
-        g.results.push_back(model.process(f.image, f.roi_valid));
-        const float_result fr = reference.process(f.image, f.roi_valid);
+// A frame's line in the terminal table: the few numbers of its golden result.
+struct frame_line {
+    int frame = 0;
+    int horizon = 0;
+    uint32_t hist_depth = 0;
+    int kmeans_iters = 0;
+    uint64_t navigable = 0, pixels = 0;
+    lut_actions lut;
+    report::frame_quality quality;
+};
+
+// Golden results scored against the float reference (and the ground truth where the stream
+// has it), frame by frame; of each frame only its table line is kept.
+class quality_log {
+  public:
+    explicit quality_log(const lnt_params& p) : reference_(p) {}
+
+    // `f` is the frame golden processed as frame `index` of the stream.
+    report::frame_quality add(int index, const frame_result& g, const streams::frame& f) {
+        const float_result fr = reference_.process(f.image, f.roi_valid);
         report::frame_quality q;
-        q.float_diff = mask_difference(g.results.back().mask, fr.mask);
+        q.float_diff = mask_difference(g.mask, fr.mask);
         if (f.truth) {
-            q.iou = mask_iou(g.results.back().mask, *f.truth);
+            q.iou = mask_iou(g.mask, *f.truth);
             q.iou_float = mask_iou(fr.mask, *f.truth);
         }
-        g.quality.push_back(q);
-        progress(int(g.results.size()));
+        lines_.push_back({index, g.horizon, g.work.hist_depth, g.work.kmeans_iters, g.navigable,
+                          g.mask.px.size(), g.work.lut, q});
+        return q;
     }
-    g.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return g;
-}
 
-void write_golden(const options& o, const std::vector<streams::frame>& frames,
-                  const golden_run& g) {
-    report::staged_dir out(o.out, "golden");
-    out.make_subdir("masks");
-    if (o.overlay) out.make_subdir("overlay");
-    std::ostringstream jsonl;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        const frame_result& r = g.results[i];
-        jsonl << report::frame_record(r, frames[i].source, g.quality[i]).dump() << "\n";
-        report::write_mask_png(out.path("masks/" + frame_name(r.frame) + ".png"), r.mask);
-        if (o.overlay)
-            report::write_rgb_png(out.path("overlay/" + frame_name(r.frame) + ".png"),
-                                  report::overlay(frames[i].image, r.mask, r.horizon));
+    void print_table() const {
+        std::printf("frame  horizon  depth  iters  navigable  add upd rep dis  float_diff  IoU\n");
+        for (const frame_line& l : lines_)
+            std::printf("%5d  %7d  %5u  %5d  %8.2f%%  %3d %3d %3d %3d  %9.3f%%  %s\n", l.frame,
+                        l.horizon, l.hist_depth, l.kmeans_iters,
+                        100.0 * double(l.navigable) / double(l.pixels), l.lut.additions,
+                        l.lut.updates, l.lut.replacements, l.lut.discards,
+                        100.0 * l.quality.float_diff,
+                        l.quality.iou ? std::to_string(*l.quality.iou).substr(0, 6).c_str() : "-");
     }
-    report::write_text_atomic(out.path("frames.jsonl"), jsonl.str());
-    out.commit();
-}
+
+    void print_summary() const {
+        double diff = 0, iou = 0, iou_float = 0;
+        int with_truth = 0;
+        for (const frame_line& l : lines_) {
+            diff += l.quality.float_diff;
+            if (l.quality.iou)
+                iou += *l.quality.iou, iou_float += *l.quality.iou_float, ++with_truth;
+        }
+        std::printf("  quality: integer and float masks differ on %.3f%% of pixels (mean)\n",
+                    100.0 * diff / double(std::max<std::size_t>(lines_.size(), 1)));
+        if (with_truth)
+            std::printf("  IoU vs ground truth (%d frames): integer %.4f, float %.4f\n", with_truth,
+                        iou / with_truth, iou_float / with_truth);
+    }
+
+  private:
+    float_model reference_;
+    std::vector<frame_line> lines_;
+};
 
 // A variant's frames.jsonl record: what the variant's own units produced.
-nlohmann::json variant_record(const testbench::variant_frame& v, const variants::frame_timing& t) {
+nlohmann::json variant_record(const testbench::variant_frame& v) {
+    const variants::frame_timing& t = v.timing;
     uint64_t navigable = 0;
     for (uint8_t b : v.mask.px) navigable += b != 0;
     return {{"frame", v.frame},
@@ -285,84 +342,126 @@ nlohmann::json variant_record(const testbench::variant_frame& v, const variants:
             {"latency_cycles", t.mask_cycle - t.written_cycle}};
 }
 
-void write_variant(const options& o, const std::vector<streams::frame>& frames,
-                   const testbench::variant_run& run) {
-    report::staged_dir out(o.out, run.variant);
-    out.make_subdir("masks");
-    if (o.overlay) out.make_subdir("overlay");
-    std::ostringstream jsonl;
-    for (const testbench::variant_frame& v : run.frames) {
-        jsonl << variant_record(v, run.timing.at(v.frame)).dump() << "\n";
-        report::write_mask_png(out.path("masks/" + frame_name(v.frame) + ".png"), v.mask);
-        if (o.overlay)
-            report::write_rgb_png(
-                out.path("overlay/" + frame_name(v.frame) + ".png"),
-                report::overlay(frames[std::size_t(v.frame)].image, v.mask, v.horizon));
-    }
-    report::write_text_atomic(out.path("frames.jsonl"), jsonl.str());
-    report::write_text_atomic(out.path("stages.csv"), testbench::stages_csv(run));
-    report::write_text_atomic(out.path("frames.csv"), testbench::frames_csv(run));
-    report::write_text_atomic(out.path("components.csv"), testbench::components_csv(run));
-    if (o.trace) {
-        std::ostringstream trace;
-        models::trace::global().write_chrome_json(trace);
-        report::write_text_atomic(out.path("trace.json"), trace.str());
-    }
-    out.commit();
-}
-
+// The stream is read once. With a variant, golden runs inside the variant's pass: the
+// testbench's golden results, on exactly the frames the variant processed (the camera may drop
+// some), are what DIR/golden and the table show, so golden/ and the variant's outputs are the
+// two sides of the same comparison and golden is not computed twice. Each frame's outputs are
+// written when it completes; only its table line and the variant's stage records stay.
 int run(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
-    std::string desc;
-    const std::vector<streams::frame> frames = load_frames(o, p, desc);
+    const std::unique_ptr<streams::frame_stream> stream = open_input(o, p);
     const std::vector<std::string> sims = simulated(o);
     if (sims.size() > 1)
         throw std::runtime_error("one SystemC variant per run for now (" +
                                  std::to_string(sims.size()) + " requested)");
+    quality_log quality(p);
+    double golden_s = 0; // the golden model and the float reference
+    uint64_t frames_in = 0;
+    std::optional<frame_outputs> golden_out;
+    if (o.variant == "golden" || o.variant == "all") golden_out.emplace(o, "golden");
+    // Golden's result `g` for frame `index` of the stream, the input `f`.
+    auto add_golden = [&](int index, const frame_result& g, const streams::frame& f) {
+        const auto start = std::chrono::steady_clock::now();
+        const report::frame_quality q = quality.add(index, g, f);
+        golden_s += seconds_since(start);
+        if (!golden_out) return;
+        nlohmann::json record = report::frame_record(g, f.source, q);
+        record["frame"] = index; // golden counts the frames it saw: the stream's index names it
+        golden_out->add(index, record, g.mask, g.horizon, f.image);
+    };
+
     std::vector<testbench::variant_run> runs;
-    for (const std::string& v : sims) {
-        progress_line progress(v, frames.size());
-        std::size_t next = 0;
+    std::optional<frame_outputs> variant_out;
+    if (sims.empty()) {
+        progress_line progress("golden");
+        golden_model model(p);
+        for (streams::frame f; stream->next(f);) {
+            ++frames_in;
+            const auto start = std::chrono::steady_clock::now();
+            const frame_result g = model.process(f.image, f.roi_valid);
+            golden_s += seconds_since(start);
+            add_golden(f.index, g, f);
+            progress(int(frames_in));
+        }
+    } else {
+        const std::string& v = sims.front();
+        variant_out.emplace(o, v);
+        // Frames between the stream and their completion, for the float reference, the ground
+        // truth and the overlay: at most the camera's ring and the frame being captured. Frames
+        // the camera dropped go when a later frame completes.
+        std::map<int, streams::frame> held;
+        // An input or output error inside the simulation is the run's own error: it must stop
+        // the run as itself, not be classified as a fault the units detected.
+        std::exception_ptr failure;
+        auto guarded = [&failure](const auto& body) {
+            try {
+                return body();
+            } catch (...) {
+                failure = std::current_exception();
+                throw;
+            }
+        };
+        progress_line progress(v);
         testbench::run_options ro;
         ro.trace = o.trace;
         ro.progress = std::ref(progress);
         ro.faults = o.faults;
-        runs.push_back(testbench::run_variant(
-            v, reg, p,
-            [&](streams::frame& f) {
-                if (next == frames.size()) return false;
-                f = frames[next++];
+        ro.keep_frames = false;
+        ro.on_frame = [&](const testbench::variant_frame& vf, const frame_result& g) {
+            guarded([&] {
+                held.erase(held.begin(), held.lower_bound(vf.frame));
+                const auto it = held.find(vf.frame);
+                if (it == held.end())
+                    throw std::logic_error("frame " + std::to_string(vf.frame) +
+                                           " completed but was never read from the stream");
+                add_golden(vf.frame, g, it->second);
+                variant_out->add(vf.frame, variant_record(vf), vf.mask, vf.horizon,
+                                 it->second.image);
+                held.erase(it);
+            });
+        };
+        const auto next = [&](streams::frame& f) {
+            return guarded([&] {
+                if (!stream->next(f)) return false;
+                held.emplace(f.index, f); // a copy: the testbench takes `f`
                 return true;
-            },
-            ro));
+            });
+        };
+        testbench::variant_run r;
+        try {
+            r = testbench::run_variant(v, reg, p, next, ro);
+        } catch (...) {
+            if (failure) std::rethrow_exception(failure);
+            throw;
+        }
+        if (failure) std::rethrow_exception(failure);
+        frames_in = r.frames_in;
+        golden_s += r.golden_s;
+        report::write_text_atomic(variant_out->path("stages.csv"), testbench::stages_csv(r));
+        report::write_text_atomic(variant_out->path("frames.csv"), testbench::frames_csv(r));
+        report::write_text_atomic(variant_out->path("components.csv"),
+                                  testbench::components_csv(r));
+        if (o.trace) {
+            std::ofstream trace(variant_out->path("trace.json"), std::ios::binary);
+            models::trace::global().write_chrome_json(trace);
+            if (!trace.flush())
+                throw std::runtime_error(variant_out->path("trace.json") + ": cannot write");
+        }
+        runs.push_back(std::move(r));
     }
-    const golden_run g = run_golden(p, frames);
-    if (o.variant == "golden" || o.variant == "all") write_golden(o, frames, g);
-    for (const auto& r : runs) write_variant(o, frames, r);
+    if (golden_out) golden_out->commit();
+    if (variant_out) variant_out->commit();
 
-    double diff = 0, iou = 0, iou_float = 0;
-    int with_truth = 0;
-    std::printf("frame  horizon  depth  iters  navigable  add upd rep dis  float_diff  IoU\n");
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        const frame_result& r = g.results[i];
-        const report::frame_quality& q = g.quality[i];
-        diff += q.float_diff;
-        if (q.iou) iou += *q.iou, iou_float += *q.iou_float, ++with_truth;
-        std::printf("%5d  %7d  %5u  %5d  %8.2f%%  %3d %3d %3d %3d  %9.3f%%  %s\n", r.frame,
-                    r.horizon, r.work.hist_depth, r.work.kmeans_iters,
-                    100.0 * double(r.navigable) / double(r.mask.px.size()), r.work.lut.additions,
-                    r.work.lut.updates, r.work.lut.replacements, r.work.lut.discards,
-                    100.0 * q.float_diff,
-                    q.iou ? std::to_string(*q.iou).substr(0, 6).c_str() : "-");
-    }
-    std::printf("lnt-sim run: %s, %zu frame%s of %s; golden model %.2f s\n", o.variant.c_str(),
-                frames.size(), frames.size() == 1 ? "" : "s", desc.c_str(), g.wall_s);
-    std::printf("  quality: integer and float masks differ on %.3f%% of pixels (mean)\n",
-                100.0 * diff / double(std::max<std::size_t>(frames.size(), 1)));
-    if (with_truth)
-        std::printf("  IoU vs ground truth (%d frames): integer %.4f, float %.4f\n", with_truth,
-                    iou / with_truth, iou_float / with_truth);
+    quality.print_table();
+    std::string dropped;
+    for (const auto& r : runs)
+        if (!r.dropped.empty())
+            dropped = ", " + std::to_string(r.dropped.size()) + " dropped by the camera";
+    std::printf("lnt-sim run: %s, %llu frame%s of %s%s; golden model %.2f s\n", o.variant.c_str(),
+                static_cast<unsigned long long>(frames_in), frames_in == 1 ? "" : "s",
+                stream->description().c_str(), dropped.c_str(), golden_s);
+    quality.print_summary();
     // The summary always describes this run (a golden-only run has no timed variant), so an
     // older variant's summary never outlives the run that replaced the output.
     nlohmann::json summary = testbench::summary_json(runs);
@@ -371,8 +470,10 @@ int run(const options& o) {
         if (i.origin == "--set" ||
             (!o.config_file.empty() && i.origin.rfind(o.config_file + ":", 0) == 0))
             params[i.key] = i.value_text;
-    summary["run"] = {
-        {"input", desc}, {"frames", frames.size()}, {"variant", o.variant}, {"parameters", params}};
+    summary["run"] = {{"input", stream->description()},
+                      {"frames", frames_in},
+                      {"variant", o.variant},
+                      {"parameters", params}};
     report::write_text_atomic(o.out + "/summary.json", summary.dump(1) + "\n");
     report::write_text_atomic(o.out + "/summary.md", testbench::summary_markdown(summary));
     if (!runs.empty()) std::printf("\n%s", testbench::summary_table(summary).c_str());
@@ -425,11 +526,8 @@ double peak_rss_mb() {
 int bench(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
-    streams::stream_options so = o.stream;
-    so.width = p.width;
-    so.height = p.height;
     const auto total_start = std::chrono::steady_clock::now();
-    auto stream = streams::open_stream(o.input, so);
+    const std::unique_ptr<streams::frame_stream> stream = open_input(o, p);
     double input_s = 0;
     auto next = [&](streams::frame& f) {
         const auto t = std::chrono::steady_clock::now();
@@ -459,7 +557,7 @@ int bench(const options& o) {
         frames = r.frames_in - r.dropped.size();
         dropped = r.dropped.size();
         check_s = r.check_s;
-        model_s = r.wall_s - r.check_s - input_s; // the provider runs inside the simulation
+        model_s = r.wall_s - r.check_s;
     }
     const double total_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - total_start).count();

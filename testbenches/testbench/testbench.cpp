@@ -13,6 +13,10 @@
 namespace lnt::testbench {
 namespace {
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 std::string hex(uint64_t v) {
     char b[24];
     std::snprintf(b, sizeof b, "0x%llx", static_cast<unsigned long long>(v));
@@ -136,12 +140,18 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         return uint64_t(t.to_seconds() * 1e9 / period_ns + 0.5);
     };
 
+    // Wall time spent in the caller's `next` and on_frame: its work (reading the input,
+    // writing outputs), not the simulation's.
+    double caller_s = 0;
     // Frames between the camera and their check: at most the ring and the one being captured.
     std::map<int, streams::frame> in_flight;
     bool ended = false;
     dist.camera.set_source([&](uint64_t index, std::vector<uint8_t>& rgb) {
         streams::frame f;
-        if (ended || !next(f)) return ended = true, false;
+        const auto next_start = std::chrono::steady_clock::now();
+        const bool more = !ended && next(f);
+        caller_s += seconds_since(next_start);
+        if (!more) return ended = true, false;
         if (uint64_t(f.index) != index)
             throw std::logic_error("run_variant: the stream skipped to frame " +
                                    std::to_string(f.index));
@@ -160,7 +170,8 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     });
     golden_model golden(p);
     std::size_t done = 0;
-    double check_s = 0; // wall time of the checks against golden, inside the simulation
+    double check_s = 0;  // wall time of the checks against golden, inside the simulation
+    double golden_s = 0; // of which the golden model's
     dist.log.on_frame_done = [&](int n, uint64_t) {
         const auto check_start = std::chrono::steady_clock::now();
         // Frames before n that were never processed were dropped by the camera.
@@ -170,7 +181,9 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         if (it == in_flight.end())
             throw std::logic_error("run_variant: frame " + std::to_string(n) + " done twice");
         const streams::frame& f = it->second;
+        const auto golden_start = std::chrono::steady_clock::now();
         const frame_result g = golden.process(f.image, f.roi_valid);
+        golden_s += seconds_since(golden_start);
         const variants::frame_observation o = plat->observe(n);
         variant_frame v;
         v.frame = n;
@@ -179,15 +192,19 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         v.mask.px = o.mask.value;
         v.lut = o.lut.value;
         v.horizon = o.horizon_at_pu0.value;
+        v.timing = dist.log.frame(n);
         const std::string diff = check_frame(g, o, dist.log.frame(n).hist_depth);
         if (!diff.empty())
             run.mismatches.push_back("frame " + std::to_string(n) + " (" + v.source + "): " + diff);
-        if (options.on_frame) options.on_frame(v, g);
-        if (options.keep_frames) run.frames.push_back(std::move(v));
         in_flight.erase(it);
+        check_s += seconds_since(check_start);
+        if (options.on_frame) {
+            const auto callback_start = std::chrono::steady_clock::now();
+            options.on_frame(v, g);
+            caller_s += seconds_since(callback_start);
+        }
+        if (options.keep_frames) run.frames.push_back(std::move(v));
         ++done;
-        check_s +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - check_start).count();
         if (options.progress) options.progress(int(done));
     };
 
@@ -204,8 +221,9 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     } catch (const std::exception& e) {
         error = e.what();
     }
-    run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    run.wall_s = seconds_since(start) - caller_s;
     run.check_s = check_s;
+    run.golden_s = golden_s;
     for (uint64_t d : dist.camera.dropped_frames()) run.dropped.push_back(int(d));
     // The units wait for work forever: the run is complete when every frame the stream
     // supplied was processed or dropped.

@@ -24,6 +24,7 @@ struct variant_frame {
     mask_image mask;
     std::vector<learned_model> lut;
     int horizon = 0;
+    variants::frame_timing timing; // what the units logged for it, complete when it is done
 };
 
 struct variant_run {
@@ -35,8 +36,9 @@ struct variant_run {
     std::map<int, variants::frame_timing> timing;
     std::vector<models::stat_row> components;
     uint64_t end_cycle = 0;
-    double wall_s = 0;        // the simulation, checks included
+    double wall_s = 0;        // the simulation, checks included, the caller's next and on_frame not
     double check_s = 0;       // the checks against golden (golden model, reading back, comparing)
+    double golden_s = 0;      // the golden model alone, within check_s
     std::vector<int> dropped; // stream indices the camera dropped (policy drop)
     uint64_t frames_in = 0;   // frames the stream supplied
     // Frames where something the units moved or produced differs from golden: the first
