@@ -108,8 +108,10 @@ std::unique_ptr<variants::variant> elaborate(const std::string& name, config::re
 } // namespace
 
 variants::address_map declare_parameters(const std::string& variant, config::registry& reg,
-                                         const lnt_params& p) {
-    return elaborate(variant, reg, p)->distribution().map();
+                                         const lnt_params& p, std::vector<std::string>* targets) {
+    const std::unique_ptr<variants::variant> v = elaborate(variant, reg, p);
+    if (targets) *targets = fault_targets();
+    return v->distribution().map();
 }
 
 const std::vector<std::string>& simulated_variants() {

@@ -53,9 +53,11 @@ struct variant_run {
 };
 
 // Elaborates `variant` without running it, so that its parameters are declared in `reg`
-// (`lnt-sim params`) and checked; returns its address map (`lnt-sim map`).
+// (`lnt-sim params`) and checked; returns its address map and, in `targets`, the memories and
+// mailboxes faults can name (`lnt-sim map`).
 variants::address_map declare_parameters(const std::string& variant, config::registry& reg,
-                                         const lnt_params& p);
+                                         const lnt_params& p,
+                                         std::vector<std::string>* targets = nullptr);
 
 // The SystemC variants this build has (the variant registry's names).
 const std::vector<std::string>& simulated_variants();

@@ -205,6 +205,14 @@ void local_layout::check(uint64_t lmb_bytes, const std::string& size_key) const 
                             std::to_string(code_bytes) + " bytes of code");
 }
 
+void local_layout::check_and_report(models::microblaze& pu, const std::string& size_key) const {
+    const uint64_t size = pu.lmb().size();
+    check(size, size_key);
+    pu.counter("lmb.data_bytes") = data_bytes();
+    pu.counter("lmb.code_bytes_estimate") = code_bytes;
+    pu.counter("lmb.free_bytes") = size - data_bytes() - code_bytes;
+}
+
 // ---- LUT format -------------------------------------------------------------------------------
 
 namespace {

@@ -145,6 +145,9 @@ struct local_layout {
     // Throws config::error naming `size_key` when the regions overlap or data and code do
     // not fit in `lmb_bytes`.
     void check(uint64_t lmb_bytes, const std::string& size_key) const;
+    // Checks against `pu`'s local memory and reports its fill in the PU's statistics
+    // (lmb.data_bytes, lmb.code_bytes_estimate, lmb.free_bytes).
+    void check_and_report(models::microblaze& pu, const std::string& size_key) const;
 };
 
 // The LUT as the firmware stores and sends it, one slot: used, mu[3], w (2 words), acms[6]

@@ -179,7 +179,7 @@ void distribution_system::check_elaborated(const std::vector<models::microblaze*
             fail(scope_.key(pu->basename()) + ".clock_mhz = " + std::to_string(pu->clock_mhz()) +
                  " differs from " + scope_.key("pu0") +
                  ".clock_mhz = " + std::to_string(pu0.clock_mhz()) + ": the PUs share one clock");
-    pu0_layout().check(pu0.lmb().size(), scope_.key("pu0.lmb.size_bytes"));
+    pu0_layout().check_and_report(pu0, scope_.key("pu0.lmb.size_bytes"));
     // Memories on PU0's local bus run at its clock (LMB_Clk is the processor's).
     models::check_unit_clock(pu0.lmb(), pu0);
     for (const lmb_buffer* b : {&ba, &bb, &da, &db, &pa, &pb})

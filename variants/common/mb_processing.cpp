@@ -138,9 +138,9 @@ local_layout mb_processing_system::ps_layout() const {
 
 void mb_processing_system::check_elaborated() {
     const config::scope& s = dist_.scope();
-    pu1_layout().check(pu1_->lmb().size(), s.key("pu1.lmb.size_bytes"));
+    pu1_layout().check_and_report(*pu1_, s.key("pu1.lmb.size_bytes"));
     for (auto& pu : ps_)
-        ps_layout().check(pu->lmb().size(), s.key(std::string(pu->basename()) + ".lmb.size_bytes"));
+        ps_layout().check_and_report(*pu, s.key(std::string(pu->basename()) + ".lmb.size_bytes"));
     // Memories on a PU's local bus run at its clock.
     models::check_unit_clock(pu1_->lmb(), *pu1_);
     models::check_unit_clock(*m_.bram, *pu1_);

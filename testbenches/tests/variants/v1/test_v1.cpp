@@ -367,6 +367,31 @@ TEST(v1, matches_golden_on_the_default_stream) {
     check_stage_records(run, frames, 2);
     std::cout << "v1: " << frames.size() << " frames, " << run.end_cycle << " cycles, "
               << run.wall_s << " s wall\n";
+
+    // Local memories: what each firmware keeps there, from the layouts in
+    // variants/common/{distribution,mb_processing}.cpp and the parameters; and interrupts that
+    // are real (every wake is an interrupt the controller raised and the handler acknowledged).
+    std::map<std::pair<std::string, std::string>, uint64_t> stats;
+    for (const models::stat_row& r : run.components) stats[{r.component, r.stat}] = r.value;
+    auto stat = [&](const std::string& c, const std::string& name) { return stats[{c, name}]; };
+    const uint64_t lut = uint64_t(p.n) * 34 * 4; // 34 words a slot
+    EXPECT_EQ(stat("v1.pu1", "lmb.data_bytes"), 2ull * p.roi_pixels() * 2 + lut + 13 * 4);
+    EXPECT_EQ(stat("v1.pu2", "lmb.data_bytes"), uint64_t(p.dec_height()) * 4 + 4 + lut);
+    EXPECT_EQ(stat("v1.pu0", "lmb.data_bytes"), 3ull * 2 * p.width * 3 + p.width * 3 * 2 + 4);
+    for (const char* pu : {"v1.pu0", "v1.pu1", "v1.pu2", "v1.pu3"}) {
+        const std::string intc = std::string(pu) + "_intc";
+        uint64_t acknowledged = 0;
+        for (const auto& [key, value] : stats)
+            if (key.first == intc && key.second.size() > 13 &&
+                key.second.compare(key.second.size() - 13, 13, ".acknowledged") == 0)
+                acknowledged += value;
+        EXPECT_GT(stat(pu, "irq_waits"), 0u) << pu;
+        // A wake services at least one input; a spurious one (a source already cleared) none.
+        EXPECT_GE(acknowledged, stat(intc, "irq_assertions")) << pu;
+        EXPECT_EQ(stat(pu, "irq_waits"), stat(intc, "irq_assertions")) << pu;
+    }
+    EXPECT_EQ(stat("v1.pu0_intc", "camera.raised"), frames.size());
+    EXPECT_EQ(stat("v1.pu0_intc", "cdma.raised"), stat("v1.cdma", "irq_raised"));
 }
 
 TEST(v1, matches_golden_on_real_images_resized) {
