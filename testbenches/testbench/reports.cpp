@@ -94,26 +94,29 @@ std::string stages_csv(const variant_run& run) {
 }
 
 std::string frames_csv(const variant_run& run) {
+    const std::string header =
+        "frame,written_cycle,start_cycle,mask_cycle,latency_cycles,latency_us,processing_cycles,"
+        "processing_us,deadline_met,hist_depth,kmeans_iters,horizon,roi_valid,lut_update,lut_"
+        "addition,lut_replacement,lut_discard,status";
     std::ostringstream os;
-    os << "frame,written_cycle,start_cycle,mask_cycle,latency_cycles,latency_us,processing_cycles,"
-          "processing_us,deadline_met,hist_depth,kmeans_iters,horizon,roi_valid,lut_update,lut_"
-          "addition,"
-          "lut_replacement,lut_discard,status\n";
+    os << header << '\n';
     const double period_cycles = run.frame_period_us * run.clock_mhz;
     const std::map<int, uint64_t> starts = processing_starts(run);
     std::map<int, std::string> rows; // by frame: processed frames and the camera's drops
-    for (int n : run.dropped) rows[n] = std::to_string(n) + std::string(16, ',') + "dropped\n";
+    // A dropped frame has its index and status, the columns between empty.
+    const std::string separators(std::size_t(std::count(header.begin(), header.end(), ',')), ',');
+    for (int n : run.dropped) rows[n] = std::to_string(n) + separators + "dropped\n";
     for (const auto& [n, t] : run.timing) {
         std::ostringstream row;
         const uint64_t latency = t.mask_cycle - t.written_cycle;
         const uint64_t start = starts.count(n) ? starts.at(n) : t.written_cycle;
         row << n << ',' << t.written_cycle << ',' << start << ',' << t.mask_cycle << ',' << latency
-           << ',' << fmt("%.3f", double(latency) / run.clock_mhz) << ',' << t.mask_cycle - start
-           << ',' << fmt("%.3f", double(t.mask_cycle - start) / run.clock_mhz) << ','
-           << (double(latency) <= period_cycles ? "true" : "false") << ',' << t.hist_depth << ','
-           << t.kmeans_iters << ',' << t.horizon << ',' << (t.roi_valid ? "true" : "false") << ','
-           << t.lut.updates << ',' << t.lut.additions << ',' << t.lut.replacements << ','
-           << t.lut.discards << ",processed\n";
+            << ',' << fmt("%.3f", double(latency) / run.clock_mhz) << ',' << t.mask_cycle - start
+            << ',' << fmt("%.3f", double(t.mask_cycle - start) / run.clock_mhz) << ','
+            << (double(latency) <= period_cycles ? "true" : "false") << ',' << t.hist_depth << ','
+            << t.kmeans_iters << ',' << t.horizon << ',' << (t.roi_valid ? "true" : "false") << ','
+            << t.lut.updates << ',' << t.lut.additions << ',' << t.lut.replacements << ','
+            << t.lut.discards << ",processed\n";
         rows[n] = row.str();
     }
     for (const auto& [n, text] : rows) os << text;
