@@ -526,6 +526,56 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     expect_usage_error(lnt_sim({"compare", d / "a"}), {"compare needs two runs"});
 }
 
+TEST(Variants, DropPolicyWritesOnlyTheProcessedFrames) {
+    // V1 takes about 0.75 s a frame, the camera 15 fps into 3 buffers: it drops most frames.
+    // Which ones is derived in v1_camera_ring; here, that every output agrees on them.
+    temp_dir d;
+    const result r = lnt_sim({"run", "--variant", "all", "--frames", "12", "--set",
+                              "v1.camera.policy=drop", "--out", d.str()});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    const nlohmann::json summary = nlohmann::json::parse(read_file(d / "summary.json"));
+    EXPECT_EQ(summary["run"]["frames"], 12) << "the stream's frames";
+    const nlohmann::json& v1 = summary["variants"][0];
+    const std::vector<int> dropped = v1["dropped_frames"].get<std::vector<int>>();
+    ASSERT_FALSE(dropped.empty()) << describe(r);
+    const std::set<int> drop(dropped.begin(), dropped.end());
+    EXPECT_EQ(drop.size(), dropped.size()) << "a frame dropped twice";
+    for (int n = 0; n < 3; ++n) EXPECT_EQ(drop.count(n), 0u) << "an empty ring takes frame " << n;
+    std::vector<int> processed;
+    std::vector<std::string> masks;
+    for (int n = 0; n < 12; ++n)
+        if (!drop.count(n)) {
+            processed.push_back(n);
+            char name[16];
+            std::snprintf(name, sizeof name, "%04d.png", n);
+            masks.push_back(name);
+        }
+    EXPECT_EQ(v1["frames"], processed.size());
+    EXPECT_TRUE(mentions_all(r.out, {"12 frames of synthetic:1, " + std::to_string(drop.size()) +
+                                     " dropped by the camera"}))
+        << r.out;
+    // Golden processed exactly the frames V1 did: the same masks, byte for byte.
+    EXPECT_EQ(entries(d / "v1/masks"), masks);
+    EXPECT_EQ(entries(d / "golden/masks"), masks);
+    for (const std::string& m : masks)
+        EXPECT_EQ(read_file(d / ("v1/masks/" + m)), read_file(d / ("golden/masks/" + m))) << m;
+    for (const char* dir : {"v1", "golden"}) {
+        std::vector<int> frames;
+        for (const nlohmann::json& j : read_jsonl(d / (std::string(dir) + "/frames.jsonl")))
+            frames.push_back(j["frame"].get<int>());
+        EXPECT_EQ(frames, processed) << dir << "/frames.jsonl";
+    }
+    // frames.csv: a row per stream frame, the dropped ones saying so.
+    const std::vector<std::string> csv = lines_of(read_file(d / "v1/frames.csv"));
+    ASSERT_EQ(csv.size(), 13u);
+    for (int n = 0; n < 12; ++n) {
+        const std::string& row = csv[std::size_t(n) + 1];
+        EXPECT_EQ(row.substr(0, row.find(',')), std::to_string(n)) << row;
+        const std::string status = row.substr(row.rfind(',') + 1);
+        EXPECT_EQ(status, drop.count(n) ? "dropped" : "processed") << row;
+    }
+}
+
 TEST(Variants, BadVariantConfigurationFailsBeforeSimulating) {
     temp_dir d;
     expect_error(lnt_sim({"run", "--variant", "v1", "--frames", "1", "--set",
