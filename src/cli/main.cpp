@@ -586,7 +586,8 @@ int params(const options& o) {
 int map(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
-    const variants::address_map m = testbench::declare_parameters(o.variant, reg, p);
+    std::vector<std::string> targets;
+    const variants::address_map m = testbench::declare_parameters(o.variant, reg, p, &targets);
     std::printf("address map of %s (region, base, size, crossbar slave port):\n",
                 o.variant.c_str());
     for (const variants::region& r : m.regions())
@@ -594,7 +595,7 @@ int map(const options& o) {
                     static_cast<unsigned long long>(r.base),
                     static_cast<unsigned long long>(r.size), r.slave);
     std::printf("memories and mailboxes (flip:MEMORY:..., mailbox:NAME@N):\n");
-    for (const std::string& t : testbench::fault_targets()) std::printf("  %s\n", t.c_str());
+    for (const std::string& t : targets) std::printf("  %s\n", t.c_str());
     return 0;
 }
 

@@ -629,3 +629,43 @@ TEST(Variants, PuSideMemoryLatencyIsCharged) {
 }
 
 } // namespace
+
+// --inject: the outcome in the terminal and summary.json, and the exit code (0 masked, 3 sdc,
+// 4 detected); malformed faults are usage errors; map names what faults can target.
+TEST(Faults, InjectClassifiesTheOutcomeAndExitsByIt) {
+    temp_dir d;
+    const result sdc = lnt_sim(
+        {"run", "--variant", "v1", "--frames", "1", "--inject", "cdma-drop@7", "--out", d / "sdc"});
+    EXPECT_EQ(sdc.code, 3) << describe(sdc);
+    EXPECT_TRUE(mentions_all(sdc.out, {"fault cdma-drop@7: transfer 7 dropped its last burst",
+                                       "v1: sdc:", "S1: decimated frame"}))
+        << sdc.out;
+    const nlohmann::json s = nlohmann::json::parse(read_file(d / "sdc/summary.json"));
+    EXPECT_EQ(s["variants"][0]["outcome"], "sdc");
+    EXPECT_TRUE(mentions_all(s["variants"][0]["first_difference"].get<std::string>(),
+                             {"frame 0", "v1.ddr"}));
+    EXPECT_EQ(s["variants"][0]["faults"][0]["fired"], true);
+
+    const result hung = lnt_sim({"run", "--variant", "v1", "--frames", "2", "--inject",
+                                 "mailbox:v1.mb_pu0_pu1@0", "--out", d / "hung"});
+    EXPECT_EQ(hung.code, 4) << describe(hung);
+    EXPECT_TRUE(mentions_all(hung.out, {"v1: detected:", "pu0 waits for"})) << hung.out;
+    const nlohmann::json h = nlohmann::json::parse(read_file(d / "hung/summary.json"));
+    EXPECT_EQ(h["variants"][0]["outcome"], "detected");
+
+    const result masked = lnt_sim({"run", "--variant", "v1", "--frames", "1", "--inject",
+                                   "cdma-drop@99999999", "--out", d / "masked"});
+    EXPECT_EQ(masked.code, 0) << describe(masked);
+    EXPECT_TRUE(mentions_all(masked.out, {"never fired", "v1: masked:"})) << masked.out;
+
+    expect_usage_error(
+        lnt_sim({"run", "--variant", "v1", "--inject", "cdma-drop", "--out", d / "x"}),
+        {"--inject cdma-drop"});
+    expect_usage_error(lnt_sim({"run", "--inject", "cdma-drop@1", "--out", d / "x"}),
+                       {"--inject", "--variant"});
+    const result m = lnt_sim({"map", "--variant", "v1"});
+    EXPECT_EQ(m.code, 0) << describe(m);
+    EXPECT_TRUE(mentions_all(m.out, {"ddr                0x80000000", "mb_pu0_pu1.s0", "pu0_intc",
+                                     "\n  v1.pu1.lmb\n", "\n  v1.mb_pu0_pu1\n"}))
+        << m.out;
+}
