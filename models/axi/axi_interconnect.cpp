@@ -74,14 +74,15 @@ void axi_interconnect::end_of_elaboration() {
         if (!slaves_[j].mapped)
             throw std::logic_error(std::string(name()) + ": slave port " + std::to_string(j) +
                                    " has no address range");
-    // Ports are named by now: bind each port's counters once (map entries do not move).
+    // Ports are named by now: bind each port's counters once (map entries do not move). Slave
+    // ports' counters say so: a master and a slave may share a name (the CDMA is both).
     auto bind = [this](port_counters& c, const std::string& label) {
         c.transactions = &counter(label + ".transactions");
         c.bytes = &counter(label + ".bytes");
         c.wait_cycles = &counter(label + ".wait_cycles");
     };
     for (auto& ms : masters_) bind(ms.counters, ms.label);
-    for (auto& ss : slaves_) bind(ss.counters, ss.label);
+    for (auto& ss : slaves_) bind(ss.counters, "slave." + ss.label);
 }
 
 axi_interconnect::slave_state* axi_interconnect::decode(uint64_t addr) {

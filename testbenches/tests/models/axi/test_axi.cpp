@@ -84,8 +84,8 @@ TEST(axi, single_burst_latency_and_translation) {
     EXPECT_EQ(s.at(0, 1),
               100 + t.addr_cycles + s.dram->nominal_cycles(tlm::TLM_READ_COMMAND, 64) + t.r_cycles);
     EXPECT_EQ(s.masters[0]->data[0], pattern);
-    EXPECT_EQ(s.xbar->stat("m.bytes"), 64u);
-    EXPECT_EQ(s.xbar->stat("ddr.transactions"), 1u);
+    EXPECT_EQ(s.xbar->stat("slave.m.bytes"), 64u);
+    EXPECT_EQ(s.xbar->stat("slave.ddr.transactions"), 1u);
 }
 
 TEST(axi, two_masters_on_one_slave_serialise) {

@@ -373,8 +373,8 @@ struct listed {
 };
 
 // Not listed, though it might look idle: v1.xbar.arbitration. The camera and the CDMA do meet at
-// the DDR port (both have wait_cycles), and fixed priority (the CDMA, master 1, before the
-// camera, master 2) moves wait cycles between them: the statistics change, the stages don't.
+// the DDR port (both have wait_cycles), and fixed priority (the CDMA, master 4, before the
+// camera, master 5) moves wait cycles between them: the statistics change, the stages don't.
 const std::vector<listed> no_effect = {
     {"sim.quantum_ns",
      "timing is quantum-independent by design: every PU syncs before each wait and bus access "
@@ -383,7 +383,20 @@ const std::vector<listed> no_effect = {
      below_cap("timing", "iters", nullptr)},
     {"lnt.w_cap", "no learned model's weight reaches the cap within 2 frames (no halving)",
      below_cap("lut", "w", "halvings")},
-    {"*.size_bytes",
+    // Not the PUs' local memories: their free bytes are reported (lmb.free_bytes).
+    {"v1.ddr.size_bytes",
+     "a capacity: a larger memory holds the same data at the same latency; too small is refused",
+     nullptr, nullptr, true},
+    {"v1.?[ab].size_bytes",
+     "a capacity: a larger memory holds the same data at the same latency; too small is refused",
+     nullptr, nullptr, true},
+    {"v1.m.size_bytes",
+     "a capacity: a larger memory holds the same data at the same latency; too small is refused",
+     nullptr, nullptr, true},
+    {"v1.pu?_m[ab].size_bytes",
+     "a capacity: a larger memory holds the same data at the same latency; too small is refused",
+     nullptr, nullptr, true},
+    {"v1.pu?_k.size_bytes",
      "a capacity: a larger memory holds the same data at the same latency; too small is refused",
      nullptr, nullptr, true},
     {"v1.ddr.row_bytes", "acts only with v1.ddr.row_model = true (default false)", nullptr,
