@@ -11,7 +11,8 @@ namespace lnt::models {
 
 camera::camera(const sc_core::sc_module_name& name, const config::scope& params)
     : component(name, params), regs_(std::string(this->name())),
-      stalled_frames_(counter("stalled_frames")), irq_raised_(counter("irq_raised")) {
+      stalled_frames_(counter("stalled_frames")), irq_raised_(counter("irq_raised")),
+      register_accesses_(counter("register_accesses")) {
     width_ = static_cast<uint64_t>(
         params.get_int("width", 640, 1, 8192, "frame width in pixels (paper: 640 × 480 frames)"));
     height_ = static_cast<uint64_t>(
@@ -228,7 +229,7 @@ void camera::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& dela
     access_time_ = sc_core::sc_time_stamp() + delay;
     regs_.access(trans, trans.get_address());
     delay += cycles(lite_cycles_);
-    ++counter("register_accesses");
+    ++register_accesses_;
 }
 
 unsigned camera::transport_dbg(tlm::tlm_generic_payload& trans) {

@@ -167,6 +167,7 @@ class camera : public component {
     std::vector<uint64_t> dropped_;
     uint64_t& stalled_frames_;
     uint64_t& irq_raised_;
+    uint64_t& register_accesses_;
     sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS> irq_{"irq"};
 };
 

@@ -9,8 +9,9 @@
 namespace lnt::models {
 
 cdma::cdma(const sc_core::sc_module_name& name, const config::scope& params)
-    : component(name, params), regs_(std::string(this->name())),
-      irq_raised_(counter("irq_raised")) {
+    : component(name, params), regs_(std::string(this->name())), irq_raised_(counter("irq_raised")),
+      register_accesses_(counter("register_accesses")), bursts_(counter("bursts")),
+      bytes_copied_(counter("bytes_copied")) {
     burst_beats_ = static_cast<unsigned>(params.get_int(
         "burst_beats", 16, 2, 256,
         "beats per burst (timing-facts: CDMA burst lengths 2-256, DataMover; 16 default)"));
@@ -71,7 +72,7 @@ void cdma::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay)
     access_time_ = sc_core::sc_time_stamp() + delay;
     regs_.access(trans, trans.get_address());
     delay += cycles(lite_cycles_);
-    ++counter("register_accesses");
+    ++register_accesses_;
 }
 
 unsigned cdma::transport_dbg(tlm::tlm_generic_payload& trans) {
@@ -167,14 +168,14 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
         if (failed) break;
         if (flip && k + 1 == plan.size()) staging_[len - 1] ^= uint8_t(1u << flip_bit);
         write_free = transfer(tlm::TLM_WRITE_COMMAND, plan[k], std::max(plan[k].ready, write_free));
-        ++counter("bursts");
+        ++bursts_;
     }
     const sc_core::sc_time end = std::max(read_free, write_free);
     tl.resume_at(end);
     tl.sync();
 
     add_busy_cycles(cycles_in(end - begin));
-    counter("bytes_copied") += failed ? 0 : len;
+    bytes_copied_ += failed ? 0 : len;
     if (trace::enabled())
         trace::global().add(name(), "copy", begin, end,
                             {{"src", hex(src)}, {"dst", hex(dst)}, {"len", std::to_string(len)}});

@@ -93,7 +93,10 @@ class cdma : public component {
     uint64_t lite_cycles_;
     bool abort_ = false;
     bool irq_level_ = false;
-    uint64_t& irq_raised_;               // rising edges of the interrupt output
+    uint64_t& irq_raised_;        // rising edges of the interrupt output
+    uint64_t& register_accesses_; // counters on the hot path, looked up once
+    uint64_t& bursts_;
+    uint64_t& bytes_copied_;
     sc_core::sc_time access_time_;       // absolute time of the register access being served
     std::vector<unsigned char> staging_; // data of the copy in flight
     struct planted {

@@ -56,8 +56,9 @@ tlm::tlm_response_status initiator_port::try_issue(tlm::tlm_command cmd, uint64_
     const sc_core::sc_time start = at > now ? at : now;
     if (try_dmi(cmd, addr, data, len, start, completion)) return tlm::TLM_OK_RESPONSE;
 
-    tlm::tlm_generic_payload trans;
-    error_info info;
+    tlm::tlm_generic_payload& trans = trans_;
+    error_info& info = info_;
+    info.message.clear();
     trans.set_command(cmd);
     trans.set_address(addr);
     trans.set_data_ptr(static_cast<unsigned char*>(data));
@@ -67,7 +68,8 @@ tlm::tlm_response_status initiator_port::try_issue(tlm::tlm_command cmd, uint64_
     trans.set_dmi_allowed(false);
     trans.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
     trans.set_extension(&info);
-    // The payload frees extensions still set when destroyed; detach ours even on exceptions.
+    // The payload frees extensions still set when destroyed; detach ours after each use, even
+    // on exceptions.
     struct detach {
         tlm::tlm_generic_payload& t;
         error_info* e;

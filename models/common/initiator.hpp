@@ -113,6 +113,10 @@ class initiator_port {
     uint64_t& bus_cycles_; // owner's `<port>.bus_cycles`, looked up once
     timeline own_time_;
     bool dmi_enabled_ = false;
+    // One payload for every transaction of this port (a port has one in flight at a time):
+    // building one per access costs an allocation and the extension array's clearing.
+    tlm::tlm_generic_payload trans_;
+    error_info info_;
     std::vector<tlm::tlm_dmi> dmi_granted_;
     std::vector<std::pair<uint64_t, uint64_t>> dmi_refused_;
     uint64_t dmi_hits_ = 0;

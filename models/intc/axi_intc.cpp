@@ -9,7 +9,7 @@ namespace lnt::models {
 axi_intc::axi_intc(const sc_core::sc_module_name& name, const config::scope& params,
                    unsigned inputs)
     : component(name, params), regs_(std::string(this->name())),
-      irq_assertions_(counter("irq_assertions")) {
+      irq_assertions_(counter("irq_assertions")), register_accesses_(counter("register_accesses")) {
     if (inputs < 1 || inputs > 32)
         throw std::logic_error(std::string(this->name()) + ": " + std::to_string(inputs) +
                                " interrupt inputs; the controller has 1-32 (PG099)");
@@ -58,7 +58,7 @@ axi_intc::axi_intc(const sc_core::sc_module_name& name, const config::scope& par
         uint32_t again = 0;
         for (unsigned i = 0; i < inputs_.size(); ++i) {
             if (!(acked >> i & 1)) continue;
-            ++counter(inputs_[i].label + ".acknowledged");
+            ++*counters(inputs_[i]).acknowledged;
             if ((value("MER") & MER_HIE) && !(edge_ >> i & 1) && active(i)) again |= 1u << i;
         }
         raise(again, access_time_);
@@ -100,14 +100,22 @@ axi_intc::axi_intc(const sc_core::sc_module_name& name, const config::scope& par
     sc_core::sc_spawn([this] { drive_output(); }, "drive_irq", &out);
 }
 
+axi_intc::input& axi_intc::counters(input& x) {
+    // Bound on first use (labels are final by then), so unit tests without elaboration work.
+    if (!x.raised) {
+        x.raised = &counter(x.label + ".raised");
+        x.acknowledged = &counter(x.label + ".acknowledged");
+    }
+    return x;
+}
+
 void axi_intc::end_of_elaboration() {
     // Ports are bound by now: one process samples every connected input when it changes
     // (and once at start, for inputs already active).
     sc_core::sc_spawn_options in;
     in.spawn_method();
     for (auto& x : inputs_) {
-        counter(x.label + ".raised");
-        counter(x.label + ".acknowledged");
+        counters(x);
         if (x.port->size() == 0) continue;
         x.last = (*x.port)->read();
         in.set_sensitivity(&(*x.port)->value_changed_event());
@@ -143,7 +151,7 @@ void axi_intc::raise(uint32_t bits, const sc_core::sc_time& at) {
     const uint32_t fresh = bits & ~isr;
     if (!fresh) return;
     for (unsigned i = 0; i < inputs_.size(); ++i)
-        if (fresh >> i & 1) ++counter(inputs_[i].label + ".raised");
+        if (fresh >> i & 1) ++*counters(inputs_[i]).raised;
     isr |= fresh;
     changed(at);
 }
@@ -167,7 +175,7 @@ void axi_intc::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& de
     access_time_ = sc_core::sc_time_stamp() + delay;
     regs_.access(trans, trans.get_address());
     delay += cycles(lite_cycles_);
-    ++counter("register_accesses");
+    ++register_accesses_;
 }
 
 unsigned axi_intc::transport_dbg(tlm::tlm_generic_payload& trans) {

@@ -67,9 +67,12 @@ class axi_intc : public component {
     struct input {
         std::unique_ptr<input_port> port;
         std::string label;
-        bool last = false; // the input's value at the previous sample (edge detection)
+        bool last = false;          // the input's value at the previous sample (edge detection)
+        uint64_t* raised = nullptr; // its counters, bound at the end of elaboration
+        uint64_t* acknowledged = nullptr;
     };
 
+    input& counters(input& x);
     void end_of_elaboration() override;
     void sample();
     bool active(unsigned i) const;
@@ -91,6 +94,7 @@ class axi_intc : public component {
     sc_core::sc_event update_;
     bool level_ = false;
     uint64_t& irq_assertions_;
+    uint64_t& register_accesses_;
     sc_core::sc_signal<bool, sc_core::SC_UNCHECKED_WRITERS> irq_{"irq"};
 };
 

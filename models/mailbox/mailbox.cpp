@@ -21,6 +21,7 @@ mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& param
         "timing-facts' 6-9 cycles an access)"));
     // Listed in components.csv even when they stay 0.
     for (const char* c : {"words", "write_full_errors", "read_empty_errors"}) counter(c);
+    words_ = &counter("words");
     for (unsigned i = 0; i < 2; ++i) {
         const std::string side = "s" + std::to_string(i);
         auto& bank =
@@ -45,7 +46,7 @@ mailbox::mailbox(const sc_core::sc_module_name& name, const config::scope& param
                     uint64_t& high = *max_level_[i];
                     if (send.size() > high) high = send.size();
                     data_[1 - i].notify(sc_core::SC_ZERO_TIME);
-                    ++counter("words");
+                    ++*words_;
                 }
                 update_both();
             });

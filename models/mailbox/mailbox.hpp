@@ -99,6 +99,7 @@ class mailbox : public component {
     uint32_t last_status_[2] = {0, 0};
     std::map<uint64_t, fault_report> faults_; // by word number
     uint64_t words_written_ = 0;
+    uint64_t* words_ = nullptr; // counter, looked up once
     bool irq_level_[2] = {false, false};
     uint64_t* irq_raised_[2] = {nullptr, nullptr}; // rises of side i's interrupt output
     uint64_t* max_level_[2] = {nullptr, nullptr};  // most words fifo_[i] ever held
