@@ -425,7 +425,7 @@ span_record microblaze::end_span() {
     span_record s = open_spans_.back();
     open_spans_.pop_back();
     s.end_cycle = cycle();
-    spans_.push_back(s);
+    ++spans_closed_;
     if (trace::enabled())
         trace::global().add(name(), s.name, cycles(s.start_cycle), cycles(s.end_cycle));
     return s;

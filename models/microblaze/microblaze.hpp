@@ -174,7 +174,9 @@ class microblaze : public component {
     // (and adds it to the trace recorder when tracing is on) and returns it.
     uint64_t begin_span(const std::string& name);
     span_record end_span();
-    const std::vector<span_record>& spans() const { return spans_; }
+    // Spans closed so far (each is returned by end_span and traced; none is kept, so memory
+    // does not grow with the run).
+    uint64_t spans_closed() const { return spans_closed_; }
 
     // Local time of the firmware, and its cycle number on this PU's clock.
     sc_core::sc_time now() const { return time_.now(); }
@@ -223,7 +225,7 @@ class microblaze : public component {
     sc_core::sc_event start_event_, irq_event_, irq_latched_event_, finished_event_;
     bool irq_pending_ = false;
     bool finished_ = false;
-    std::vector<span_record> spans_;
+    uint64_t spans_closed_ = 0;
     std::vector<span_record> open_spans_;
 
     std::array<uint64_t*, op_count> instr_{};

@@ -232,7 +232,7 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     if (error.empty() && (!ended || done + run.dropped.size() != run.frames_in))
         error = variant + ": the simulation stopped after " + std::to_string(done) + " of " +
                 std::to_string(run.frames_in) + " frames: " + dist.log.describe_waits();
-    run.stages = dist.log.records();
+    run.stages = dist.log.take_records();
     for (const auto& [n, t] : dist.log.frames())
         if (t.mask_cycle) run.timing.emplace(n, t); // frames whose mask reached DDR
     run.components = models::all_statistics();

@@ -54,6 +54,8 @@ class stage_log {
         return s.empty() ? "no unit is waiting" : s;
     }
     const std::vector<stage_record>& records() const { return records_; }
+    // Hands the records over (the log keeps none), at the end of a run.
+    std::vector<stage_record> take_records() { return std::move(records_); }
     const std::map<int, frame_timing>& frames() const { return frames_; }
 
   private:

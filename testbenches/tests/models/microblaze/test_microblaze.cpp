@@ -609,7 +609,7 @@ TEST(spans, record_start_and_end_cycles) {
     EXPECT_EQ(got[1].name, "S2");
     EXPECT_EQ(got[1].start_cycle, 5u);
     EXPECT_EQ(got[1].end_cycle, 125u);
-    EXPECT_EQ(r.pu->spans().size(), 2u);
+    EXPECT_EQ(r.pu->spans_closed(), 2u);
 }
 
 // ---- Quantum ----------------------------------------------------------------------------------
