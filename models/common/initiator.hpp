@@ -53,6 +53,9 @@ class initiator_port {
     // Construct inside the owner's constructor (the socket becomes a child of the owner).
     // Declares `sim.quantum_ns` (see apply_global_quantum).
     initiator_port(const char* name, component& owner);
+    // A transaction interrupted by the end of the simulation (its thread never resumes) leaves
+    // the error extension attached: detach it, the payload must not free a member.
+    ~initiator_port() { trans_.clear_extension(&info_); }
     initiator_port(const initiator_port&) = delete;
     initiator_port& operator=(const initiator_port&) = delete;
 
