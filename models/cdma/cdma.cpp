@@ -76,11 +76,7 @@ void cdma::b_transport(tlm::tlm_generic_payload& trans, sc_core::sc_time& delay)
 }
 
 unsigned cdma::transport_dbg(tlm::tlm_generic_payload& trans) {
-    // Debug reads only: a debug write must not start a transfer.
-    if (!trans.is_read() || trans.get_data_length() != 4) return 0;
-    const uint32_t v = regs_.read(static_cast<uint32_t>(trans.get_address()));
-    std::memcpy(trans.get_data_ptr(), &v, 4);
-    return 4;
+    return regs_.debug_read(trans); // a debug write must not start a transfer
 }
 
 void cdma::update_irq() {

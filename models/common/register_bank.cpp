@@ -37,6 +37,13 @@ void register_bank::reset() {
     for (auto& [off, r] : regs_) r.value = r.reset_;
 }
 
+unsigned register_bank::debug_read(tlm::tlm_generic_payload& trans) {
+    if (!trans.is_read() || trans.get_data_length() != 4) return 0;
+    const uint32_t v = read(static_cast<uint32_t>(trans.get_address()));
+    std::memcpy(trans.get_data_ptr(), &v, 4);
+    return 4;
+}
+
 reg* register_bank::find(uint64_t offset) {
     const auto it = regs_.find(static_cast<uint32_t>(offset));
     return it == regs_.end() || offset > UINT32_MAX ? nullptr : &it->second;

@@ -63,6 +63,9 @@ class register_bank {
     // Bus-visible read/write with hooks, without a payload (testbench, debug transport).
     uint32_t read(uint32_t offset);
     void write(uint32_t offset, uint32_t value);
+    // Debug transport of a register slave: 32-bit reads only, since a write (or the read of a
+    // register with side effects on write) must not act; returns the bytes transferred.
+    unsigned debug_read(tlm::tlm_generic_payload& trans);
 
   private:
     reg* find(uint64_t offset);
