@@ -23,15 +23,9 @@ uint8_t pixel_byte(uint64_t frame, size_t i) {
 }
 
 // A register-programming master (the consumer's firmware in miniature).
-class cpu : public component {
+class cpu : public test::programmed_master<cpu> {
   public:
-    initiator_port port{"port", *this};
-    std::function<void(cpu&)> program;
-    cpu(const sc_core::sc_module_name& n, const config::scope& s) : component(n, s) {
-        sc_core::sc_spawn([this] {
-            if (program) program(*this);
-        });
-    }
+    using programmed_master::programmed_master;
     uint32_t rd(uint32_t r) { return port.read32(cam_regs + r); }
     void wr(uint32_t r, uint32_t v) { port.write32(cam_regs + r, v); }
     // Waits until absolute time `t`, then writes RELEASE.

@@ -4,7 +4,9 @@
 #include "models/common/initiator.hpp"
 #include "models/memory/bram.hpp"
 
+#include "testbenches/tests/models/common/tlm_helpers.hpp"
 #include <functional>
+
 #include <gtest/gtest.h>
 #include <memory>
 
@@ -14,15 +16,9 @@ using sc_core::sc_time;
 
 namespace {
 
-class cpu : public component {
+class cpu : public test::programmed_master<cpu> {
   public:
-    initiator_port port{"port", *this};
-    std::function<void(cpu&)> program;
-    cpu(const sc_core::sc_module_name& n, const config::scope& s) : component(n, s) {
-        sc_core::sc_spawn([this] {
-            if (program) program(*this);
-        });
-    }
+    using programmed_master::programmed_master;
     uint32_t rd(uint64_t a) { return port.read32(a); }
     void wr(uint64_t a, uint32_t v) { port.write32(a, v); }
 };

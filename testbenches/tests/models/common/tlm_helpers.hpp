@@ -2,9 +2,12 @@
 // simulation (unit tests assert the annotated delay it returns).
 #pragma once
 
+#include "models/common/component.hpp"
+#include "models/common/initiator.hpp"
 #include "models/common/tlm_error.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <systemc>
 #include <tlm>
@@ -33,6 +36,20 @@ result call(Socket& target, tlm::tlm_command cmd, uint64_t addr, void* data, uns
     t.clear_extension(&info);
     return {t.get_response_status(), delay, info.message};
 }
+
+// A bus master that runs the test's `program` on its own thread once the simulation starts
+// (firmware in miniature). `Self` is the test's derived class, so programs use its helpers.
+template <class Self>
+class programmed_master : public component {
+  public:
+    initiator_port port{"port", *this};
+    std::function<void(Self&)> program;
+    programmed_master(const sc_core::sc_module_name& n, const config::scope& s) : component(n, s) {
+        sc_core::sc_spawn([this] {
+            if (program) program(static_cast<Self&>(*this));
+        });
+    }
+};
 
 inline sc_core::sc_time ns(double v) {
     return sc_core::sc_time(v, sc_core::SC_NS);

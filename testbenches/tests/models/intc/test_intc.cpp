@@ -230,15 +230,9 @@ TEST(intc, hardware_and_master_enables_gate_inputs_and_output) {
 }
 
 namespace {
-class cpu : public component {
+class cpu : public test::programmed_master<cpu> {
   public:
-    initiator_port port{"port", *this};
-    std::function<void(cpu&)> program;
-    cpu(const sc_core::sc_module_name& n, const config::scope& s) : component(n, s) {
-        sc_core::sc_spawn([this] {
-            if (program) program(*this);
-        });
-    }
+    using programmed_master::programmed_master;
 };
 } // namespace
 
