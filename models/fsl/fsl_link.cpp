@@ -1,5 +1,8 @@
 #include "models/fsl/fsl_link.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace lnt::models {
 
 fsl_link::fsl_link(const sc_core::sc_module_name& name, const config::scope& params)
@@ -43,7 +46,7 @@ void fsl_link::push(const fsl_word& w, const sc_core::sc_time& start,
     const uint64_t stall = cycles_in(start - asked);
     full_stall_ += stall;
     add_stall_cycles(stall);
-    written_.notify();
+    if (waiting_) written_.notify();
 }
 
 fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
@@ -53,17 +56,20 @@ fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& as
     const uint64_t stall = cycles_in(start - asked);
     empty_stall_ += stall;
     add_stall_cycles(stall);
-    read_.notify();
+    if (waiting_) read_.notify();
     return w;
 }
 
 void fsl_link::wait_for(const sc_core::sc_event& e, timeline& t) {
     // Catch SystemC time up first; the partner may have acted meanwhile, so the caller
     // re-checks before it really waits.
-    if (t.offset() != sc_core::SC_ZERO_TIME)
+    if (t.offset() != sc_core::SC_ZERO_TIME) {
         t.sync();
-    else
+    } else {
+        ++waiting_;
         sc_core::wait(e);
+        --waiting_;
+    }
 }
 
 void fsl_link::put(const fsl_word& w, timeline& t) {
@@ -71,6 +77,7 @@ void fsl_link::put(const fsl_word& w, timeline& t) {
     while (fifo_.size() >= depth_) wait_for(read_, t);
     const sc_core::sc_time start = std::max(t.now(), slot_free());
     push(w, start, asked);
+    if (reader_) reader_(); // before the put's cycles may yield: the word is taken at once
     t.advance_to(start + cycles(put_cycles_));
 }
 
@@ -91,6 +98,7 @@ bool fsl_link::nput(const fsl_word& w, timeline& t) {
         push(w, now, now);
     else
         ++nput_fail_;
+    if (ok && reader_) reader_();
     t.advance_to(now + cycles(nput_cycles_));
     return ok;
 }
@@ -105,6 +113,23 @@ bool fsl_link::nget(fsl_word& w, timeline& t) {
         ++nget_fail_;
     t.advance_to(now + cycles(nget_cycles_));
     return ok;
+}
+
+fsl_word fsl_link::take(const sc_core::sc_time& ready, sc_core::sc_time& taken) {
+    if (fifo_.empty()) throw std::logic_error(std::string(name()) + ": take from an empty FIFO");
+    taken = std::max(ready, fifo_.front().readable);
+    return pop(taken, ready);
+}
+
+sc_core::sc_time fsl_link::offer(const fsl_word& w, const sc_core::sc_time& ready) {
+    if (fifo_.size() >= depth_)
+        throw std::logic_error(std::string(name()) + ": FIFO full (" + std::to_string(depth_) +
+                               " words) with a writer that cannot wait: the reader must take "
+                               "results before more work is sent");
+    const sc_core::sc_time start = std::max(ready, slot_free());
+    push(w, start, ready);
+    if (reader_) reader_();
+    return start;
 }
 
 } // namespace lnt::models

@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <systemc>
 
 namespace lnt::models {
@@ -48,12 +49,25 @@ class fsl_link : public component {
     bool nput(const fsl_word& w, timeline& t);
     bool nget(fsl_word& w, timeline& t);
 
+    // A reader that is not a thread (a co-processor's FSM): called after every put, in the
+    // writer's thread, to take the word with `take`. With a reader the FIFO never fills in
+    // simulation order, so the writer never yields; a full FIFO in time still stalls the
+    // writer until the reader's take freed the slot.
+    void attach_reader(std::function<void()> reader) { reader_ = std::move(reader); }
+    // For the attached reader: takes the oldest word, at the later of `ready` (when the reader
+    // can take it) and the time it is readable; `taken` receives that time. The reader is
+    // charged no instruction cycles (a co-processor latches data_in on the edge).
+    fsl_word take(const sc_core::sc_time& ready, sc_core::sc_time& taken);
+    // For a writer that is not a thread (a co-processor's data_out): puts at `ready` or when
+    // a slot is free, whichever is later, and returns that time. Throws std::logic_error
+    // naming the link when the FIFO is full in simulation order: the reader has not taken
+    // the words, and a thread-less writer cannot wait for it (the firmware must get results
+    // before it sends more work than the FIFO holds).
+    sc_core::sc_time offer(const fsl_word& w, const sc_core::sc_time& ready);
+
     unsigned depth() const { return depth_; }
     // Words in the FIFO in simulation order (some may not be readable yet at a reader's time).
     std::size_t size() const { return fifo_.size(); }
-    // Notified when a word is put / got, for models that wait for the other side.
-    const sc_core::sc_event& written_event() const { return written_; }
-    const sc_core::sc_event& read_event() const { return read_; }
 
     unsigned put_cycles() const { return put_cycles_; }
     unsigned get_cycles() const { return get_cycles_; }
@@ -82,6 +96,8 @@ class fsl_link : public component {
     std::deque<entry> fifo_;
     std::deque<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
+    std::function<void()> reader_;
+    unsigned waiting_ = 0; // threads waiting on written_/read_: notify only then
     sc_core::sc_event written_, read_;
     uint64_t& words_;
     uint64_t& full_stall_;

@@ -357,6 +357,30 @@ void microblaze::put(unsigned port, uint32_t data, bool control) {
     after_fsl(start, link.put_cycles());
 }
 
+void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
+                            const op_mix& per_trip) {
+    fsl_link& link = fsl_port(fsl_masters_, port, "master");
+    // The trip's instructions are counted once for all trips; their time goes before each put.
+    uint64_t body = 0;
+    for (std::size_t i = 0; i < op_count; ++i) {
+        if (!per_trip.n[i]) continue;
+        count(static_cast<op>(i), uint64_t{per_trip.n[i]} * n, cost_[i]);
+        body += uint64_t{per_trip.n[i]} * cost_[i];
+    }
+    if (cfg_.pipeline == 5) {
+        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{per_trip[op::mul]} : 0;
+        add_hazard(n * (uint64_t{per_trip[op::load]} * to_milli(cfg_.load_use_stall) +
+                        muls * to_milli(cfg_.mul_use_stall)));
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        spend(body);
+        const sc_core::sc_time start = time_.now();
+        link.put({words[k], false}, time_);
+        count(op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
+        after_fsl(start, link.put_cycles());
+    }
+}
+
 fsl_word microblaze::get(unsigned port) {
     fsl_link& link = fsl_port(fsl_slaves_, port, "slave");
     const sc_core::sc_time start = time_.now();

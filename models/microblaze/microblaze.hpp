@@ -160,6 +160,9 @@ class microblaze : public component {
     fsl_word get(unsigned port);
     bool nput(unsigned port, uint32_t data, bool control = false);
     bool nget(unsigned port, fsl_word& w);
+    // A firmware loop of `n` trips, each `per_trip` (not scaled) and then a put of words[k]:
+    // the same times and counts as charge(per_trip) and put(port, words[k]) in turn.
+    void put_stream(unsigned port, const uint32_t* words, std::size_t n, const op_mix& per_trip);
 
     // Sleeps until an interrupt (the irq input high, or a latched raise_interrupt), then pays
     // the interrupt entry. Returns the cycle the PU woke at. The irq input is a level: while

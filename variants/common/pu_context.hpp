@@ -81,6 +81,13 @@ struct local_view {
     }
 };
 
+// The same memory as a view of another element type (e.g. the ROI's bytes read a word at a
+// time): the access cost is the new width's.
+template <class U, class T>
+local_view<U> reinterpret(const local_view<T>& v) {
+    return {v.base, v.limit, v.region->port_cycles(sizeof(U)), v.counter, v.region, v.offset};
+}
+
 // The firmware's own loops: named in the loop table, or mixes in MicroBlaze instruction classes.
 using models::firmware_loop;
 using models::op;
@@ -104,6 +111,22 @@ class pu_ctx {
         if (counter_.stores) pu_.charge(op::store, counter_.stores);
         if (counter_.port_cycles) pu_.charge_cycles(counter_.port_cycles);
         counter_ = {};
+    }
+    // FSL, after charging the accesses counted so far (they come before the put or get).
+    void put(unsigned port, uint32_t data, bool control = false) {
+        flush();
+        pu_.put(port, data, control);
+    }
+    models::fsl_word get(unsigned port) {
+        flush();
+        return pu_.get(port);
+    }
+    // A loop putting `n` words, each after `per_trip` instructions (microblaze::put_stream).
+    // The trip's loads and stores are in `per_trip`: read the words with a view's `at`, which
+    // does not count, so that they are charged trip by trip before each put.
+    void put_stream(unsigned port, const uint32_t* words, std::size_t n, const op_mix& per_trip) {
+        flush();
+        pu_.put_stream(port, words, n, per_trip);
     }
     models::microblaze& pu() { return pu_; }
 

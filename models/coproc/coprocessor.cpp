@@ -1,0 +1,98 @@
+#include "models/coproc/coprocessor.hpp"
+
+#include "models/common/trace.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace lnt::models::coproc {
+
+coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scope& params,
+                         const std::vector<dsp48e1::attributes>& slices)
+    : component(name, params), words_in_(counter("words_in")), words_out_(counter("words_out")),
+      idle_cycles_(counter("idle_cycles")), out_stall_(counter("fsl_out_stall_cycles")) {
+    in_ = std::make_unique<fsl_link>("fsl_in", params.sub("fsl_in"));
+    out_ = std::make_unique<fsl_link>("fsl_out", params.sub("fsl_out"));
+    // The pipeline registers every slice of this co-processor shares; MREG only where a slice
+    // multiplies (without the multiplier it must be 0).
+    const config::scope dsp = params.sub("dsp");
+    const auto reg = [&](const char* key, const char* what) {
+        return static_cast<unsigned>(dsp.get_int(
+            key, 1, 0, 1,
+            std::string(what) + " pipeline register of the slices (UG369; timing-facts.md "
+                                "DSP48E1 \"latency from registers\")"));
+    };
+    const unsigned areg = reg("areg", "AREG/BREG: A and B input");
+    const unsigned creg = reg("creg", "CREG: C input");
+    const unsigned mreg = reg("mreg", "MREG: multiplier output (slices that multiply)");
+    const unsigned preg = reg("preg", "PREG: P output (1 is needed wherever P feeds back)");
+    for (std::size_t i = 0; i < slices.size(); ++i) {
+        dsp48e1::attributes a = slices[i];
+        a.areg = a.breg = a.acascreg = a.bcascreg = areg;
+        a.creg = creg;
+        a.mreg = a.multiplier() ? mreg : 0;
+        a.preg = preg;
+        a.validate();
+        slices_.push_back(
+            {dsp48e1::slice(a), a.latency(), 0, &counter("dsp" + std::to_string(i) + ".ops")});
+    }
+    in_->attach_reader([this] { take(); });
+}
+
+void coprocessor::take() {
+    sc_core::sc_time taken;
+    const fsl_word w = in_->take(cycles(cycle_), taken);
+    const uint64_t at = cycles_in(taken);
+    if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
+    cycle_ = at + 1;                              // data_in loads on this edge
+    ++words_in_;
+    on_word(w);
+}
+
+void coprocessor::busy_until(uint64_t c) {
+    cycle_ = std::max(cycle_, c);
+}
+
+dsp48e1::outputs coprocessor::issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at,
+                                    uint64_t& ready) {
+    slice_unit& u = slices_.at(s);
+    const uint64_t start = std::max(at, u.free);
+    u.free = start + 1;
+    ++*u.ops;
+    ready = start + u.latency;
+    return u.core.eval(op);
+}
+
+void coprocessor::send(uint32_t data, bool end, uint64_t at) {
+    const uint64_t want = std::max(at, out_free_);
+    const uint64_t sent = cycles_in(out_->offer({data, end}, cycles(want)));
+    out_stall_ += sent - want;
+    out_free_ = sent + 1;
+    ++words_out_;
+    if (!end) return;
+    // The end signal closes the call.
+    const uint64_t busy = out_free_ - call_start_;
+    add_busy_cycles(busy);
+    count_transaction();
+    ++calls_;
+    if (trace::enabled())
+        trace::global().add(name(), call_name_, cycles(call_start_), cycles(out_free_));
+    call_name_ = nullptr;
+}
+
+void coprocessor::begin_call(const char* what) {
+    if (call_name_)
+        throw protocol_error(std::string(name()) + ": command '" + what + "' while '" + call_name_ +
+                             "' has not ended");
+    call_name_ = what;
+    call_start_ = cycle_ - 1; // the command was latched on the edge before
+}
+
+void coprocessor::reject(const fsl_word& w, const std::string& state) const {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "0x%08x", w.data);
+    throw protocol_error(std::string(name()) + ": unexpected " +
+                         (w.control ? "command " : "data word ") + buf + " " + state);
+}
+
+} // namespace lnt::models::coproc

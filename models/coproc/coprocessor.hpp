@@ -1,0 +1,116 @@
+// A V2 co-processor (paper 5.2, Fig. 12): an FSL slave interface on the link its PU puts on,
+// the `data_in` register, input multiplexers (data_in, clear_reg, preg), an FSM that sequences
+// the data flow, DSP48E1 slices computing through the bit-accurate slice model, and `data_out`
+// sent back with the end signal over the link the PU gets from.
+//
+// The FSM is event-driven: it steps when a word reaches data_in. The input link calls it in the
+// thread of the PU that put the word, and the FSM keeps its own time in cycles of its clock, so
+// its schedule is a clocked FSM's: a word is latched at the later of the cycle the FSM is free
+// and the cycle the word is readable; an operation issues on a slice at the first cycle both
+// its operands are ready and the slice is free (one a cycle, initiation interval 1) and its
+// result is usable `latency` cycles later, the slice's pipeline registers (AREG/BREG, MREG,
+// PREG); data_out leaves when its value is ready and the output FIFO has a slot. The slot a
+// latched word frees is what lets the PU's next put proceed: a slow co-processor back-pressures
+// its PU through the full FIFO. The slices compute with `dsp48e1::slice::eval`, the model's
+// functional form of one operation whose inputs meet at P (what the pipeline's alignment gives).
+//
+// Protocol shared by the co-processors: a word with the FSL control bit set is a command
+// (`command_word`: opcode and a count in the data), the words after it are its operands; the
+// last result word of a command carries the control bit, the end signal. A call, from command
+// to end, is one span on the co-processor's trace track.
+#pragma once
+
+#include "config/params.hpp"
+#include "models/common/component.hpp"
+#include "models/dsp48e1/dsp48e1.hpp"
+#include "models/fsl/fsl_link.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace lnt::models::coproc {
+
+// A command word's data: opcode in [31:24], a count or parameter in [23:0].
+constexpr uint32_t command_word(uint8_t opcode, uint32_t count) {
+    return (uint32_t{opcode} << 24) | (count & 0xffffff);
+}
+constexpr uint8_t opcode_of(uint32_t data) {
+    return static_cast<uint8_t>(data >> 24);
+}
+constexpr uint32_t count_of(uint32_t data) {
+    return data & 0xffffff;
+}
+
+// Thrown for a word the FSM cannot accept in its state (a protocol error of the firmware).
+class protocol_error : public std::logic_error {
+  public:
+    using std::logic_error::logic_error;
+};
+
+class coprocessor : public component {
+  public:
+    // `params`: clock_mhz, `fsl_in.*` and `fsl_out.*` (the two links' parameters), and the
+    // pipeline registers `dsp.areg` (AREG and BREG), `dsp.creg`, `dsp.mreg`, `dsp.preg`, shared
+    // by all of this co-processor's slices; `slices` gives each slice's other attributes.
+    coprocessor(const sc_core::sc_module_name& name, const config::scope& params,
+                const std::vector<dsp48e1::attributes>& slices);
+
+    // The link the PU's FSL master port puts on (into data_in), and the one its slave port
+    // gets from (data_out).
+    fsl_link& from_pu() { return *in_; }
+    fsl_link& to_pu() { return *out_; }
+
+    std::size_t slice_count() const { return slices_.size(); }
+    unsigned latency(std::size_t s) const { return slices_.at(s).latency; }
+    uint64_t slice_ops(std::size_t s) const { return *slices_.at(s).ops; }
+    // The FSM's cycle: when it is next free to latch a word.
+    uint64_t cycle() const { return cycle_; }
+    // Calls (commands) completed.
+    uint64_t calls() const { return calls_; }
+
+  protected:
+    // The FSM's step for `w`, latched into data_in at cycle(). Throws protocol_error for a
+    // word the current state does not take.
+    virtual void on_word(const fsl_word& w) = 0;
+
+    // The FSM stays busy `n` more cycles (a state that takes time before the next latch).
+    void busy_until(uint64_t c);
+    // One operation on slice `s`, issued at the first cycle >= `at` the slice is free.
+    // Returns the slice's outputs; `ready` receives the cycle its result is usable.
+    dsp48e1::outputs issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at, uint64_t& ready);
+    // A slice's P register, as the last operation left it (the `preg` input of the muxes).
+    uint64_t p_of(std::size_t s) const { return slices_.at(s).core.p_reg().p; }
+    // data_out, with the end signal on the call's last word, sent at cycle `at`, or later when
+    // data_out still holds the previous word or the output FIFO has no slot. The output path
+    // is its own: the FSM goes on latching input words meanwhile.
+    void send(uint32_t data, bool end, uint64_t at);
+    // Marks the start of a call (the command word latched now).
+    void begin_call(const char* what);
+    // Operand words expected by the current command (for the protocol errors' messages).
+    [[noreturn]] void reject(const fsl_word& w, const std::string& state) const;
+
+  private:
+    struct slice_unit {
+        dsp48e1::slice core;
+        unsigned latency;
+        uint64_t free = 0; // first cycle it can issue
+        uint64_t* ops;
+    };
+    void take();
+
+    std::unique_ptr<fsl_link> in_, out_;
+    std::vector<slice_unit> slices_;
+    uint64_t cycle_ = 0;
+    uint64_t out_free_ = 0; // first cycle data_out can take the next word
+    uint64_t calls_ = 0;
+    uint64_t call_start_ = 0;
+    const char* call_name_ = nullptr;
+    uint64_t& words_in_;
+    uint64_t& words_out_;
+    uint64_t& idle_cycles_;
+    uint64_t& out_stall_;
+};
+
+} // namespace lnt::models::coproc

@@ -1,0 +1,57 @@
+// RGBfil (paper 5.2): S1's 5-tap binomial filter for one colour channel, built around one
+// DSP48E1 slice in TWO24 SIMD mode (adds only; the kernel's weights 4 and 6 = 4 + 2 are shifts
+// in the wiring in front of A:B, as "addition and bit shift operations" says).
+//
+// Command `filter_row` (count = W, the source width, a multiple of 8): the PU then sends, for
+// each group of four source columns x = 4g..4g+3 of its channel, five words, one per tap
+// row t = 0..4 of the output row (rows 2i-2..2i+2, borders resolved by the PU), the column
+// 4g in the low byte. The co-processor keeps the five words (data_in registers) and:
+//   - vertical: two chains of six operations, one per column pair (lanes 0 and 1 of TWO24):
+//     P = x0; P += x1<<2; P += x2<<2; P += x2<<1; P += x3<<2; P += x4 (each <= 4080);
+//   - horizontal: the vertical sums it holds give outputs j = 2g-1 and 2g (lanes 0, 1; only
+//     j = 0 after group 0): P = 128 + v0 (C + A:B); then +4v1, +4v2, +2v2, +4v3, +v4; the
+//     rounded result is P >> 8 per lane (wiring). Reflect-101 at the left (v[-1] = v[1],
+//     v[-2] = v[2]) and right (v[W] = v[W-2]) borders is a register choice in the mux.
+//   - data_out: four outputs a word (j = 4h in the low byte), the last with the end signal.
+// Output j = W/2 - 1 comes after the last group (the drain). Per row: 18 operations a group
+// plus 6, all on the one slice.
+#pragma once
+
+#include "models/coproc/coprocessor.hpp"
+
+#include <array>
+
+namespace lnt::models::coproc {
+
+class rgbfil : public coprocessor {
+  public:
+    static constexpr uint8_t op_filter_row = 1;
+    static constexpr unsigned taps = 5;
+    rgbfil(const sc_core::sc_module_name& name, const config::scope& params);
+    static dsp48e1::attributes slice_attributes();
+
+  protected:
+    void on_word(const fsl_word& w) override;
+
+  private:
+    void vertical();
+    // Outputs j0 (lane 0) and j0 + 1 (lane 1, when `pair`) from the vertical sums.
+    void horizontal(int j0, bool pair);
+    std::size_t column(int x) const; // reflect-101 at both ends
+    void emit(uint8_t value, uint64_t ready);
+
+    int width_ = 0;    // W of the row in progress; 0 when idle
+    int group_ = 0;    // source group being received
+    unsigned tap_ = 0; // next tap word of the group
+    std::array<uint32_t, taps> words_{};
+    // Vertical sums with the cycle each is ready. The hardware keeps a window of ten (the
+    // columns two output pairs span); the model keeps the row.
+    std::vector<uint32_t> vs_;
+    std::vector<uint64_t> vs_ready_;
+    uint32_t out_word_ = 0;
+    unsigned out_bytes_ = 0;
+    uint64_t out_ready_ = 0;
+    int outputs_ = 0;
+};
+
+} // namespace lnt::models::coproc
