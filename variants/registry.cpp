@@ -1,6 +1,7 @@
 // The variants this build has: adding one is adding an entry.
 #include "variants/common/variant.hpp"
 #include "variants/v1/v1.hpp"
+#include "variants/v2/v2.hpp"
 
 namespace lnt::variants {
 
@@ -9,6 +10,10 @@ const std::vector<variant_entry>& registry() {
         {"v1", "MicroBlaze PUs, AXI crossbar, CDMA and mailboxes; every stage in software",
          [](config::registry& reg, const lnt_params& p) -> std::unique_ptr<variant> {
              return std::make_unique<v1::platform>("v1", reg, p);
+         }},
+        {"v2", "V1 plus FSL co-processors built from DSP48E1 slices (S1-S3, S5, S6, S9, S10)",
+         [](config::registry& reg, const lnt_params& p) -> std::unique_ptr<variant> {
+             return std::make_unique<v2::platform>("v2", reg, p);
          }},
     };
     return entries;

@@ -224,7 +224,7 @@ processing_targets mb_processing_system::targets() const {
     return t;
 }
 
-void mb_processing_system::run(pu1_compute& pu1, ps_compute& ps) {
+void mb_processing_system::run(pu1_compute& pu1, const std::function<ps_compute&(int)>& ps) {
     pu1_->run([this, &pu1](models::microblaze&) {
         pu_board b = pu1_board();
         pu1_firmware(b, pu1, [this] {
@@ -234,9 +234,9 @@ void mb_processing_system::run(pu1_compute& pu1, ps_compute& ps) {
         }());
     });
     for (int i = 0; i < int(ps_.size()); ++i)
-        ps_[std::size_t(i)]->run([this, &ps, i](models::microblaze&) {
+        ps_[std::size_t(i)]->run([this, &compute = ps(i), i](models::microblaze&) {
             pu_board b = ps_board(i);
-            ps_firmware(b, ps, i, int(ps_.size()));
+            ps_firmware(b, compute, i, int(ps_.size()));
         });
 }
 

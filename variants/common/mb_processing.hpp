@@ -4,12 +4,14 @@
 // PUs' FSL ports and replaces the compute hooks; the wiring here stays.
 #pragma once
 
+
 #include "models/mailbox/mailbox.hpp"
 #include "variants/common/distribution.hpp"
 #include "variants/common/processing_firmware.hpp"
 #include "variants/common/pu0_firmware.hpp"
 #include "variants/common/variant.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,8 +43,9 @@ class mb_processing_system {
     // sums; every scoring PU's received LUT).
     void observe(frame_observation& o, uint32_t hist_depth);
 
-    // Starts the firmware: PU1 and every scoring PU with these hooks.
-    void run(pu1_compute& pu1, ps_compute& ps);
+    // Starts the firmware: PU1 and every scoring PU with these hooks; `ps` gives scoring PU
+    // i's (a variant whose hooks drive per-PU hardware gives each its own).
+    void run(pu1_compute& pu1, const std::function<ps_compute&(int)>& ps);
 
   private:
     struct mailbox_pair {

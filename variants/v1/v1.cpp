@@ -14,7 +14,8 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
         ps.add_pu0_mailboxes(b);
         pu0_firmware(b, pu0_software_, ps.targets());
     });
-    ps.run(pu1_software_, ps_software_);
+    // One software hook object serves every scoring PU: its verdict cache is the simulator's.
+    ps.run(pu1_software_, [this](int) -> ps_compute& { return ps_software_; });
 }
 
 frame_observation platform::observe(int frame) {

@@ -1,0 +1,23 @@
+// V2's S1 on PU0: the three RGBfil co-processors (one per channel, on FSL ports 0, 1, 2) filter
+// each decimated row; PU0 packs the five tap rows' bytes of a channel into words, four columns
+// a word (models/coproc/rgbfil.hpp), and scatters the filtered bytes back into the interleaved
+// decimated row.
+#pragma once
+
+#include "variants/common/pu0_firmware.hpp"
+
+namespace lnt::variants::v2 {
+
+class pu0_rgbfil_compute : public pu0_compute {
+  public:
+    // FSL port of each channel's RGBfil: R, G, B.
+    static constexpr unsigned port[3] = {0, 1, 2};
+    // `vsum` is not used: the vertical sums live in the co-processors' registers.
+    void decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&rows)[5], int width,
+                      local_view<uint16_t> vsum, local_view<uint8_t> out) override;
+
+  private:
+    std::vector<uint32_t> words_; // one burst of tap words, reused
+};
+
+} // namespace lnt::variants::v2

@@ -1,0 +1,39 @@
+#include "variants/v2/v2.hpp"
+
+namespace lnt::variants::v2 {
+
+platform::platform(const sc_core::sc_module_name& name, config::registry& reg, const lnt_params& p)
+    : sc_module(name),
+      dist(config::scope(reg, "v2"), p, bus, mb_processing_system::pu0_irqs({reg, "v2"})),
+      ps(dist, bus) {
+    const config::scope v2(reg, "v2");
+    static const char* const channel[3] = {"r", "g", "b"};
+    for (unsigned c = 0; c < 3; ++c) {
+        const std::string n = std::string("rgbfil_") + channel[c];
+        rgbfil.push_back(std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(),
+                                                                   v2.sub("pu0").sub(n)));
+        attach(dist.pu0, pu0_rgbfil_compute::port[c], *rgbfil.back());
+    }
+    dist.connect(bus);
+    dist.check_elaborated(ps.units());
+    ps.check_elaborated();
+    dist.pu0.run([this](models::microblaze&) {
+        pu_board b = dist.pu0_board();
+        ps.add_pu0_mailboxes(b);
+        pu0_firmware(b, pu0_compute_, ps.targets());
+    });
+    ps.run(pu1_compute_, [this](int) -> ps_compute& { return ps_software_; });
+}
+
+void platform::attach(models::microblaze& pu, unsigned port, models::coproc::coprocessor& cp) {
+    pu.connect_fsl_master(port, cp.from_pu());
+    pu.connect_fsl_slave(port, cp.to_pu());
+}
+
+frame_observation platform::observe(int frame) {
+    frame_observation o = dist.observe(frame);
+    ps.observe(o, dist.log.frame(frame).hist_depth);
+    return o;
+}
+
+} // namespace lnt::variants::v2

@@ -1,0 +1,41 @@
+// Variant 2: V1 plus co-processors on Fast Simplex Links, each an FSM with DSP48E1 slices
+// (architecture.md "Variant 2"; paper 5.2, Figures 11-16). The data distribution system and
+// the MicroBlaze processing system are V1's; the compute hooks of S1 (PU0: RGBfil x3), S2, S3,
+// S5, S6 (PU1: RGBM, RGBV, AC, CMS) and S9, S10 (each scoring PU: HD, S) drive co-processors.
+// S4, S7 and S8 stay software, as in V1. This file is the wiring.
+#pragma once
+
+#include "models/coproc/rgbfil.hpp"
+#include "variants/common/mb_processing.hpp"
+#include "variants/common/variant.hpp"
+#include "variants/v2/pu0_rgbfil.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace lnt::variants::v2 {
+
+class platform : public sc_core::sc_module, public variant {
+  public:
+    platform(const sc_core::sc_module_name& name, config::registry& reg, const lnt_params& p);
+
+    distribution_system& distribution() override { return dist; }
+    frame_observation observe(int frame) override;
+    std::string name() const override { return "v2"; }
+
+    bus_plan bus;
+    distribution_system dist;
+    mb_processing_system ps;
+    // PU0's RGBfil co-processors, R, G, B (FSL ports 0, 1, 2).
+    std::vector<std::unique_ptr<models::coproc::rgbfil>> rgbfil;
+
+  private:
+    // Connects `cp` to FSL port `port` of `pu` (master: puts into it; slave: gets from it).
+    static void attach(models::microblaze& pu, unsigned port, models::coproc::coprocessor& cp);
+
+    pu0_rgbfil_compute pu0_compute_;
+    pu1_compute pu1_compute_; // TODO(v2 S2, S3, S5, S6): the PU1 co-processor engines
+    ps_compute ps_software_;  // TODO(v2 S9, S10): one ps_coproc_compute per scoring PU
+};
+
+} // namespace lnt::variants::v2
