@@ -1,5 +1,6 @@
 #include "models/fsl/fsl_link.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -39,8 +40,21 @@ sc_core::sc_time fsl_link::slot_free() const {
 void fsl_link::push(const fsl_word& w, const sc_core::sc_time& start,
                     const sc_core::sc_time& asked) {
     if (puts_ >= depth_) freed_.pop_front();
-    ++puts_;
     fifo_.push_back({w, start + cycles(latency_)});
+    if (!faults_.empty()) {
+        const auto f = faults_.find(puts_);
+        if (f != faults_.end()) {
+            fsl_word& stored = fifo_.back().word;
+            const uint32_t was = stored.data;
+            stored.data ^= uint32_t{1} << f->second.first;
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "word %llu: 0x%08x -> 0x%08x",
+                          static_cast<unsigned long long>(puts_), was, stored.data);
+            f->second.second(buf, start);
+            faults_.erase(f);
+        }
+    }
+    ++puts_;
     ++words_;
     count_transaction(4);
     const uint64_t stall = cycles_in(start - asked);

@@ -16,12 +16,14 @@
 #pragma once
 
 #include "config/params.hpp"
+#include "models/common/fault.hpp"
 #include "models/common/component.hpp"
 #include "models/common/initiator.hpp"
 
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <systemc>
 
 namespace lnt::models {
@@ -65,6 +67,12 @@ class fsl_link : public component {
     // before it sends more work than the FIFO holds).
     sc_core::sc_time offer(const fsl_word& w, const sc_core::sc_time& ready);
 
+    // Fault injection: word number `n` (0 = the first put) has data bit `bit` flipped on its
+    // way through; `report` is called when it is.
+    void plant_flip(uint64_t n, unsigned bit, fault_report report) {
+        faults_.emplace(n, std::make_pair(bit, std::move(report)));
+    }
+
     unsigned depth() const { return depth_; }
     // Words in the FIFO in simulation order (some may not be readable yet at a reader's time).
     std::size_t size() const { return fifo_.size(); }
@@ -97,6 +105,7 @@ class fsl_link : public component {
     std::deque<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
     std::function<void()> reader_;
+    std::map<uint64_t, std::pair<unsigned, fault_report>> faults_;
     unsigned waiting_ = 0; // threads waiting on written_/read_: notify only then
     sc_core::sc_event written_, read_;
     uint64_t& words_;

@@ -1,6 +1,7 @@
 #include "testbench/faults.hpp"
 
 #include "models/cdma/cdma.hpp"
+#include "models/fsl/fsl_link.hpp"
 #include "models/mailbox/mailbox.hpp"
 #include "models/memory/memory.hpp"
 
@@ -11,7 +12,8 @@
 namespace lnt::testbench {
 namespace {
 
-const char* syntax = "flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N or mailbox:NAME@N";
+const char* syntax =
+    "flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or fsl:LINK[:BIT]@N";
 
 uint64_t number(const std::string& s, const std::string& spec, uint64_t max) {
     char* end = nullptr;
@@ -45,6 +47,7 @@ fault_spec parse_fault(const std::string& text) {
     static const std::regex cdma_drop(R"(cdma-drop@(.+))");
     static const std::regex cdma_flip(R"(cdma-flip:([^:@]+)@(.+))");
     static const std::regex mailbox(R"(mailbox:([^:@]+)@(.+))");
+    static const std::regex fsl(R"(fsl:([^:@]+)(?::([^:@]+))?@(.+))");
     const uint64_t any = ~uint64_t{0};
     std::smatch m;
     fault_spec f;
@@ -66,6 +69,11 @@ fault_spec parse_fault(const std::string& text) {
         f.type = fault_spec::kind::mailbox;
         f.target = m[1];
         f.when = number(m[2], text, any);
+    } else if (std::regex_match(text, m, fsl)) {
+        f.type = fault_spec::kind::fsl;
+        f.target = m[1];
+        f.bit = m[2].matched ? unsigned(number(m[2], text, 31)) : 0;
+        f.when = number(m[3], text, any);
     } else {
         throw config::error("--inject " + text + ": expected " + syntax);
     }
@@ -75,7 +83,8 @@ fault_spec parse_fault(const std::string& text) {
 std::vector<std::string> fault_targets() {
     std::vector<std::string> out;
     for (models::component* c : models::component::all())
-        if (dynamic_cast<models::memory*>(c) || dynamic_cast<models::mailbox*>(c))
+        if (dynamic_cast<models::memory*>(c) || dynamic_cast<models::mailbox*>(c) ||
+            dynamic_cast<models::fsl_link*>(c))
             out.push_back(c->name());
     return out;
 }
@@ -133,6 +142,20 @@ void plant_faults(variants::variant& v, const std::vector<fault_spec>& faults,
                 throw config::error("--inject " + f.text + ": no mailbox '" + f.target +
                                     "' (mailboxes: " + names_of<models::mailbox>() + ")");
             box->plant_increment(f.when, report);
+            break;
+        }
+        case fault_spec::kind::fsl: {
+            models::fsl_link* link = find_component<models::fsl_link>(f.target);
+            if (!link) {
+                const std::string links = names_of<models::fsl_link>();
+                throw config::error("--inject " + f.text + ": no FSL link '" + f.target + "' (" +
+                                    (links.empty() ? "this variant has none" : "links: " + links) +
+                                    ")");
+            }
+            link->plant_flip(f.when, f.bit, [link, report](const std::string& what,
+                                                           const sc_core::sc_time& at) {
+                report(std::string(link->name()) + " " + what, at);
+            });
             break;
         }
         }

@@ -1,11 +1,13 @@
 // Fault injection (lnt-sim run --inject SPEC): faults planted in a variant's memories, CDMA
-// transfers and mailbox words, and what each did.
+// transfers, mailbox and FSL words, and what each did.
 //   flip:MEMORY:BYTE:BIT@CYCLE  at PU cycle CYCLE, flip bit BIT of byte BYTE of memory MEMORY
 //                               (its component name, e.g. v1.m, v1.ddr, v1.pu1.lmb)
 //   cdma-drop@N                 the N-th CDMA transfer (from 0) skips its last burst
 //   cdma-flip:BIT@N             the N-th CDMA transfer delivers its last byte with BIT flipped
 //   mailbox:NAME@N              the N-th word through mailbox NAME (e.g. v1.mb_pu0_pu1) arrives
 //                               incremented by one
+//   fsl:LINK[:BIT]@N            the N-th word (from 0) put on FSL link LINK (e.g.
+//                               v2.pu1_rgbm.fsl_in) has data bit BIT (default 0) flipped
 #pragma once
 
 #include "variants/common/variant.hpp"
@@ -17,10 +19,10 @@
 namespace lnt::testbench {
 
 struct fault_spec {
-    enum class kind { flip, cdma_drop, cdma_flip, mailbox };
+    enum class kind { flip, cdma_drop, cdma_flip, mailbox, fsl };
     kind type = kind::flip;
     std::string text;   // as given
-    std::string target; // memory or mailbox name
+    std::string target; // memory, mailbox or FSL link name
     uint64_t byte = 0;
     unsigned bit = 0;
     uint64_t when = 0; // cycle (flip) or transfer/word number
@@ -42,7 +44,7 @@ struct fault_record {
 void plant_faults(variants::variant& v, const std::vector<fault_spec>& faults,
                   std::vector<fault_record>& records);
 
-// The memories and mailboxes of the elaborated design that faults can name.
+// The memories, mailboxes and FSL links of the elaborated design that faults can name.
 std::vector<std::string> fault_targets();
 
 } // namespace lnt::testbench
