@@ -152,10 +152,10 @@ void plant_faults(variants::variant& v, const std::vector<fault_spec>& faults,
                                     (links.empty() ? "this variant has none" : "links: " + links) +
                                     ")");
             }
-            link->plant_flip(f.when, f.bit, [link, report](const std::string& what,
-                                                           const sc_core::sc_time& at) {
-                report(std::string(link->name()) + " " + what, at);
-            });
+            link->plant_flip(f.when, f.bit,
+                             [link, report](const std::string& what, const sc_core::sc_time& at) {
+                                 report(std::string(link->name()) + " " + what, at);
+                             });
             break;
         }
         }

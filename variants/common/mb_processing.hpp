@@ -4,7 +4,6 @@
 // PUs' FSL ports and replaces the compute hooks; the wiring here stays.
 #pragma once
 
-
 #include "models/mailbox/mailbox.hpp"
 #include "variants/common/distribution.hpp"
 #include "variants/common/processing_firmware.hpp"

@@ -19,8 +19,8 @@ constexpr op_mix unpack_word{0, 0, 0, 0, 3, 0, 0, 0};
 constexpr op_mix channel_setup{7, 0, 0, 0, 0, 0, 0, 0};
 } // namespace
 
-void pu0_rgbfil_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&rows)[5],
-                                      int width, local_view<uint16_t>, local_view<uint8_t> out) {
+void pu0_rgbfil_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&rows)[5], int width,
+                                      local_view<uint16_t>, local_view<uint8_t> out) {
     using models::coproc::command_word;
     using models::coproc::rgbfil;
     const int groups = width / 4;
@@ -45,8 +45,7 @@ void pu0_rgbfil_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&r
                 for (unsigned t = 0; t < rgbfil::taps; ++t) {
                     uint32_t word = 0;
                     for (int k = 0; k < 4; ++k)
-                        word |= uint32_t{*rows[t].at(std::size_t(3 * (4 * gg + k)) + c)}
-                                << (8 * k);
+                        word |= uint32_t{*rows[t].at(std::size_t(3 * (4 * gg + k)) + c)} << (8 * k);
                     words_[n++] = word;
                 }
             ctx.put_stream(port[c], words_.data(), n, pack_word);

@@ -10,8 +10,8 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
     static const char* const channel[3] = {"r", "g", "b"};
     for (unsigned c = 0; c < 3; ++c) {
         const std::string n = std::string("rgbfil_") + channel[c];
-        rgbfil.push_back(std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(),
-                                                                   v2.sub("pu0").sub(n)));
+        rgbfil.push_back(
+            std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(), v2.sub("pu0").sub(n)));
         attach(dist.pu0, pu0_rgbfil_compute::port[c], *rgbfil.back());
     }
     dist.connect(bus);

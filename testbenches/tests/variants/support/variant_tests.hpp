@@ -32,7 +32,6 @@ using lnt::testbench::run_variant;
 using lnt::testbench::variant_run;
 using lnt::variants::stage_record;
 
-
 // ---- inputs ---------------------------------------------------------------------------------
 
 // Applies `sets` (as `--set` gives them) and reads the algorithm's parameters.
@@ -42,7 +41,7 @@ inline lnt_params params_with(config::registry& reg, const std::vector<std::stri
 }
 
 inline std::vector<streams::frame> read_stream(const std::string& source, const lnt_params& p,
-                                        int max_frames, bool resize = false) {
+                                               int max_frames, bool resize = false) {
     streams::stream_options o;
     o.width = p.width;
     o.height = p.height;
@@ -56,7 +55,7 @@ inline std::vector<streams::frame> read_stream(const std::string& source, const 
 
 // The golden model on the same frames, with the same ROI verdicts.
 inline std::vector<frame_result> golden_for(const lnt_params& p,
-                                     const std::vector<streams::frame>& frames) {
+                                            const std::vector<streams::frame>& frames) {
     golden_model g(p);
     std::vector<frame_result> out;
     for (const streams::frame& f : frames) out.push_back(g.process(f.image, f.roi_valid));
@@ -83,7 +82,7 @@ inline std::string unit_of(int u) {
 // statistics), S9 -> S10 and S8 -> S10 (the LUT) on each PS unit, PS S10 -> PU0 S10 (T_S), and
 // the camera's frame-ready -> S1, the mask in DDR = end of PU0's S10.
 inline void check_stage_records(const variant_run& run, const std::vector<streams::frame>& frames,
-                         int ps_units) {
+                                int ps_units) {
     std::map<stage_key, stage_record> by_key;
     std::map<std::string, std::vector<stage_record>> by_unit;
     for (const stage_record& r : run.stages) {
@@ -284,7 +283,7 @@ inline stream_input synthetic_input(int frames) {
 }
 
 inline std::string run_summary(const stream_input& in, const std::vector<std::string>& sets,
-                        const std::string& variant = "v1") {
+                               const std::string& variant = "v1") {
     config::registry reg;
     const lnt_params p = params_with(reg, sets);
     return summarize(run_variant(variant, reg, p, in.frames, false));
