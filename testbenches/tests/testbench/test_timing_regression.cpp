@@ -1,5 +1,6 @@
-// Timing regression: V1 on the embedded default stream must reproduce the committed per-stage
-// cycles and frame latencies exactly (the simulation is deterministic). Any change in the
+// Timing regression: every registered variant on the embedded default stream must reproduce
+// its committed per-stage cycles and frame latencies exactly (the simulation is deterministic);
+// a variant without a baseline fails. Any change in the
 // model's timing fails here; to accept one on purpose: scripts/update-baselines.sh, review
 // `git diff traces/`, and say why in the commit.
 #include "report/compare.hpp"
@@ -20,10 +21,18 @@ std::string read_file(const std::string& path) {
     os << in.rdbuf();
     return os.str();
 }
-} // namespace
 
-TEST(timing_regression, v1_on_the_default_stream_matches_the_baseline) {
-    const std::string base = std::string(LNT_SOURCE_DIR) + "/traces/v1/synthetic-1.";
+std::vector<std::string> registered() {
+    std::vector<std::string> names;
+    for (const variants::variant_entry& e : variants::registry()) names.push_back(e.name);
+    return names;
+}
+
+class timing_regression : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(timing_regression, the_default_stream_matches_the_baseline) {
+    const std::string base =
+        std::string(LNT_SOURCE_DIR) + "/traces/" + GetParam() + "/synthetic-1.";
     streams::stream_options opts;
     auto stream = streams::open_stream("synthetic:1", opts);
     std::vector<streams::frame> frames;
@@ -34,7 +43,7 @@ TEST(timing_regression, v1_on_the_default_stream_matches_the_baseline) {
     for (const auto& f : frames) golden.push_back(model.process(f.image));
     config::registry reg;
     const testbench::variant_run run =
-        testbench::run_variant("v1", reg, lnt_params{}, frames, false);
+        testbench::run_variant(GetParam(), reg, lnt_params{}, frames, false);
     EXPECT_TRUE(run.mismatches.empty());
 
     const nlohmann::json now = testbench::summary_json({run});
@@ -44,3 +53,8 @@ TEST(timing_regression, v1_on_the_default_stream_matches_the_baseline) {
     EXPECT_EQ(testbench::stages_csv(run), read_file(base + "stages.csv"));
     EXPECT_EQ(testbench::frames_csv(run), read_file(base + "frames.csv"));
 }
+
+INSTANTIATE_TEST_SUITE_P(registered, timing_regression, ::testing::ValuesIn(registered()),
+                         [](const auto& info) { return info.param; });
+
+} // namespace
