@@ -33,8 +33,9 @@ coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scop
         a.mreg = a.multiplier() ? mreg : 0;
         a.preg = preg;
         a.validate();
-        slices_.push_back(
-            {dsp48e1::slice(a), a.latency(), 0, &counter("dsp" + std::to_string(i) + ".ops")});
+        const std::string dsp_name = "dsp" + std::to_string(i);
+        slices_.push_back({dsp48e1::slice(a), a.latency(), 0, &counter(dsp_name + ".ops"),
+                           &counter(dsp_name + ".utilisation_permille")});
     }
     in_->attach_reader([this] { take(); });
 }
@@ -73,6 +74,8 @@ void coprocessor::send(uint32_t data, bool end, uint64_t at) {
     // The end signal closes the call.
     const uint64_t busy = out_free_ - call_start_;
     add_busy_cycles(busy);
+    busy_total_ += busy;
+    for (slice_unit& u : slices_) *u.utilisation = *u.ops * 1000 / busy_total_;
     count_transaction();
     ++calls_;
     if (trace::enabled())

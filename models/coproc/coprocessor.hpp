@@ -67,6 +67,13 @@ class coprocessor : public component {
     uint64_t slice_ops(std::size_t s) const { return *slices_.at(s).ops; }
     // The FSM's cycle: when it is next free to latch a word.
     uint64_t cycle() const { return cycle_; }
+    // Statistics (components.csv): transactions = calls, busy_cycles (command latched to end
+    // word sent, summed over calls), idle_cycles (waiting for a command), words_in, words_out,
+    // fsl_out_stall_cycles (data_out waiting for a slot), per slice dsp<i>.ops and
+    // dsp<i>.utilisation_permille (operations per 1000 busy cycles); the links' own rows give
+    // the stalls each way (fsl_in.full_stall_cycles: the PU waiting to put; fsl_in.
+    // empty_stall_cycles: the FSM waiting for a word; fsl_out.empty_stall_cycles: the PU
+    // waiting for a result).
     // Calls (commands) completed.
     uint64_t calls() const { return calls_; }
 
@@ -97,6 +104,7 @@ class coprocessor : public component {
         unsigned latency;
         uint64_t free = 0; // first cycle it can issue
         uint64_t* ops;
+        uint64_t* utilisation; // operations per 1000 busy cycles of the co-processor
     };
     void take();
 
@@ -106,6 +114,7 @@ class coprocessor : public component {
     uint64_t out_free_ = 0; // first cycle data_out can take the next word
     uint64_t calls_ = 0;
     uint64_t call_start_ = 0;
+    uint64_t busy_total_ = 0;
     const char* call_name_ = nullptr;
     uint64_t& words_in_;
     uint64_t& words_out_;
