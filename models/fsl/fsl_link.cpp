@@ -129,6 +129,14 @@ bool fsl_link::nget(fsl_word& w, timeline& t) {
     return ok;
 }
 
+sc_core::sc_time fsl_link::put_at(const fsl_word& w, const sc_core::sc_time& ready) {
+    if (!reader_) throw std::logic_error(std::string(name()) + ": put_at needs a reader");
+    const sc_core::sc_time start = std::max(ready, slot_free());
+    push(w, start, ready);
+    reader_();
+    return start;
+}
+
 fsl_word fsl_link::take(const sc_core::sc_time& ready, sc_core::sc_time& taken) {
     if (fifo_.empty()) throw std::logic_error(std::string(name()) + ": take from an empty FIFO");
     taken = std::max(ready, fifo_.front().readable);

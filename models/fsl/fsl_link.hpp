@@ -56,6 +56,11 @@ class fsl_link : public component {
     // simulation order, so the writer never yields; a full FIFO in time still stalls the
     // writer until the reader's take freed the slot.
     void attach_reader(std::function<void()> reader) { reader_ = std::move(reader); }
+    // With an attached reader, a put from a writer whose time is `ready` (no timeline: a
+    // stream of puts advances its own); returns the put's start. The reader has the word when
+    // this returns, so the FIFO cannot be full in simulation order and nothing waits.
+    sc_core::sc_time put_at(const fsl_word& w, const sc_core::sc_time& ready);
+    bool has_reader() const { return bool(reader_); }
     // For the attached reader: takes the oldest word, at the later of `ready` (when the reader
     // can take it) and the time it is readable; `taken` receives that time. The reader is
     // charged no instruction cycles (a co-processor latches data_in on the edge).

@@ -372,13 +372,42 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
         add_hazard(n * (uint64_t{per_trip[op::load]} * to_milli(cfg_.load_use_stall) +
                         muls * to_milli(cfg_.mul_use_stall)));
     }
-    for (std::size_t k = 0; k < n; ++k) {
-        spend(body);
-        const sc_core::sc_time start = time_.now();
-        link.put({words[k], false}, time_);
-        count(op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
-        after_fsl(start, link.put_cycles());
+    if (!link.has_reader()) {
+        for (std::size_t k = 0; k < n; ++k) {
+            spend(body);
+            put(port, words[k]);
+        }
+        return;
     }
+    // The reader takes each word as it is put, so no put waits in simulation order: the loop
+    // keeps its time itself and hands it to the timeline once, as a long charge would.
+    const uint64_t put_cycles = link.put_cycles();
+    sc_core::sc_time now = time_.now();
+    uint64_t busy = 0, stall = 0, put_milli = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        milli_ += body;
+        const uint64_t whole = milli_ / milli;
+        milli_ %= milli;
+        busy += whole;
+        now += cycles(whole);
+        const sc_core::sc_time start = link.put_at({words[k], false}, now);
+        const uint64_t waited = cycles_in(start - now);
+        stall += waited;
+        put_milli += (waited + put_cycles) * milli;
+        now = start + cycles(put_cycles);
+    }
+    busy += n * put_cycles + stall;
+    // put_milli is the puts' cycles in total; count() takes a per-instruction cost, so add
+    // the instructions and their cycles directly.
+    const auto i = static_cast<std::size_t>(op::fsl_put);
+    *instr_[i] += n;
+    instructions_ += n;
+    class_milli_[i] += put_milli;
+    *op_cycles_[i] = class_milli_[i] / milli;
+    fsl_stall_ += stall;
+    add_stall_cycles(stall);
+    add_busy_cycles(busy);
+    time_.advance_to(now);
 }
 
 fsl_word microblaze::get(unsigned port) {

@@ -525,6 +525,62 @@ TEST(fsl, put_and_get_through_the_hal_with_a_coprocessor) {
     EXPECT_GT(r.pu->stat("fsl_stall_cycles"), 0u); // waited for the co-processor
 }
 
+TEST(fsl, put_stream_is_the_loop_of_charges_and_puts_it_stands_for) {
+    // Two PUs, each feeding a reader that takes a word at most every 12 cycles (so the FIFO of
+    // depth 4 fills and puts stall): one with put_stream, one with the loop it replaces. Their
+    // times, instruction counts and stalls must be identical.
+    lnt::config::registry reg;
+    reg.set("la.depth", "4", "test");
+    reg.set("lb.depth", "4", "test");
+    auto scope = [&](const char* s) { return lnt::config::scope(reg, s); };
+    microblaze a("pa", scope("pa")), b("pb", scope("pb"));
+    lnt::models::axi_bram sa("sa", scope("sa")), sb("sb", scope("sb"));
+    a.dp().socket.bind(sa.socket());
+    b.dp().socket.bind(sb.socket());
+    fsl_link la("la", scope("la")), lb("lb", scope("lb"));
+    std::vector<uint32_t> got_a, got_b;
+    auto slow_reader = [](fsl_link& l, std::vector<uint32_t>& got) {
+        return [&l, &got, free = sc_time()]() mutable {
+            sc_time taken;
+            got.push_back(l.take(free, taken).data);
+            free = taken + cyc(12);
+        };
+    };
+    la.attach_reader(slow_reader(la, got_a));
+    lb.attach_reader(slow_reader(lb, got_b));
+    a.connect_fsl_master(0, la);
+    b.connect_fsl_master(0, lb);
+    std::vector<uint32_t> words(40);
+    for (uint32_t i = 0; i < 40; ++i) words[i] = i * 3 + 1;
+    const lnt::models::op_mix trip{3, 2, 0, 0, 1, 0, 0, 0}; // 1.5-cycle loads: fractions too
+    uint64_t end_a = 0, end_b = 0;
+    a.run([&](microblaze& m) {
+        m.put_stream(0, words.data(), words.size(), trip);
+        end_a = m.cycle();
+    });
+    b.run([&](microblaze& m) {
+        for (uint32_t w : words) {
+            m.charge(trip);
+            m.put(0, w);
+        }
+        end_b = m.cycle();
+    });
+    sc_core::sc_start();
+    EXPECT_EQ(got_a, words);
+    EXPECT_EQ(got_b, words);
+    EXPECT_EQ(end_a, end_b);
+    EXPECT_GT(a.stat("fsl_stall_cycles"), 0u);
+    for (const char* stat : {"fsl_stall_cycles", "busy_cycles", "stall_cycles", "instructions"})
+        EXPECT_EQ(a.stat(stat), b.stat(stat)) << stat;
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i) {
+        const op o = static_cast<op>(i);
+        EXPECT_EQ(a.instructions(o), b.instructions(o)) << lnt::models::op_name(o);
+        const std::string cycles = std::string("cycles.") + lnt::models::op_name(o);
+        EXPECT_EQ(a.stat(cycles), b.stat(cycles)) << cycles;
+    }
+    EXPECT_EQ(la.full_stall_cycles(), lb.full_stall_cycles());
+}
+
 TEST(fsl, unconnected_port_is_a_firmware_error) {
     rig r;
     std::string message;
