@@ -151,17 +151,21 @@ void staged_dir::make_subdir(const std::string& relative) const {
 }
 
 void staged_dir::commit() {
+    move_into_place(staging_, final_);
+    committed_ = true;
+}
+
+void move_into_place(const std::string& built, const std::string& final_path) {
     std::error_code ec;
-    const std::string old = final_ + ".old-" + std::to_string(getpid());
-    if (fs::exists(final_, ec)) fs::rename(final_, old, ec);
-    if (ec) throw std::runtime_error(final_ + ": cannot replace the previous output");
-    fs::rename(staging_, final_, ec);
+    const std::string old = final_path + ".old-" + std::to_string(getpid());
+    if (fs::exists(final_path, ec)) fs::rename(final_path, old, ec);
+    if (ec) throw std::runtime_error(final_path + ": cannot replace the previous output");
+    fs::rename(built, final_path, ec);
     if (ec) {
         std::error_code restore;
-        if (fs::exists(old, restore)) fs::rename(old, final_, restore); // keep the previous output
-        throw std::runtime_error(final_ + ": cannot move the output into place");
+        if (fs::exists(old, restore)) fs::rename(old, final_path, restore); // keep the previous
+        throw std::runtime_error(final_path + ": cannot move the output into place");
     }
-    committed_ = true;
     fs::remove_all(old, ec);
 }
 

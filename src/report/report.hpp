@@ -55,6 +55,11 @@ class staged_dir {
     bool committed_ = false;
 };
 
+// Renames the directory `built` to `final_path`, replacing what was there (kept if the rename
+// fails). staged_dir::commit does this; a run that builds a directory elsewhere (a child
+// process's output) moves it into place with it.
+void move_into_place(const std::string& built, const std::string& final_path);
+
 // Writes text to a file atomically (temporary name, then rename).
 void write_text_atomic(const std::string& path, const std::string& text);
 
