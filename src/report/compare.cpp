@@ -1,5 +1,7 @@
 #include "report/compare.hpp"
 
+#include "report/summary.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,8 +12,8 @@ namespace lnt::report {
 namespace {
 
 const nlohmann::json* find_variant(const nlohmann::json& run, const std::string& name) {
-    for (const auto& v : run.at("variants"))
-        if (v.at("variant") == name) return &v;
+    for (const nlohmann::json* v : summary_variants(run))
+        if (v->at("variant") == name) return v;
     return nullptr;
 }
 
@@ -28,8 +30,13 @@ nlohmann::json read_summary(const std::string& path) {
                                  ": cannot be read (expected a run directory or summary.json)");
     try {
         nlohmann::json j = nlohmann::json::parse(in);
-        if (!j.contains("variants") || !j["variants"].is_array())
-            throw std::runtime_error("no \"variants\" list");
+        // A list (a single run's) or an object keyed by variant (a --variant all run's).
+        if (!j.contains("variants") || !(j["variants"].is_array() || j["variants"].is_object()))
+            throw std::runtime_error("no \"variants\" list or object");
+        for (const nlohmann::json* v : summary_variants(j))
+            if (!v->is_object() || !v->contains("variant") || !v->contains("stages") ||
+                !v->contains("frame_latency"))
+                throw std::runtime_error("a variant without its name, stages or frame latency");
         return j;
     } catch (const std::exception& e) {
         throw std::runtime_error(file + ": not an lnt-sim summary (" + e.what() + ")");
@@ -78,7 +85,8 @@ comparison compare_summaries(const nlohmann::json& old_run, const nlohmann::json
                       out ? "  <-- beyond tolerance" : "");
         c.table += line;
     };
-    for (const auto& ov : old_run.at("variants")) {
+    for (const nlohmann::json* ovp : summary_variants(old_run)) {
+        const nlohmann::json& ov = *ovp;
         const std::string name = ov.at("variant");
         const nlohmann::json* nv = find_variant(new_run, name);
         if (!nv) {
@@ -98,9 +106,9 @@ comparison compare_summaries(const nlohmann::json& old_run, const nlohmann::json
             row(name, "processing", ov.contains(extra) ? &ov.at(extra) : nullptr,
                 nv->contains(extra) ? &nv->at(extra) : nullptr);
     }
-    for (const auto& nv : new_run.at("variants"))
-        if (!find_variant(old_run, nv.at("variant")))
-            row(nv.at("variant"), "(variant)", nullptr, &nv);
+    for (const nlohmann::json* nv : summary_variants(new_run))
+        if (!find_variant(old_run, nv->at("variant")))
+            row(nv->at("variant"), "(variant)", nullptr, nv);
     return c;
 }
 

@@ -14,7 +14,10 @@ struct comparison {
     int missing = 0;   // variants or stages present in one run only
 };
 
-// Compares mean cycles per stage and of the frame latency, variant by variant.
+// Compares mean cycles per stage and of the frame latency, variant by variant, matched by name.
+// Either summary may be a single run's (`variants` a list) or a --variant all run's (an object
+// keyed by variant): two `all` runs compare variant by variant, and a variant in one run only
+// counts as missing.
 comparison compare_summaries(const nlohmann::json& old_run, const nlohmann::json& new_run,
                              double tolerance_percent);
 

@@ -42,13 +42,6 @@ std::string fmt(const char* f, double v) {
     return b;
 }
 
-// "mean (min<dash>max)" in µs of a stage's statistics; the terminal gets ASCII, Markdown an en
-// dash.
-std::string span_cell(const nlohmann::json& s, const char* dash) {
-    return fmt("%.1f", s["mean_us"].get<double>()) + " (" + fmt("%.1f", s["min_us"].get<double>()) +
-           dash + fmt("%.1f", s["max_us"].get<double>()) + ")";
-}
-
 // When each frame's processing began: its S1's start (the frame may have waited in the ring).
 std::map<int, uint64_t> processing_starts(const variant_run& run) {
     std::map<int, uint64_t> start;
@@ -173,6 +166,7 @@ nlohmann::json summary_json(const std::vector<variant_run>& runs) {
             {"dropped_frames", run.dropped},
             {"outcome", run.outcome},
             {"first_difference", run.mismatches.empty() ? "" : run.mismatches[0]},
+            {"mismatched_frames", run.mismatches.size()},
             {"detection", run.detection},
             {"faults", faults},
             {"steady_state_fps", median_gap > 0 ? run.clock_mhz * 1e6 / median_gap : 0.0},
@@ -190,76 +184,6 @@ nlohmann::json summary_json(const std::vector<variant_run>& runs) {
         out["variants"].push_back(v);
     }
     return out;
-}
-
-std::string summary_table(const nlohmann::json& summary) {
-    std::ostringstream os;
-    const auto& vs = summary["variants"];
-    auto pad = [](std::string s, std::size_t w) {
-        s.resize(std::max(s.size(), w), ' ');
-        return s;
-    };
-    auto cell = [](const nlohmann::json& s) { return span_cell(s, "-"); };
-    os << pad("stage", 15);
-    for (const auto& v : vs) os << pad(v["variant"].get<std::string>() + " us: mean (min-max)", 36);
-    os << "\n";
-    for (int s = 1; s <= 10; ++s) {
-        const std::string key = "S" + std::to_string(s);
-        os << pad(key, 15);
-        for (const auto& v : vs)
-            os << pad(v["stages"].contains(key) ? cell(v["stages"][key]) : "-", 36);
-        os << "\n";
-    }
-    os << pad("frame latency", 15);
-    for (const auto& v : vs) os << pad(cell(v["frame_latency"]), 36);
-    os << "\n" << pad("processing", 15);
-    for (const auto& v : vs) os << pad(cell(v["processing_latency"]), 36);
-    os << "\n";
-    for (const auto& v : vs)
-        os << v["variant"].get<std::string>() << ": " << v["frames"].get<int>() << " frames, "
-           << fmt("%.2f", v["achieved_fps"].get<double>()) << " fps achieved, "
-           << v["deadline_misses"].get<int>() << " of " << v["frames"].get<int>()
-           << " frames over the " << fmt("%.1f", v["frame_period_us"].get<double>() / 1000)
-           << " ms frame period; simulated in " << fmt("%.2f", v["simulation_wall_s"].get<double>())
-           << " s\n";
-    return os.str();
-}
-
-std::string summary_markdown(const nlohmann::json& summary) {
-    std::ostringstream os;
-    const auto& vs = summary["variants"];
-    os << "# lnt-sim summary\n\nPer-stage latency in µs (mean, min–max over frames); a stage run "
-          "on several units spans from the first start to the last end.\n\n| stage |";
-    for (const auto& v : vs) os << ' ' << v["variant"].get<std::string>() << " |";
-    os << "\n|---|";
-    for (std::size_t i = 0; i < vs.size(); ++i) os << "---|";
-    os << "\n";
-    auto cell = [](const nlohmann::json& s) { return span_cell(s, "–"); };
-    for (int s = 1; s <= 10; ++s) {
-        const std::string key = "S" + std::to_string(s);
-        os << "| " << key << " |";
-        for (const auto& v : vs)
-            os << ' ' << (v["stages"].contains(key) ? cell(v["stages"][key]) : "–") << " |";
-        os << "\n";
-    }
-    os << "| frame latency (written to mask in DDR) |";
-    for (const auto& v : vs) os << ' ' << cell(v["frame_latency"]) << " |";
-    os << "\n| processing (S1 start to mask in DDR) |";
-    for (const auto& v : vs) os << ' ' << cell(v["processing_latency"]) << " |";
-    os << "\n| achieved fps |";
-    for (const auto& v : vs) os << ' ' << fmt("%.2f", v["achieved_fps"].get<double>()) << " |";
-    os << "\n| steady-state fps (median mask-to-mask interval) |";
-    for (const auto& v : vs) os << ' ' << fmt("%.2f", v.value("steady_state_fps", 0.0)) << " |";
-    os << "\n| dropped frames |";
-    for (const auto& v : vs)
-        os << ' ' << v.value("dropped_frames", nlohmann::json::array()).size() << " |";
-    os << "\n| outcome |";
-    for (const auto& v : vs) os << ' ' << v.value("outcome", std::string("-")) << " |";
-    os << "\n| deadline misses |";
-    for (const auto& v : vs)
-        os << ' ' << v["deadline_misses"].get<int>() << " / " << v["frames"].get<int>() << " |";
-    os << "\n";
-    return os.str();
 }
 
 } // namespace lnt::testbench

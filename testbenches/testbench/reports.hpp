@@ -1,8 +1,10 @@
 // Reports of a variant run, computed from what the units logged: stages.csv (one row per unit
 // and, where a stage ran on several units, one `all` row spanning them), frames.csv,
-// components.csv, and the cross-variant summary (summary.md, summary.json, terminal table).
+// components.csv, and each variant's object in summary.json (its text, summary.md and the
+// terminal table, is report/summary's).
 #pragma once
 
+#include "report/summary.hpp"
 #include "testbench/testbench.hpp"
 
 #include <nlohmann/json.hpp>
@@ -19,11 +21,18 @@ std::string stages_csv(const variant_run& run);
 std::string frames_csv(const variant_run& run);
 std::string components_csv(const variant_run& run);
 
-// Per stage (its `all` span, or its only unit's): mean/min/max cycles and µs; frame latency;
-// achieved fps; deadline misses.
+// A single run's summary.json `variants` list, an object per run: per stage (its `all` span,
+// or its only unit's) mean/min/max cycles and µs; frame latency; processing time; achieved
+// and steady-state fps; deadline misses; dropped frames; the outcome against golden (the
+// first difference and how many frames differ) and the faults.
 nlohmann::json summary_json(const std::vector<variant_run>& runs);
-// The side-by-side table: a row per stage, mean µs per variant (min-max in brackets).
-std::string summary_table(const nlohmann::json& summary);
-std::string summary_markdown(const nlohmann::json& summary);
+// The side-by-side terminal table and summary.md, whichever form the summary has
+// (report/summary.hpp; lnt_report, which whoever calls these links).
+inline std::string summary_table(const nlohmann::json& summary) {
+    return report::summary_table(summary);
+}
+inline std::string summary_markdown(const nlohmann::json& summary) {
+    return report::summary_markdown(summary);
+}
 
 } // namespace lnt::testbench
