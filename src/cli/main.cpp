@@ -1,10 +1,12 @@
 // lnt-sim: the command line. Users' scripts rely on this contract (README, "Command line").
+#include "cli/children.hpp"
 #include "config/params.hpp"
 #include "lnt/float_ref.hpp"
 #include "lnt/golden.hpp"
 #include "models/common/trace.hpp"
 #include "report/compare.hpp"
 #include "report/report.hpp"
+#include "report/summary.hpp"
 #include "streams/streams.hpp"
 #include "testbench/reports.hpp"
 #include "testbench/testbench.hpp"
@@ -16,10 +18,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
+#include <sstream>
 #include <string>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -32,7 +38,7 @@ using namespace lnt;
 const char* usage_text = R"(usage:
   lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
                 [--overlay] [--trace] [--truth DIR] [--roi-valid FILE] [--inject FAULT]...
-                [--config FILE] [--set KEY=VALUE]... --out DIR
+                [--config FILE] [--set KEY=VALUE]... [-j N] --out DIR
   lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
@@ -46,6 +52,9 @@ SRC: a directory of images (sorted by name), a video file, an image, or syntheti
 FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N or mailbox:NAME@N
 (lnt-sim map names the memories and mailboxes). Exit codes of run: 0 every output identical
 to golden, 3 an output differs, 4 a unit detected an error or the run hung.
+--variant all: golden runs in this process, each simulated variant in a process of its own,
+N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
+3 over 0); any variant's error fails the run, naming it, and leaves no output.
 OLD, NEW: run directories (their summary.json) or summary.json files.
 )";
 
@@ -63,6 +72,8 @@ struct usage_error : std::runtime_error {
 };
 
 struct options {
+    std::string argv0;
+    std::string command_line; // as typed, for the summary
     std::string command;
     std::string variant = "golden";
     std::string input = "synthetic";
@@ -75,7 +86,25 @@ struct options {
     bool trace = false;
     double tolerance = 0;
     std::vector<testbench::fault_spec> faults;
+    int jobs = 0; // -j: children at once with --variant all; 0: the number of CPUs
+    // Every argument but --variant, --out and -j (and their values): what a child process of
+    // --variant all is given, with its own --variant and --out.
+    std::vector<std::string> forward;
+    // --child-of-all (internal): this process runs one variant of a --variant all run. Keys
+    // and fault targets under another registered variant's name are that variant's process's
+    // to check and use; this one takes them and leaves them alone.
+    bool child_of_all = false;
 };
+
+// Shell-quotes what needs it, for the command line in the summary.
+std::string quoted(const std::string& a) {
+    if (!a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                          "0123456789_-+=.,:/@%") == std::string::npos)
+        return a;
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
 
 const std::vector<std::string>& known_variants() {
     static const std::vector<std::string> v = [] {
@@ -89,6 +118,8 @@ const std::vector<std::string>& known_variants() {
 options parse(int argc, char** argv) {
     if (argc < 2) throw usage_error("no command given");
     options o;
+    o.argv0 = argv[0];
+    for (int i = 0; i < argc; ++i) o.command_line += (i ? " " : "") + quoted(argv[i]);
     o.command = argv[1];
     if (o.command == "help" || o.command == "--help" || o.command == "-h") {
         if (argc > 2) throw usage_error("help takes no arguments");
@@ -104,6 +135,8 @@ options parse(int argc, char** argv) {
     const bool streams = o.command == "run" || o.command == "bench";
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
+        const int first = i;
+        bool pass_on = true; // to a child process
         if (o.command == "compare" && a == "--tolerance") {
             const std::string v = value(i);
             char* end = nullptr;
@@ -116,9 +149,21 @@ options parse(int argc, char** argv) {
             o.config_file = value(i);
         else if (o.command != "compare" && a == "--set")
             o.sets.push_back(value(i));
-        else if (o.command != "compare" && a == "--variant")
+        else if (o.command != "compare" && a == "--variant") {
             o.variant = value(i);
-        else if (streams && a == "--input")
+            pass_on = false;
+        } else if ((o.command == "run" || o.command == "params") && a == "--child-of-all") {
+            o.child_of_all = true;
+            pass_on = false;
+        } else if (o.command == "run" && a == "-j") {
+            const std::string v = value(i);
+            char* end = nullptr;
+            const long n = std::strtol(v.c_str(), &end, 10);
+            if (*end || end == v.c_str() || n < 1 || n > 1024)
+                throw usage_error("-j '" + v + "': expected a number of processes >= 1");
+            o.jobs = int(n);
+            pass_on = false;
+        } else if (streams && a == "--input")
             o.input = value(i);
         else if (streams && a == "--frames") {
             const std::string v = value(i);
@@ -137,9 +182,10 @@ options parse(int argc, char** argv) {
             o.trace = true;
         else if (o.command == "run" && a == "--truth")
             o.stream.truth_dir = value(i);
-        else if (o.command == "run" && a == "--out")
+        else if (o.command == "run" && a == "--out") {
             o.out = value(i);
-        else if (o.command == "run" && a == "--inject") {
+            pass_on = false;
+        } else if (o.command == "run" && a == "--inject") {
             try {
                 o.faults.push_back(testbench::parse_fault(value(i)));
             } catch (const config::error& e) {
@@ -147,6 +193,8 @@ options parse(int argc, char** argv) {
             }
         } else
             throw usage_error("unknown option '" + a + "' for '" + o.command + "'");
+        if (pass_on)
+            for (int k = first; k <= i; ++k) o.forward.push_back(argv[k]);
     }
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
     if (o.trace && o.variant == "golden")
@@ -156,6 +204,8 @@ options parse(int argc, char** argv) {
         throw usage_error("--inject plants faults in a simulated variant: use --variant");
     if (o.command == "map" && o.variant == "golden")
         throw usage_error("map lists a simulated variant's address map: use --variant");
+    if (o.child_of_all && (o.variant == "golden" || o.variant == "all"))
+        throw usage_error("--child-of-all runs one simulated variant of a --variant all run");
     if (o.command == "compare" && o.positional.size() != 2)
         throw usage_error("compare needs two runs: OLD NEW");
     const auto& names = known_variants();
@@ -177,11 +227,51 @@ std::vector<std::string> simulated(const options& o) {
     return {o.variant};
 }
 
+// The registered variant a parameter key or fault target is under ("v1.pu0.pipeline": v1);
+// empty for the others (lnt.*, sim.*, a CDMA fault's empty target).
+std::string owning_variant(const std::string& key) {
+    const std::string first = key.substr(0, key.find('.'));
+    const auto& sims = testbench::simulated_variants();
+    return std::find(sims.begin(), sims.end(), first) != sims.end() ? first : "";
+}
+
+// In a child of --variant all: a key or target another variant's process checks and uses.
+bool foreign(const options& o, const std::string& key) {
+    const std::string v = owning_variant(key);
+    return o.child_of_all && !v.empty() && v != o.variant;
+}
+
+// The keys the config file and --set give, read as config::registry reads them (after it has,
+// so a malformed line has already been its error).
+std::vector<std::string> given_keys(const options& o) {
+    auto trim = [](std::string t) {
+        const auto b = t.find_first_not_of(" \t\r"), e = t.find_last_not_of(" \t\r");
+        return b == std::string::npos ? std::string() : t.substr(b, e - b + 1);
+    };
+    std::vector<std::string> keys;
+    if (!o.config_file.empty()) {
+        std::ifstream in(o.config_file);
+        for (std::string line; std::getline(in, line);) {
+            line = line.substr(0, line.find('#'));
+            if (line.find('=') != std::string::npos)
+                keys.push_back(trim(line.substr(0, line.find('='))));
+        }
+    }
+    for (const std::string& s : o.sets) keys.push_back(trim(s.substr(0, s.find('='))));
+    return keys;
+}
+
 // Parameters from the config file and --set; the algorithm's are read (and checked) here, the
 // variant's when its platform is elaborated. Unused keys are checked then, or here for golden.
+// A child of --variant all declares another variant's keys as taken (strings it does not
+// read), so that they are not unused here; their own variant's process checks them.
 lnt_params load_params(const options& o, config::registry& reg) {
     if (!o.config_file.empty()) reg.load_file(o.config_file);
     for (const std::string& s : o.sets) reg.set_override(s);
+    for (const std::string& key : given_keys(o))
+        if (foreign(o, key) && reg.has_value(key))
+            reg.get_string(key, "", {},
+                           "checked and used by " + owning_variant(key) + "'s own process");
     const lnt_params p = read_params(config::scope(reg, "lnt"));
     if (simulated(o).empty()) reg.check_all_used();
     return p;
@@ -217,6 +307,12 @@ class progress_line {
         if (!tty_) return;
         shown_ = true;
         std::fprintf(stderr, "\r  %s: frame %d", what_.c_str(), done);
+    }
+    // Any other state, in place of the last.
+    void show(const std::string& text) {
+        if (!tty_) return;
+        shown_ = true;
+        std::fprintf(stderr, "\r\033[K  %s", text.c_str());
     }
 
   private:
@@ -303,6 +399,17 @@ class quality_log {
     }
 
     void print_summary() const {
+        const nlohmann::json j = to_json();
+        std::printf("  quality: integer and float masks differ on %.3f%% of pixels (mean)\n",
+                    100.0 * j["float_diff_mean"].get<double>());
+        if (j["iou_frames"].get<int>())
+            std::printf("  IoU vs ground truth (%d frames): integer %.4f, float %.4f\n",
+                        j["iou_frames"].get<int>(), j["iou_mean"].get<double>(),
+                        j["iou_float_mean"].get<double>());
+    }
+
+    // summary.json's `golden`: the frames and the means over them.
+    nlohmann::json to_json() const {
         double diff = 0, iou = 0, iou_float = 0;
         int with_truth = 0;
         for (const frame_line& l : lines_) {
@@ -310,11 +417,13 @@ class quality_log {
             if (l.quality.iou)
                 iou += *l.quality.iou, iou_float += *l.quality.iou_float, ++with_truth;
         }
-        std::printf("  quality: integer and float masks differ on %.3f%% of pixels (mean)\n",
-                    100.0 * diff / double(std::max<std::size_t>(lines_.size(), 1)));
+        nlohmann::json j = {
+            {"frames", lines_.size()},
+            {"float_diff_mean", diff / double(std::max<std::size_t>(lines_.size(), 1))},
+            {"iou_frames", with_truth}};
         if (with_truth)
-            std::printf("  IoU vs ground truth (%d frames): integer %.4f, float %.4f\n", with_truth,
-                        iou / with_truth, iou_float / with_truth);
+            j["iou_mean"] = iou / with_truth, j["iou_float_mean"] = iou_float / with_truth;
+        return j;
     }
 
   private:
@@ -342,48 +451,129 @@ nlohmann::json variant_record(const testbench::variant_frame& v) {
             {"latency_cycles", t.mask_cycle - t.written_cycle}};
 }
 
-// The stream is read once. With a variant, golden runs inside the variant's pass: the
-// testbench's golden results, on exactly the frames the variant processed (the camera may drop
-// some), are what DIR/golden and the table show, so golden/ and the variant's outputs are the
-// two sides of the same comparison and golden is not computed twice. Each frame's outputs are
-// written when it completes; only its table line and the variant's stage records stay.
-int run(const options& o) {
+// What a run wrote in a variant's directory, for the output lines.
+std::string variant_files(const options& o) {
+    return std::string("masks/, frames.jsonl, stages.csv, frames.csv, components.csv") +
+           (o.overlay ? ", overlay/" : "") + (o.trace ? ", trace.json" : "");
+}
+
+// summary.json's `run`: what was run. `parameters` are what the user set (not what a variant
+// derives), as the registry has them and as `more` (the children's) adds.
+nlohmann::json run_description(const options& o, const config::registry& reg,
+                               const streams::frame_stream& stream, uint64_t frames_in,
+                               const nlohmann::json& more = nlohmann::json::object()) {
+    nlohmann::json params = more;
+    for (const config::param_info& i : reg.declared())
+        if (i.origin == "--set" ||
+            (!o.config_file.empty() && i.origin.rfind(o.config_file + ":", 0) == 0))
+            params[i.key] = i.value_text;
+    nlohmann::json variants = nlohmann::json::array();
+    if (o.variant == "golden" || o.variant == "all") variants.push_back("golden");
+    for (const std::string& v : simulated(o)) variants.push_back(v);
+    return {{"command", o.command_line}, {"input", stream.description()}, {"frames", frames_in},
+            {"variant", o.variant},      {"variants", variants},          {"parameters", params}};
+}
+
+// The end of every run: the frame table, what was run, the summary files and table, the
+// outputs and each variant's checks against golden (`variant_stderr`: what goes to stderr
+// after a variant's lines). Returns the exit code: the worst variant's (0, 3, 4).
+int finish_run(const options& o, const nlohmann::json& summary, const quality_log& quality,
+               double golden_s, const std::string& processes,
+               const std::map<std::string, std::string>& variant_stderr) {
+    const std::vector<const nlohmann::json*> vs = report::summary_variants(summary);
+    quality.print_table();
+    std::string dropped;
+    for (const nlohmann::json* v : vs) {
+        const std::size_t n = v->value("dropped_frames", nlohmann::json::array()).size();
+        if (n)
+            dropped += ", " + std::to_string(n) + " dropped by " +
+                       (o.variant == "all" ? v->at("variant").get<std::string>() + "'s camera"
+                                           : std::string("the camera"));
+    }
+    const nlohmann::json& run = summary["run"];
+    const uint64_t frames_in = run["frames"].get<uint64_t>();
+    std::printf("lnt-sim run: %s, %llu frame%s of %s%s; golden model %.2f s%s\n", o.variant.c_str(),
+                static_cast<unsigned long long>(frames_in), frames_in == 1 ? "" : "s",
+                run["input"].get<std::string>().c_str(), dropped.c_str(), golden_s,
+                processes.c_str());
+    quality.print_summary();
+    report::write_text_atomic(o.out + "/summary.json", summary.dump(1) + "\n");
+    report::write_text_atomic(o.out + "/summary.md", report::summary_markdown(summary));
+    if (!vs.empty()) std::printf("\n%s", report::summary_table(summary).c_str());
+    if (o.variant == "golden" || o.variant == "all")
+        std::printf("  output: %s/golden (masks/, frames.jsonl%s)\n", o.out.c_str(),
+                    o.overlay ? ", overlay/" : "");
+    std::printf("  output: %s/summary.md, summary.json\n", o.out.c_str());
+    for (const nlohmann::json* v : vs)
+        std::printf("  output: %s/%s (%s)\n", o.out.c_str(),
+                    v->at("variant").get<std::string>().c_str(), variant_files(o).c_str());
+    int code = 0;
+    for (const nlohmann::json* v : vs) {
+        for (const std::string& f : report::fault_lines(*v, o.variant == "all" && vs.size() > 1))
+            std::printf("  %s\n", f.c_str());
+        std::printf("  %s\n", report::check_line(*v).c_str());
+        std::fflush(stdout);
+        const auto err = variant_stderr.find(v->at("variant").get<std::string>());
+        if (err != variant_stderr.end()) std::fputs(err->second.c_str(), stderr);
+        code = std::max(code, report::outcome_exit_code(*v));
+    }
+    return code;
+}
+
+// Golden on every frame of the stream: `add` takes each result; `between` runs after each
+// frame (the children of --variant all are looked after there).
+void run_golden(const lnt_params& p, streams::frame_stream& stream, uint64_t& frames_in,
+                double& golden_s,
+                const std::function<void(int, const frame_result&, const streams::frame&)>& add,
+                const std::function<void()>& between) {
+    progress_line progress("golden");
+    golden_model model(p);
+    for (streams::frame f; stream.next(f);) {
+        ++frames_in;
+        const auto start = std::chrono::steady_clock::now();
+        const frame_result g = model.process(f.image, f.roi_valid);
+        golden_s += seconds_since(start);
+        add(f.index, g, f);
+        progress(int(frames_in));
+        if (between) between();
+    }
+}
+
+// Golden's result `g` for frame `index` of the stream, the input `f`: scored by `quality`,
+// written to `out` when there is one.
+auto golden_writer(quality_log& quality, double& golden_s, std::optional<frame_outputs>& out) {
+    return [&](int index, const frame_result& g, const streams::frame& f) {
+        const auto start = std::chrono::steady_clock::now();
+        const report::frame_quality q = quality.add(index, g, f);
+        golden_s += seconds_since(start);
+        if (!out) return;
+        nlohmann::json record = report::frame_record(g, f.source, q);
+        record["frame"] = index; // golden counts the frames it saw: the stream's index names it
+        out->add(index, record, g.mask, g.horizon, f.image);
+    };
+}
+
+// One process, golden or one simulated variant. With a variant, golden runs inside the
+// variant's pass: the testbench's golden results, on exactly the frames the variant processed
+// (the camera may drop some), are what the table shows, so golden is not computed twice. The
+// stream is read once; each frame's outputs are written when it completes; only its table line
+// and the variant's stage records stay.
+int run_one(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
     const std::unique_ptr<streams::frame_stream> stream = open_input(o, p);
     const std::vector<std::string> sims = simulated(o);
-    if (sims.size() > 1)
-        throw std::runtime_error("one SystemC variant per run for now (" +
-                                 std::to_string(sims.size()) + " requested)");
     quality_log quality(p);
     double golden_s = 0; // the golden model and the float reference
     uint64_t frames_in = 0;
     std::optional<frame_outputs> golden_out;
-    if (o.variant == "golden" || o.variant == "all") golden_out.emplace(o, "golden");
-    // Golden's result `g` for frame `index` of the stream, the input `f`.
-    auto add_golden = [&](int index, const frame_result& g, const streams::frame& f) {
-        const auto start = std::chrono::steady_clock::now();
-        const report::frame_quality q = quality.add(index, g, f);
-        golden_s += seconds_since(start);
-        if (!golden_out) return;
-        nlohmann::json record = report::frame_record(g, f.source, q);
-        record["frame"] = index; // golden counts the frames it saw: the stream's index names it
-        golden_out->add(index, record, g.mask, g.horizon, f.image);
-    };
+    if (o.variant == "golden") golden_out.emplace(o, "golden");
+    const auto add_golden = golden_writer(quality, golden_s, golden_out);
 
     std::vector<testbench::variant_run> runs;
     std::optional<frame_outputs> variant_out;
     if (sims.empty()) {
-        progress_line progress("golden");
-        golden_model model(p);
-        for (streams::frame f; stream->next(f);) {
-            ++frames_in;
-            const auto start = std::chrono::steady_clock::now();
-            const frame_result g = model.process(f.image, f.roi_valid);
-            golden_s += seconds_since(start);
-            add_golden(f.index, g, f);
-            progress(int(frames_in));
-        }
+        run_golden(p, *stream, frames_in, golden_s, add_golden, {});
     } else {
         const std::string& v = sims.front();
         variant_out.emplace(o, v);
@@ -406,7 +596,8 @@ int run(const options& o) {
         testbench::run_options ro;
         ro.trace = o.trace;
         ro.progress = std::ref(progress);
-        ro.faults = o.faults;
+        for (const testbench::fault_spec& f : o.faults)
+            if (!foreign(o, f.target)) ro.faults.push_back(f); // another variant's memory
         ro.keep_frames = false;
         ro.on_frame = [&](const testbench::variant_frame& vf, const frame_result& g) {
             guarded([&] {
@@ -453,65 +644,130 @@ int run(const options& o) {
     if (golden_out) golden_out->commit();
     if (variant_out) variant_out->commit();
 
-    quality.print_table();
-    std::string dropped;
-    for (const auto& r : runs)
-        if (!r.dropped.empty())
-            dropped = ", " + std::to_string(r.dropped.size()) + " dropped by the camera";
-    std::printf("lnt-sim run: %s, %llu frame%s of %s%s; golden model %.2f s\n", o.variant.c_str(),
-                static_cast<unsigned long long>(frames_in), frames_in == 1 ? "" : "s",
-                stream->description().c_str(), dropped.c_str(), golden_s);
-    quality.print_summary();
     // The summary always describes this run (a golden-only run has no timed variant), so an
     // older variant's summary never outlives the run that replaced the output.
     nlohmann::json summary = testbench::summary_json(runs);
-    nlohmann::json params = nlohmann::json::object();
-    for (const config::param_info& i : reg.declared()) // what the user set, not what V1 derives
-        if (i.origin == "--set" ||
-            (!o.config_file.empty() && i.origin.rfind(o.config_file + ":", 0) == 0))
-            params[i.key] = i.value_text;
-    summary["run"] = {{"input", stream->description()},
-                      {"frames", frames_in},
-                      {"variant", o.variant},
-                      {"parameters", params}};
-    report::write_text_atomic(o.out + "/summary.json", summary.dump(1) + "\n");
-    report::write_text_atomic(o.out + "/summary.md", testbench::summary_markdown(summary));
-    if (!runs.empty()) std::printf("\n%s", testbench::summary_table(summary).c_str());
-    if (o.variant == "golden" || o.variant == "all")
-        std::printf("  output: %s/golden (masks/, frames.jsonl%s)\n", o.out.c_str(),
-                    o.overlay ? ", overlay/" : "");
-    std::printf("  output: %s/summary.md, summary.json\n", o.out.c_str());
+    summary["run"] = run_description(o, reg, *stream, frames_in);
+    summary["golden"] = quality.to_json();
+    std::map<std::string, std::string> mismatches;
     for (const auto& r : runs)
-        std::printf(
-            "  output: %s/%s (masks/, frames.jsonl, stages.csv, frames.csv, components.csv%s%s)\n",
-            o.out.c_str(), r.variant.c_str(), o.overlay ? ", overlay/" : "",
-            o.trace ? ", trace.json" : "");
-    int code = 0;
-    for (const auto& r : runs) {
-        for (const testbench::fault_record& f : r.faults)
-            std::printf("  fault %s: %s\n", f.spec.c_str(),
-                        f.fired ? (f.what + " at cycle " + std::to_string(f.cycle)).c_str()
-                                : "never fired (its trigger did not come)");
-        if (r.outcome == "detected") {
-            std::printf("  %s: detected: %s\n", r.variant.c_str(), r.detection.c_str());
-            code = 4;
-            continue;
-        }
-        if (r.mismatches.empty()) {
-            std::printf("  %s: %severything the units moved and produced is identical to golden "
-                        "on every frame\n",
-                        r.variant.c_str(), r.faults.empty() ? "" : "masked: ");
-            continue;
-        }
-        std::printf("  %s: %s: %zu frame%s differ from golden, first at %s\n", r.variant.c_str(),
-                    r.faults.empty() ? "differs" : "sdc", r.mismatches.size(),
-                    r.mismatches.size() == 1 ? "" : "s", r.mismatches.front().c_str());
         for (const std::string& m : r.mismatches)
-            std::fprintf(stderr, "lnt-sim: %s differs from golden at %s\n", r.variant.c_str(),
-                         m.c_str());
-        code = std::max(code, 3);
+            mismatches[r.variant] +=
+                "lnt-sim: " + r.variant + " differs from golden at " + m + "\n";
+    return finish_run(o, summary, quality, golden_s, "", mismatches);
+}
+
+std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::vector<std::string> lines(const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+}
+
+// --variant all. SystemC elaborates once per process: golden runs here, each simulated
+// variant in a child process (this binary, `run --variant V` with the same input, options,
+// config and --set, `--out` in a staging directory), at most `jobs` at once; golden runs while
+// they do. Each child reads the stream itself and writes its variant's outputs as a
+// single-variant run does. At the end DIR/golden and each DIR/V are moved into place and one
+// summary merges them. Any error, here or in a child, leaves DIR as it was.
+int run_all(const options& o) {
+    config::registry reg;
+    const lnt_params p = load_params(o, reg);
+    const std::unique_ptr<streams::frame_stream> stream = open_input(o, p);
+    const std::vector<std::string>& sims = testbench::simulated_variants();
+    // The children's output directories, never committed: removed whatever happens. Made
+    // first, so that it removes the output directory last if this run created it.
+    report::staged_dir work(o.out, "all");
+    std::optional<frame_outputs> golden_out;
+    golden_out.emplace(o, "golden");
+    const int jobs = o.jobs ? o.jobs : cli::available_cpus();
+    std::vector<cli::child_spec> specs;
+    for (const std::string& v : sims) {
+        cli::child_spec c{v, {o.argv0, "run"}, work.path(v + ".stdout"), work.path(v + ".stderr")};
+        c.argv.insert(c.argv.end(), o.forward.begin(), o.forward.end());
+        for (const char* a : {"--variant", v.c_str(), "--out"}) c.argv.push_back(a);
+        c.argv.push_back(work.path(v));
+        c.argv.push_back("--child-of-all");
+        specs.push_back(std::move(c));
     }
-    return code;
+    // Declared after `work` and `golden_out`: an error kills and reaps the children before
+    // their directories are removed.
+    cli::child_pool children(std::move(specs), jobs, {0, 3, 4});
+    children.poll(); // the first `jobs` start
+
+    quality_log quality(p);
+    double golden_s = 0;
+    uint64_t frames_in = 0;
+    run_golden(p, *stream, frames_in, golden_s, golden_writer(quality, golden_s, golden_out),
+               [&] { children.poll(); });
+    {
+        progress_line waiting("");
+        auto show = [&] {
+            const std::vector<std::string> r = children.running();
+            if (!r.empty()) waiting.show("waiting for " + joined(r));
+        };
+        show();
+        children.wait(show);
+    }
+
+    // Each child's summary: its variant's object, the parameters it used, what it said on
+    // stderr (the frames that differ from golden).
+    std::vector<nlohmann::json> objects;
+    nlohmann::json params = nlohmann::json::object();
+    std::map<std::string, std::string> child_stderr;
+    for (std::size_t i = 0; i < sims.size(); ++i) {
+        const std::string& v = sims[i];
+        const std::string file = work.path(v + "/summary.json");
+        nlohmann::json s;
+        try {
+            s = nlohmann::json::parse(read_text(file));
+        } catch (const std::exception& e) {
+            throw std::runtime_error(v + "'s process left no readable summary (" + file + ": " +
+                                     e.what() + ")");
+        }
+        const std::vector<const nlohmann::json*> vs = report::summary_variants(s);
+        if (vs.size() != 1 || vs[0]->value("variant", std::string()) != v)
+            throw std::runtime_error(file + ": not the summary of " + v + " alone");
+        if (s["run"]["frames"] != frames_in)
+            throw std::runtime_error(v + "'s process read " + s["run"]["frames"].dump() +
+                                     " frames of the input, this one " + std::to_string(frames_in));
+        objects.push_back(*vs[0]);
+        for (const auto& [k, val] : s["run"]["parameters"].items())
+            if (owning_variant(k).empty() || owning_variant(k) == v) params[k] = val;
+        child_stderr[v] = read_text(children.specs()[i].stderr_path);
+    }
+    golden_out->commit();
+    for (const std::string& v : sims)
+        report::move_into_place(work.path(v + "/" + v), o.out + "/" + v);
+
+    nlohmann::json summary = {{"variants", report::merge_variants(objects)}};
+    summary["run"] = run_description(o, reg, *stream, frames_in, params);
+    summary["golden"] = quality.to_json();
+    std::string processes;
+    if (!sims.empty())
+        processes =
+            "; " + joined(sims) +
+            (sims.size() == 1
+                 ? " in its own process"
+                 : " each in its own process, " +
+                       std::to_string(std::min<std::size_t>(std::size_t(jobs), sims.size())) +
+                       " at a time");
+    return finish_run(o, summary, quality, golden_s, processes, child_stderr);
+}
+
+int run(const options& o) {
+    return o.variant == "all" ? run_all(o) : run_one(o);
 }
 
 // Peak resident memory of this process, in MB.
@@ -573,11 +829,60 @@ int bench(const options& o) {
     return 0;
 }
 
+// A directory of its own under the system's temporary directory, removed with everything in
+// it when destroyed.
+class scratch_dir {
+  public:
+    scratch_dir() {
+        std::string t = (std::filesystem::temp_directory_path() / "lnt-sim-XXXXXX").string();
+        if (!mkdtemp(t.data())) throw std::runtime_error(t + ": cannot create");
+        path_ = t;
+    }
+    ~scratch_dir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path_, ec);
+    }
+    scratch_dir(const scratch_dir&) = delete;
+    scratch_dir& operator=(const scratch_dir&) = delete;
+    std::string path(const std::string& name) const { return path_ + "/" + name; }
+
+  private:
+    std::string path_;
+};
+
+// Each simulated variant is elaborated to declare its parameters; with --variant all, each in
+// a process of its own (SystemC elaborates once per process), and their lists merged: this
+// process's (the algorithm's), then each variant's lines not listed yet.
 int params(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
-    for (const std::string& v : simulated(o)) testbench::declare_parameters(v, reg, p);
-    std::fputs(reg.describe().c_str(), stdout);
+    const std::vector<std::string> sims = simulated(o);
+    if (o.variant != "all" || sims.empty()) {
+        for (const std::string& v : sims) testbench::declare_parameters(v, reg, p);
+        std::fputs(reg.describe().c_str(), stdout);
+        return 0;
+    }
+    const scratch_dir tmp;
+    std::vector<cli::child_spec> specs;
+    for (const std::string& v : sims) {
+        cli::child_spec c{v, {o.argv0, "params"}, tmp.path(v + ".stdout"), tmp.path(v + ".stderr")};
+        c.argv.insert(c.argv.end(), o.forward.begin(), o.forward.end());
+        for (const char* a : {"--variant", v.c_str(), "--child-of-all"}) c.argv.push_back(a);
+        specs.push_back(std::move(c));
+    }
+    cli::child_pool children(std::move(specs), cli::available_cpus(), {0});
+    children.wait();
+    std::string out = reg.describe();
+    std::set<std::string> listed;
+    for (const std::string& line : lines(out)) listed.insert(line);
+    for (std::size_t i = 0; i < sims.size(); ++i)
+        for (const std::string& line : lines(read_text(children.specs()[i].stdout_path))) {
+            const std::string key = line.substr(0, line.find(" = "));
+            const std::string owner = owning_variant(key);
+            if (!owner.empty() && owner != sims[i]) continue; // another's, only taken there
+            if (listed.insert(line).second) out += line + "\n";
+        }
+    std::fputs(out.c_str(), stdout);
     return 0;
 }
 

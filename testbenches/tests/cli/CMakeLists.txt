@@ -1,5 +1,6 @@
-# Runs the real lnt-sim binary, so the test depends on it and is told where it is.
+# Runs the real lnt-sim binary, so the test depends on it and is told where it is; lnt_report
+# for the summary's side-by-side table with a made-up second variant.
 lnt_add_gtest(cli LABEL cli SOURCES test_cli.cpp
-    LIBS lnt_opencv nlohmann_json::nlohmann_json)
+    LIBS lnt_report lnt_opencv nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE LNT_SIM_BINARY="$<TARGET_FILE:lnt-sim>")
 add_dependencies(test_cli lnt-sim)

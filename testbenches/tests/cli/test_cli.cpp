@@ -1,6 +1,7 @@
 // The lnt-sim command line, run as users run it: the real binary, its exit code, stdout and
 // stderr, and the files it leaves behind. Errors must be one line on stderr starting with
 // "lnt-sim:", naming the input; usage errors exit 2 and print the usage after that line.
+#include "report/summary.hpp"
 #include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -101,7 +102,7 @@ const std::string& usage_text() {
     static const std::string text = R"(usage:
   lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
                 [--overlay] [--trace] [--truth DIR] [--roi-valid FILE] [--inject FAULT]...
-                [--config FILE] [--set KEY=VALUE]... --out DIR
+                [--config FILE] [--set KEY=VALUE]... [-j N] --out DIR
   lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
@@ -115,6 +116,9 @@ SRC: a directory of images (sorted by name), a video file, an image, or syntheti
 FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N or mailbox:NAME@N
 (lnt-sim map names the memories and mailboxes). Exit codes of run: 0 every output identical
 to golden, 3 an output differs, 4 a unit detected an error or the run hung.
+--variant all: golden runs in this process, each simulated variant in a process of its own,
+N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
+3 over 0); any variant's error fails the run, naming it, and leaves no output.
 OLD, NEW: run directories (their summary.json) or summary.json files.
 Variants:
   v1: MicroBlaze PUs, AXI crossbar, CDMA and mailboxes; every stage in software
@@ -528,42 +532,53 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
 
 TEST(Variants, DropPolicyWritesOnlyTheProcessedFrames) {
     // V1 takes about 0.75 s a frame, the camera 15 fps into 3 buffers: it drops most frames.
-    // Which ones is derived in v1_camera_ring; here, that every output agrees on them.
+    // Which ones is derived in v1_camera_ring; here, that every output agrees on them. V1 runs
+    // in its own process under --variant all; golden, in this one, processes the whole stream.
     temp_dir d;
     const result r = lnt_sim({"run", "--variant", "all", "--frames", "12", "--set",
                               "v1.camera.policy=drop", "--out", d.str()});
     ASSERT_EQ(r.code, 0) << describe(r);
     const nlohmann::json summary = nlohmann::json::parse(read_file(d / "summary.json"));
     EXPECT_EQ(summary["run"]["frames"], 12) << "the stream's frames";
-    const nlohmann::json& v1 = summary["variants"][0];
+    const nlohmann::json& v1 = summary["variants"]["v1"];
     const std::vector<int> dropped = v1["dropped_frames"].get<std::vector<int>>();
     ASSERT_FALSE(dropped.empty()) << describe(r);
     const std::set<int> drop(dropped.begin(), dropped.end());
     EXPECT_EQ(drop.size(), dropped.size()) << "a frame dropped twice";
     for (int n = 0; n < 3; ++n) EXPECT_EQ(drop.count(n), 0u) << "an empty ring takes frame " << n;
-    std::vector<int> processed;
-    std::vector<std::string> masks;
-    for (int n = 0; n < 12; ++n)
-        if (!drop.count(n)) {
-            processed.push_back(n);
-            char name[16];
-            std::snprintf(name, sizeof name, "%04d.png", n);
-            masks.push_back(name);
-        }
+    std::vector<int> processed, all_frames;
+    std::vector<std::string> masks, all_masks;
+    for (int n = 0; n < 12; ++n) {
+        char name[16];
+        std::snprintf(name, sizeof name, "%04d.png", n);
+        all_frames.push_back(n);
+        all_masks.push_back(name);
+        if (drop.count(n)) continue;
+        processed.push_back(n);
+        masks.push_back(name);
+    }
     EXPECT_EQ(v1["frames"], processed.size());
     EXPECT_TRUE(mentions_all(r.out, {"12 frames of synthetic:1, " + std::to_string(drop.size()) +
-                                     " dropped by the camera"}))
+                                     " dropped by v1's camera"}))
         << r.out;
-    // Golden processed exactly the frames V1 did: the same masks, byte for byte.
+    // V1's outputs hold the frames it processed, golden's every frame. LNT learns from frame
+    // to frame, so the masks are the same up to V1's first drop; V1's process checked every
+    // frame it processed against golden on exactly those frames.
     EXPECT_EQ(entries(d / "v1/masks"), masks);
-    EXPECT_EQ(entries(d / "golden/masks"), masks);
-    for (const std::string& m : masks)
-        EXPECT_EQ(read_file(d / ("v1/masks/" + m)), read_file(d / ("golden/masks/" + m))) << m;
-    for (const char* dir : {"v1", "golden"}) {
+    EXPECT_EQ(entries(d / "golden/masks"), all_masks);
+    for (int n = 0; n < *drop.begin(); ++n)
+        EXPECT_EQ(read_file(d / ("v1/masks/" + masks[std::size_t(n)])),
+                  read_file(d / ("golden/masks/" + masks[std::size_t(n)])))
+            << n;
+    EXPECT_TRUE(mentions_all(
+        r.out, {"v1: everything the units moved and produced is identical to golden on every "
+                "frame"}));
+    for (const auto& [dir, expected] :
+         {std::pair<std::string, std::vector<int>>{"v1", processed}, {"golden", all_frames}}) {
         std::vector<int> frames;
-        for (const nlohmann::json& j : read_jsonl(d / (std::string(dir) + "/frames.jsonl")))
+        for (const nlohmann::json& j : read_jsonl(d / (dir + "/frames.jsonl")))
             frames.push_back(j["frame"].get<int>());
-        EXPECT_EQ(frames, processed) << dir << "/frames.jsonl";
+        EXPECT_EQ(frames, expected) << dir << "/frames.jsonl";
     }
     // frames.csv: a row per stream frame, the dropped ones saying so.
     const std::vector<std::string> csv = lines_of(read_file(d / "v1/frames.csv"));
@@ -668,4 +683,303 @@ TEST(Faults, InjectClassifiesTheOutcomeAndExitsByIt) {
     EXPECT_TRUE(mentions_all(m.out, {"ddr                0x80000000", "mb_pu0_pu1.s0", "pu0_intc",
                                      "\n  v1.pu1.lmb\n", "\n  v1.mb_pu0_pu1\n"}))
         << m.out;
+}
+
+// --- run --variant all -------------------------------------------------------------------
+// Golden runs in lnt-sim's process, each simulated variant in a process of its own; the
+// outputs are merged. These tests take the variants from `lnt-sim help`, so they cover every
+// variant the build registers.
+
+namespace {
+
+// The simulated variants this build has, as `lnt-sim help` lists them.
+std::vector<std::string> registered_variants() {
+    const result r = lnt_sim({"help"});
+    std::vector<std::string> names;
+    bool listed = false;
+    for (const std::string& l : lines_of(r.out)) {
+        if (l == "Variants:")
+            listed = true;
+        else if (listed && l.rfind("  ", 0) == 0)
+            names.push_back(l.substr(2, l.find(':') - 2));
+    }
+    return names;
+}
+
+nlohmann::json read_json(const std::string& path) {
+    return nlohmann::json::parse(read_file(path));
+}
+
+std::string printed(const char* format, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, format, v);
+    return b;
+}
+
+// The line of `text` that starts with `start`, or "".
+std::string line_starting(const std::string& text, const std::string& start) {
+    for (const std::string& l : lines_of(text))
+        if (l.rfind(start, 0) == 0) return l;
+    return "";
+}
+
+// A variant's summary object without what differs between two identical runs.
+nlohmann::json timing_of(nlohmann::json v) {
+    v.erase("simulation_wall_s");
+    v.erase("speedup_vs_v1");
+    return v;
+}
+
+const std::vector<std::string> stage_names = {"S1", "S2", "S3", "S4", "S5",
+                                              "S6", "S7", "S8", "S9", "S10"};
+
+} // namespace
+
+TEST(VariantAll, EachVariantRunsInItsOwnProcessAndTheSummaryMergesThem) {
+    temp_dir d;
+    const std::vector<std::string> sims = registered_variants();
+    ASSERT_FALSE(sims.empty());
+    ASSERT_EQ(sims.front(), "v1");
+    // lnt.k is read here and in every child, v1.pu0.pipeline (its default) by V1's alone.
+    const std::vector<std::string> sets = {"--set", "lnt.k=4", "--set", "v1.pu0.pipeline=5"};
+    std::vector<std::string> args = {"run", "--variant", "all", "--frames", "2"};
+    args.insert(args.end(), sets.begin(), sets.end());
+    args.insert(args.end(), {"--out", d / "all"});
+    const result r = lnt_sim(args);
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "") << "stderr is not a terminal: no progress output";
+    std::vector<std::string> expected = {"golden", "summary.json", "summary.md"};
+    expected.insert(expected.end(), sims.begin(), sims.end());
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(entries(d / "all"), expected) << "no staging left behind";
+
+    // Golden is a golden-only run's; each variant's directory is what its single run writes.
+    ASSERT_EQ(lnt_sim({"run", "--frames", "2", "--set", "lnt.k=4", "--out", d / "golden"}).code, 0);
+    EXPECT_EQ(read_file(d / "all/golden/frames.jsonl"),
+              read_file(d / "golden/golden/frames.jsonl"));
+    EXPECT_EQ(entries(d / "all/golden/masks"), entries(d / "golden/golden/masks"));
+    const nlohmann::json s = read_json(d / "all/summary.json");
+    ASSERT_TRUE(s["variants"].is_object()) << s;
+    EXPECT_EQ(s["variants"].size(), sims.size());
+    for (const std::string& v : sims) {
+        SCOPED_TRACE(v);
+        std::vector<std::string> one = {"run", "--variant", v, "--frames", "2", "--set", "lnt.k=4"};
+        if (v == "v1") one.insert(one.end(), {"--set", "v1.pu0.pipeline=5"});
+        one.insert(one.end(), {"--out", d / ("one-" + v)});
+        const result single = lnt_sim(one);
+        ASSERT_EQ(single.code, 0) << describe(single);
+        const std::string a = d / ("all/" + v), b = d / ("one-" + v + "/" + v);
+        EXPECT_EQ(entries(a), entries(b));
+        for (const char* f : {"frames.jsonl", "stages.csv", "frames.csv"})
+            EXPECT_EQ(read_file(a + "/" + f), read_file(b + "/" + f)) << f;
+        EXPECT_EQ(entries(a + "/masks"), entries(b + "/masks"));
+        for (const std::string& m : entries(a + "/masks"))
+            EXPECT_EQ(read_file(a + "/masks/" + m), read_file(b + "/masks/" + m)) << m;
+        const nlohmann::json one_summary = read_json(d / ("one-" + v + "/summary.json"));
+        ASSERT_TRUE(one_summary["variants"].is_array()) << "a single run's summary keeps its list";
+        EXPECT_EQ(timing_of(s["variants"][v]), timing_of(one_summary["variants"][0]));
+        EXPECT_TRUE(mentions_all(r.out, {v + ": everything the units moved and produced is "
+                                             "identical to golden on every frame",
+                                         d / ("all/" + v) + " (masks/, frames.jsonl"}))
+            << r.out;
+    }
+
+    // What was run.
+    const nlohmann::json& run = s["run"];
+    EXPECT_EQ(run["variant"], "all");
+    std::vector<std::string> ran = {"golden"};
+    ran.insert(ran.end(), sims.begin(), sims.end());
+    EXPECT_EQ(run["variants"].get<std::vector<std::string>>(), ran);
+    EXPECT_EQ(run["input"], "synthetic:1");
+    EXPECT_EQ(run["frames"], 2);
+    EXPECT_EQ(run["parameters"], (nlohmann::json{{"lnt.k", "4"}, {"v1.pu0.pipeline", "5"}}));
+    EXPECT_TRUE(mentions_all(run["command"].get<std::string>(),
+                             {"run --variant all --frames 2 --set lnt.k=4", d / "all"}));
+    EXPECT_EQ(s["golden"]["frames"], 2);
+    const std::string md = read_file(d / "all/summary.md");
+    std::string variant_list = "golden";
+    for (const std::string& v : sims) variant_list += ", " + v;
+    EXPECT_TRUE(
+        mentions_all(md, {"## What was run", "- command: `", "--variant all",
+                          "- variants: " + variant_list, "- input: synthetic:1, 2 frames",
+                          "`lnt.k = 4`", "`v1.pu0.pipeline = 5`", "## Checks against golden"}))
+        << md;
+
+    // Side by side: per variant mean µs and cycles (min–max) in summary.md, mean cycles and µs
+    // in the terminal, and a speed-up against V1 for every other variant: V1's mean µs over
+    // the variant's, from the summary's own per-variant means.
+    const nlohmann::json& v1 = s["variants"]["v1"];
+    EXPECT_FALSE(v1.contains("speedup_vs_v1"));
+    std::string md_header = "| stage |", table_header = "stage";
+    for (const std::string& v : sims)
+        md_header += " " + v + " µs | " + v + " cycles |" + (v == "v1" ? "" : " " + v + " vs v1 |");
+    EXPECT_NE(md.find(md_header + "\n"), std::string::npos) << md;
+    for (const std::string& v : sims)
+        EXPECT_TRUE(mentions_all(r.out, {v + " cycles", v + " us: mean (min-max)"})) << r.out;
+    for (const std::string& stage : stage_names) {
+        SCOPED_TRACE(stage);
+        const std::string md_row = line_starting(md, "| " + stage + " |");
+        const std::string table_row = line_starting(r.out, stage + " ");
+        for (const std::string& v : sims) {
+            const nlohmann::json& st = s["variants"][v]["stages"][stage];
+            ASSERT_TRUE(st.is_object()) << v;
+            EXPECT_TRUE(
+                mentions_all(md_row, {printed("%.1f", st["mean_us"].get<double>()) + " (" +
+                                          printed("%.1f", st["min_us"].get<double>()) + "–",
+                                      printed("%.1f", st["mean_cycles"].get<double>()) + " (" +
+                                          std::to_string(st["min_cycles"].get<uint64_t>()) + "–" +
+                                          std::to_string(st["max_cycles"].get<uint64_t>()) + ")"}));
+            EXPECT_TRUE(mentions_all(table_row, {printed("%.1f", st["mean_cycles"].get<double>()),
+                                                 printed("%.1f", st["mean_us"].get<double>())}));
+            if (v == "v1") continue;
+            const double speedup =
+                v1["stages"][stage]["mean_us"].get<double>() / st["mean_us"].get<double>();
+            EXPECT_NEAR(s["variants"][v]["speedup_vs_v1"][stage].get<double>(), speedup,
+                        1e-9 * speedup);
+            EXPECT_TRUE(mentions_all(md_row, {printed("%.2f", speedup) + "×"}));
+            EXPECT_TRUE(mentions_all(table_row, {printed("%.2f", speedup) + "×"}));
+        }
+    }
+    EXPECT_TRUE(
+        mentions_all(md, {"| processing (S1 start to mask in DDR) |",
+                          "| frame latency (written to mask in DDR) |", "| achieved fps |"}));
+    EXPECT_TRUE(mentions_all(r.out, {"\nprocessing ", "\nframe latency ", "\nfps "}));
+
+    // compare reads either form: an `all` run against itself, and against V1 alone (the
+    // other variants are then in one run only).
+    const result same = lnt_sim({"compare", d / "all", d / "all/summary.json"});
+    EXPECT_EQ(same.code, 0) << describe(same);
+    for (const std::string& v : sims) EXPECT_TRUE(mentions_all(same.out, {"\n" + v + " "}));
+    const result against_v1 = lnt_sim({"compare", d / "one-v1", d / "all"});
+    EXPECT_EQ(against_v1.code, sims.size() == 1 ? 0 : 1) << describe(against_v1);
+}
+
+// The speed-up columns with a second variant, whatever the build registers: V1's summary
+// object from a real run and a variant made from it with each stage faster by another factor,
+// merged as --variant all merges them.
+TEST(VariantAll, SpeedUpIsV1MeanOverTheVariantsMean) {
+    temp_dir d;
+    ASSERT_EQ(lnt_sim({"run", "--variant", "v1", "--frames", "1", "--out", d.str()}).code, 0);
+    const nlohmann::json v1 = read_json(d / "summary.json")["variants"][0];
+    nlohmann::json vx = v1;
+    vx["variant"] = "vx";
+    double factor = 1.5;
+    for (auto& [stage, st] : vx["stages"].items())
+        for (const char* k : {"mean_us", "min_us", "max_us", "mean_cycles"})
+            st[k] = st[k].get<double>() / (factor += 0.25);
+    vx["processing_latency"]["mean_us"] = v1["processing_latency"]["mean_us"].get<double>() / 3;
+    const nlohmann::json summary = {
+        {"variants", lnt::report::merge_variants({v1, vx})},
+        {"run", {{"variant", "all"}, {"variants", {"golden", "v1", "vx"}}}}};
+    const nlohmann::json& merged_v1 = summary["variants"]["v1"];
+    const nlohmann::json& merged_vx = summary["variants"]["vx"];
+    EXPECT_FALSE(merged_v1.contains("speedup_vs_v1"));
+    const std::string table = lnt::report::summary_table(summary);
+    const std::string md = lnt::report::summary_markdown(summary);
+    EXPECT_TRUE(mentions_all(table, {"vx vs v1"})) << table;
+    EXPECT_TRUE(mentions_all(md, {"| v1 µs | v1 cycles | vx µs | vx cycles | vx vs v1 |"})) << md;
+    std::vector<std::string> keys = stage_names;
+    keys.push_back("processing_latency");
+    for (const std::string& k : keys) {
+        SCOPED_TRACE(k);
+        const bool stage = k[0] == 'S';
+        const nlohmann::json& a = stage ? merged_v1["stages"][k] : merged_v1[k];
+        const nlohmann::json& b = stage ? merged_vx["stages"][k] : merged_vx[k];
+        const double speedup = a["mean_us"].get<double>() / b["mean_us"].get<double>();
+        EXPECT_GT(speedup, 1.4);
+        EXPECT_NEAR(merged_vx["speedup_vs_v1"][k].get<double>(), speedup, 1e-9 * speedup);
+        const std::string row = stage ? k : "processing";
+        EXPECT_TRUE(mentions_all(line_starting(table, row + " "), {printed("%.2f", speedup) + "×"}))
+            << table;
+        EXPECT_TRUE(
+            mentions_all(line_starting(md, "| " + row + " "), {printed("%.2f", speedup) + "×"}))
+            << md;
+    }
+}
+
+TEST(VariantAll, AFailingVariantFailsTheRunNamingItAndLeavesNothing) {
+    temp_dir d;
+    // v1.* keys are read by V1's process alone: this one is its error, before it simulates.
+    const std::vector<std::string> bad = {
+        "run", "--variant", "all", "--set", "v1.ba.size_bytes=2048", "--frames", "2"};
+    std::vector<std::string> args = bad;
+    args.insert(args.end(), {"--out", d / "o"});
+    expect_error(lnt_sim(args),
+                 {"v1 failed in its process (exit 1)", "v1.ba.size_bytes = 2048", "3840"});
+    EXPECT_FALSE(fs::exists(d / "o")) << "a failed run leaves no output directory";
+
+    // A previous output stays whole, one child at a time as with several.
+    ASSERT_EQ(lnt_sim({"run", "--frames", "1", "--out", d / "prev"}).code, 0);
+    const std::string before = read_file(d / "prev/summary.json");
+    args = bad;
+    args.insert(args.end(), {"-j", "1", "--out", d / "prev"});
+    expect_error(lnt_sim(args), {"v1 failed in its process (exit 1)"});
+    EXPECT_EQ(entries(d / "prev"),
+              (std::vector<std::string>{"golden", "summary.json", "summary.md"}));
+    EXPECT_EQ(read_file(d / "prev/summary.json"), before);
+
+    // Mid-stream: frame 2 has no ROI verdict. Golden here or a variant's process meets it
+    // first; either way the error names it, the children are stopped and nothing is left.
+    write_file(d / "roi.txt", "1\n1\n");
+    expect_error(lnt_sim({"run", "--variant", "all", "--frames", "3", "--roi-valid", d / "roi.txt",
+                          "--out", d / "mid"}),
+                 {d / "roi.txt", "frame 2"});
+    EXPECT_FALSE(fs::exists(d / "mid"));
+    expect_usage_error(lnt_sim({"run", "--variant", "all", "-j", "0", "--out", d / "x"}),
+                       {"-j '0'"});
+    EXPECT_FALSE(fs::exists(d / "x"));
+}
+
+// Exit codes merge as the worst variant's outcome: 4 (detected) over 3 (differs) over 0.
+TEST(VariantAll, ExitCodeIsTheWorstVariantsOutcome) {
+    temp_dir d;
+    const std::vector<std::string> sims = registered_variants();
+    // A word through V1's mailbox hangs V1; the fault names V1's mailbox, so it is planted in
+    // V1 alone and every other variant runs clean.
+    const result hung = lnt_sim({"run", "--variant", "all", "--frames", "2", "--inject",
+                                 "mailbox:v1.mb_pu0_pu1@0", "--out", d / "hung"});
+    EXPECT_EQ(hung.code, 4) << describe(hung);
+    EXPECT_TRUE(mentions_all(hung.out, {"v1: detected:", "pu0 waits for"})) << hung.out;
+    const nlohmann::json h = read_json(d / "hung/summary.json");
+    EXPECT_EQ(h["variants"]["v1"]["outcome"], "detected");
+    for (const std::string& v : sims)
+        if (v != "v1") {
+            EXPECT_TRUE(h["variants"][v]["faults"].empty()) << v;
+            EXPECT_EQ(h["variants"][v]["outcome"], "masked") << v;
+        }
+    // A CDMA fault names no variant: every variant has one and gets it.
+    const result sdc = lnt_sim({"run", "--variant", "all", "--frames", "1", "--inject",
+                                "cdma-drop@7", "--out", d / "sdc"});
+    const nlohmann::json s = read_json(d / "sdc/summary.json");
+    int worst = 0;
+    for (const auto& [name, v] : s["variants"].items()) {
+        EXPECT_EQ(v["faults"].size(), 1u) << name;
+        const std::string outcome = v["outcome"];
+        worst = std::max(worst, outcome == "detected" ? 4 : outcome == "sdc" ? 3 : 0);
+    }
+    EXPECT_EQ(s["variants"]["v1"]["outcome"], "sdc");
+    EXPECT_EQ(sdc.code, worst) << describe(sdc);
+    EXPECT_TRUE(mentions_all(sdc.err, {"lnt-sim: v1 differs from golden at frame 0"})) << sdc.err;
+    EXPECT_TRUE(mentions_all(read_file(d / "sdc/summary.md"), {"- v1: sdc: 1 frame differ"}));
+}
+
+// params --variant all elaborates each variant in its own process and lists each parameter
+// once: every line each variant's own listing has.
+TEST(VariantAll, ParamsListsEveryVariantsParametersOnce) {
+    const result all = lnt_sim({"params", "--variant", "all", "--set", "v1.pu0.pipeline=3"});
+    ASSERT_EQ(all.code, 0) << describe(all);
+    const std::vector<std::string> listed = lines_of(all.out);
+    std::set<std::string> keys;
+    for (const std::string& l : listed)
+        EXPECT_TRUE(keys.insert(l.substr(0, l.find(" = "))).second) << "listed twice: " << l;
+    std::set<std::string> expected;
+    for (const std::string& v : registered_variants()) {
+        std::vector<std::string> args = {"params", "--variant", v};
+        if (v == "v1") args.insert(args.end(), {"--set", "v1.pu0.pipeline=3"});
+        const result one = lnt_sim(args);
+        ASSERT_EQ(one.code, 0) << describe(one);
+        for (const std::string& l : lines_of(one.out)) expected.insert(l);
+    }
+    EXPECT_EQ(std::set<std::string>(listed.begin(), listed.end()), expected);
+    EXPECT_TRUE(mentions_all(all.out, {"\nv1.pu0.pipeline = 3  (", "from --set", "\nlnt.k = 3"}));
 }
