@@ -49,8 +49,8 @@ const char* usage_text = R"(usage:
 VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
-FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N or mailbox:NAME@N
-(lnt-sim map names the memories and mailboxes). Exit codes of run: 0 every output identical
+FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or
+fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links). Exit codes of run: 0 every output identical
 to golden, 3 an output differs, 4 a unit detected an error or the run hung.
 --variant all: golden runs in this process, each simulated variant in a process of its own,
 N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
@@ -899,7 +899,8 @@ int map(const options& o) {
         std::printf("  %-18s 0x%08llx  %10llu  s%u\n", r.name.c_str(),
                     static_cast<unsigned long long>(r.base),
                     static_cast<unsigned long long>(r.size), r.slave);
-    std::printf("memories and mailboxes (flip:MEMORY:..., mailbox:NAME@N):\n");
+    std::printf("memories, mailboxes and FSL links (flip:MEMORY:..., mailbox:NAME@N, "
+                "fsl:LINK[:BIT]@N):\n");
     for (const std::string& t : targets) std::printf("  %s\n", t.c_str());
     return 0;
 }
