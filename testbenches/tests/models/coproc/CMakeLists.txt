@@ -1,1 +1,2 @@
 lnt_add_gtest(coproc LABEL models SOURCES test_rgbfil.cpp LIBS lnt_models SYSTEMC)
+lnt_add_gtest(coproc_stats LABEL models SOURCES test_rgbm.cpp test_rgbv.cpp LIBS lnt_models SYSTEMC)
