@@ -68,8 +68,8 @@ rgb3 roi_stats_engine::variance(pu_ctx& ctx, byte_view roi, int n, int log2_n, c
     ctx.charge(call_setup);
     ctx.put(rgbv_port_, models::coproc::command_word(rgbv::op_variance, uint32_t(n)), true);
     ctx.charge(variance_parameter);
-    ctx.put(rgbv_port_, rgbv::parameter_word(uint8_t(mu[0]), uint8_t(mu[1]), uint8_t(mu[2]),
-                                             unsigned(log2_n)));
+    ctx.put(rgbv_port_,
+            rgbv::parameter_word(uint8_t(mu[0]), uint8_t(mu[1]), uint8_t(mu[2]), unsigned(log2_n)));
     stream(ctx, rgbv_port_, roi, n);
     return results(ctx, rgbv_port_, "RGBV");
 }
@@ -106,9 +106,9 @@ rgb3 roi_stats_engine::results(pu_ctx& ctx, unsigned port, const char* what) {
     for (int c = 0; c < 3; ++c) {
         const models::fsl_word w = ctx.get(port);
         if (w.control != (c == 2))
-            throw firmware_error(std::string("PU1: ") + what + " result " + std::to_string(c) +
-                                 (w.control ? " carries the end signal early"
-                                            : " lacks the end signal"));
+            throw firmware_error(
+                std::string("PU1: ") + what + " result " + std::to_string(c) +
+                (w.control ? " carries the end signal early" : " lacks the end signal"));
         r[std::size_t(c)] = int32_t(w.data);
     }
     ctx.charge(store_results);

@@ -14,6 +14,11 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
             std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(), v2.sub("pu0").sub(n)));
         attach(dist.pu0, pu0_rgbfil_compute::port[c], *rgbfil.back());
     }
+    const config::scope pu1 = v2.sub("pu1");
+    rgbm = std::make_unique<models::coproc::rgbm>("pu1_rgbm", pu1.sub("rgbm"));
+    attach(ps.pu1(), pu1_coproc_compute::rgbm_port, *rgbm);
+    rgbv = std::make_unique<models::coproc::rgbv>("pu1_rgbv", pu1.sub("rgbv"));
+    attach(ps.pu1(), pu1_coproc_compute::rgbv_port, *rgbv);
     dist.connect(bus);
     dist.check_elaborated(ps.units());
     ps.check_elaborated();
