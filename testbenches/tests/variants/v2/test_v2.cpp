@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <map>
 
 using namespace lnt;
@@ -38,7 +39,10 @@ variant_run run_v2(const std::vector<streams::frame>& in, const std::vector<std:
 
 TEST(v2, stages_without_a_coprocessor_take_v1s_cycles) {
     // S4 (initial centroids), S7 (adjugate, determinant) and S8 (LUT) run the same software on
-    // PU1 in both variants, on the same data: their cycles must be equal frame by frame.
+    // PU1 in both variants, on the same data: the same instructions, so the same cycles frame
+    // by frame, up to one: the PU keeps time in thousandths of a cycle (a load is 1.5 with the
+    // load-use stall) and a stage's span starts and ends on whole cycles, so the fraction the
+    // preceding co-processor code left over can move either end by one.
     const stream_input in = synthetic_input(4);
     child_run v1([&] { return run_summary(in, {}, "v1"); });
     const std::string v2 = run_summary(in, {}, "v2");
@@ -52,7 +56,9 @@ TEST(v2, stages_without_a_coprocessor_take_v1s_cycles) {
         if (stage != "S4" && stage != "S7" && stage != "S8") continue;
         const auto it = b.find(key);
         ASSERT_NE(it, b.end()) << stage << " of frame " << std::get<0>(key) << " missing in V2";
-        EXPECT_EQ(it->second, cycles) << stage << " of frame " << std::get<0>(key);
+        const int64_t diff = int64_t(it->second) - int64_t(cycles);
+        EXPECT_LE(std::abs(diff), 1) << stage << " of frame " << std::get<0>(key) << ": V1 "
+                                     << cycles << ", V2 " << it->second;
         ++compared;
     }
     EXPECT_EQ(compared, 3 * 4);
