@@ -54,11 +54,16 @@ void recorder::add(const std::string& track, const std::string& name, const sc_c
 }
 
 void recorder::write_chrome_json(std::ostream& out) const {
+    // Tracks numbered in name order, so that a unit's own tracks sit together (a PU, its
+    // M_AXI_DP port and its co-processors: v2.pu0, v2.pu0.M_AXI_DP, v2.pu0_rgbfil_b, ...);
+    // the sort index makes viewers keep that order.
     std::map<std::string, int> tid;
+    for (const auto& s : spans_) tid.emplace(s.track, 0);
     std::vector<std::string> order;
-    for (const auto& s : spans_)
-        if (tid.emplace(s.track, static_cast<int>(order.size()) + 1).second)
-            order.push_back(s.track);
+    for (auto& [track, n] : tid) {
+        order.push_back(track);
+        n = static_cast<int>(order.size());
+    }
 
     out << "{\"traceEvents\":[";
     bool first = true;
@@ -70,6 +75,9 @@ void recorder::write_chrome_json(std::ostream& out) const {
         sep();
         out << "{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":" << tid[track]
             << ",\"args\":{\"name\":" << json_string(track) << "}}";
+        sep();
+        out << "{\"name\":\"thread_sort_index\",\"ph\":\"M\",\"pid\":1,\"tid\":" << tid[track]
+            << ",\"args\":{\"sort_index\":" << tid[track] << "}}";
     }
     for (const auto& s : spans_) {
         sep();

@@ -29,14 +29,14 @@ class recorder {
     void set_enabled(bool on) { enabled_ = on; }
     bool enabled() const { return enabled_; }
 
-    // Records [start, end) on `track` when enabled; tracks are numbered in order of first use.
+    // Records [start, end) on `track` when enabled.
     void add(const std::string& track, const std::string& name, const sc_core::sc_time& start,
              const sc_core::sc_time& end, trace::args extra = {});
     const std::vector<span>& spans() const { return spans_; }
     void clear() { spans_.clear(); }
 
-    // {"traceEvents":[...]}: one "X" event per span (ts, dur in µs), one thread_name "M"
-    // event per track, all in process 1.
+    // {"traceEvents":[...]}: one "X" event per span (ts, dur in µs), a thread_name and a
+    // thread_sort_index "M" event per track (tracks numbered in name order), all in process 1.
     void write_chrome_json(std::ostream& out) const;
     // Same, to a file; throws std::runtime_error naming the path if it cannot be written.
     void write_chrome_json(const std::string& path) const;

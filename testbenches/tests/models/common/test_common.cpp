@@ -151,16 +151,20 @@ TEST(trace, chrome_json_with_tracks) {
     std::ostringstream os;
     rec.write_chrome_json(os);
     const std::string j = os.str();
-    EXPECT_NE(j.find("{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":1,\"args\":{"
+    // Tracks in name order: cdma 1, pu0 2.
+    EXPECT_NE(j.find("{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":2,\"args\":{"
                      "\"name\":\"pu0\"}}"),
               std::string::npos)
         << j;
     EXPECT_NE(j.find("\"name\":\"S1\",\"ph\":\"X\",\"ts\":1.500000,\"dur\":2.500000,\"pid\":1,"
-                     "\"tid\":1,\"args\":{\"frame\":\"0\"}"),
+                     "\"tid\":2,\"args\":{\"frame\":\"0\"}"),
               std::string::npos)
         << j;
     EXPECT_NE(j.find("copy \\\"a\\\""), std::string::npos);
-    EXPECT_NE(j.find("\"tid\":2"), std::string::npos);
+    EXPECT_NE(j.find("\"name\":\"thread_sort_index\",\"ph\":\"M\",\"pid\":1,\"tid\":1,"
+                     "\"args\":{\"sort_index\":1}"),
+              std::string::npos)
+        << j;
 }
 
 // Writes then reads 64 words with compute time in between; returns end time and data read.
