@@ -1,1 +1,2 @@
 lnt_add_gtest(coproc LABEL models SOURCES test_rgbfil.cpp LIBS lnt_models SYSTEMC)
+lnt_add_gtest(coproc_clusters LABEL models SOURCES test_ac.cpp test_cms.cpp LIBS lnt_models SYSTEMC)
