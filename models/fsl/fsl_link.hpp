@@ -16,12 +16,14 @@
 #pragma once
 
 #include "config/params.hpp"
+#include "models/common/fault.hpp"
 #include "models/common/component.hpp"
 #include "models/common/initiator.hpp"
 
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <systemc>
 
 namespace lnt::models {
@@ -54,6 +56,11 @@ class fsl_link : public component {
     // simulation order, so the writer never yields; a full FIFO in time still stalls the
     // writer until the reader's take freed the slot.
     void attach_reader(std::function<void()> reader) { reader_ = std::move(reader); }
+    // With an attached reader, a put from a writer whose time is `ready` (no timeline: a
+    // stream of puts advances its own); returns the put's start. The reader has the word when
+    // this returns, so the FIFO cannot be full in simulation order and nothing waits.
+    sc_core::sc_time put_at(const fsl_word& w, const sc_core::sc_time& ready);
+    bool has_reader() const { return bool(reader_); }
     // For the attached reader: takes the oldest word, at the later of `ready` (when the reader
     // can take it) and the time it is readable; `taken` receives that time. The reader is
     // charged no instruction cycles (a co-processor latches data_in on the edge).
@@ -64,6 +71,12 @@ class fsl_link : public component {
     // the words, and a thread-less writer cannot wait for it (the firmware must get results
     // before it sends more work than the FIFO holds).
     sc_core::sc_time offer(const fsl_word& w, const sc_core::sc_time& ready);
+
+    // Fault injection: word number `n` (0 = the first put) has data bit `bit` flipped on its
+    // way through; `report` is called when it is.
+    void plant_flip(uint64_t n, unsigned bit, fault_report report) {
+        faults_.emplace(n, std::make_pair(bit, std::move(report)));
+    }
 
     unsigned depth() const { return depth_; }
     // Words in the FIFO in simulation order (some may not be readable yet at a reader's time).
@@ -97,6 +110,7 @@ class fsl_link : public component {
     std::deque<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
     std::function<void()> reader_;
+    std::map<uint64_t, std::pair<unsigned, fault_report>> faults_;
     unsigned waiting_ = 0; // threads waiting on written_/read_: notify only then
     sc_core::sc_event written_, read_;
     uint64_t& words_;
