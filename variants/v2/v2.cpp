@@ -19,6 +19,10 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
     attach(ps.pu1(), pu1_coproc_compute::rgbm_port, *rgbm);
     rgbv = std::make_unique<models::coproc::rgbv>("pu1_rgbv", pu1.sub("rgbv"));
     attach(ps.pu1(), pu1_coproc_compute::rgbv_port, *rgbv);
+    ac = std::make_unique<models::coproc::ac>("pu1_ac", pu1.sub("ac"));
+    attach(ps.pu1(), pu1_coproc_compute::ac_port, *ac);
+    cms = std::make_unique<models::coproc::cms>("pu1_cms", pu1.sub("cms"));
+    attach(ps.pu1(), pu1_coproc_compute::cms_port, *cms);
     dist.connect(bus);
     dist.check_elaborated(ps.units());
     ps.check_elaborated();
