@@ -1,1 +1,2 @@
 lnt_add_gtest(coproc LABEL models SOURCES test_rgbfil.cpp LIBS lnt_models SYSTEMC)
+lnt_add_gtest(coproc_ps LABEL models SOURCES test_hd.cpp test_s.cpp LIBS lnt_models SYSTEMC)

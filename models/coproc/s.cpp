@@ -1,0 +1,235 @@
+#include "models/coproc/s.hpp"
+
+#include <algorithm>
+
+namespace lnt::models::coproc {
+
+namespace {
+namespace dsp = dsp48e1;
+
+constexpr uint8_t lanes_minus_ab = dsp::opmode::x_ab | dsp::opmode::z_c; // P = C - A:B
+constexpr uint8_t m_only = dsp::opmode::m | dsp::opmode::z_0;            // P = M
+constexpr uint8_t c_plus_m = dsp::opmode::m | dsp::opmode::z_c;          // P = C + M
+constexpr uint8_t p_plus_m = dsp::opmode::m | dsp::opmode::z_p;          // P = P + M
+constexpr uint8_t p_plus_c = dsp::opmode::x_p | dsp::opmode::z_c;        // P = C + P
+
+constexpr uint64_t lanes(uint32_t l0, uint32_t l1, uint32_t l2) {
+    return uint64_t(l0 & 0xfff) | uint64_t(l1 & 0xfff) << 12 | uint64_t(l2 & 0xfff) << 24;
+}
+
+// The six coefficients' factors: e_i = (2 if off-diagonal) d_a * d_b, sym3 order.
+constexpr struct {
+    unsigned a, b, shift;
+} terms[6] = {{0, 0, 0}, {0, 1, 1}, {0, 2, 1}, {1, 1, 0}, {1, 2, 1}, {2, 2, 0}};
+
+unsigned pipes_of(const config::scope& params) {
+    return unsigned(params.get_int(
+        "pipes", 2, 1, 16,
+        "S co-processor: parallel model pipelines (four DSP48E1 slices each); a pixel costs "
+        "ceil(models / pipes) * 7 cycles (models/coproc/s.hpp)"));
+}
+} // namespace
+
+scorer::scorer(const sc_core::sc_module_name& name, const config::scope& params)
+    : coprocessor(name, params, slice_attributes(pipes_of(params))), lD_(latency(0)),
+      lE_(latency(1)), lL_(latency(2)), lH_(latency(3)), pixels_(counter("pixels")),
+      slots_(counter("slots")) {
+    if (lL_ < 1)
+        throw std::invalid_argument(std::string(this->name()) +
+                                    ": the L slice needs a pipeline register (PREG)");
+}
+
+std::vector<dsp48e1::attributes> scorer::slice_attributes(unsigned pipes) {
+    dsp48e1::attributes d;
+    d.use_mult = dsp::mult_usage::none;
+    d.use_simd = dsp::simd_mode::four12;
+    dsp48e1::attributes m; // USE_MULT = MULTIPLY, ONE48: E, L, H
+    std::vector<dsp48e1::attributes> all;
+    for (unsigned p = 0; p < pipes; ++p) all.insert(all.end(), {d, m, m, m});
+    return all;
+}
+
+unsigned scorer::verdict_cycles() const {
+    return lD_ + lE_ + lL_ + lH_ + 5;
+}
+
+void scorer::on_word(const fsl_word& w) {
+    if (w.control) {
+        if (state_ != state::idle) reject(w, "(a command before the previous one's words)");
+        const uint8_t op = opcode_of(w.data);
+        const uint32_t n = count_of(w.data);
+        if (op == op_load_models) {
+            const unsigned m = n & 0xff, shift = (n >> 8) & 0xff;
+            if (m > max_models || shift > 7 || (n >> 16))
+                throw protocol_error(std::string(name()) + ": load_models " + std::to_string(m) +
+                                     " models, shift " + std::to_string(shift) + " (at most " +
+                                     std::to_string(max_models) + ", shift 0..7)");
+            pending_m_ = m;
+            pending_shift_ = shift;
+            load_got_ = 0;
+            loading_.clear();
+            state_ = state::load;
+            if (m == 0) load_word(0); // nothing follows: take the empty set now
+            return;
+        }
+        if (op != op_score_row) reject(w, "(expected load_models or score_row)");
+        if (n == 0) throw protocol_error(std::string(name()) + ": score_row of 0 pixels");
+        if (!loaded_) throw protocol_error(std::string(name()) + ": score_row before load_models");
+        begin_call("score_row");
+        n_ = n;
+        done_ = 0;
+        words_left_ = (3 * n + 3) / 4;
+        carry_ = 0;
+        carried_ = 0;
+        out_word_ = 0;
+        out_final_ = 0;
+        state_ = state::row;
+        return;
+    }
+    if (state_ == state::load) {
+        load_word(w.data);
+        return;
+    }
+    if (state_ != state::row) reject(w, "(no command in progress)");
+    const uint64_t ready = cycle();
+    const unsigned bytes = std::min(4u, 3 * (n_ - done_) - carried_);
+    last_start_ = ready;
+    for (unsigned k = 0; k < bytes; ++k) {
+        carry_ |= ((w.data >> (8 * k)) & 0xff) << (8 * carried_);
+        if (++carried_ < 3) continue;
+        pixel(carry_ & 0xff, (carry_ >> 8) & 0xff, carry_ >> 16, ready);
+        carry_ = 0;
+        carried_ = 0;
+    }
+    // The last D operation reading data_in issues at last_start_.
+    busy_until(last_start_);
+    if (--words_left_ == 0) state_ = state::idle;
+}
+
+void scorer::load_word(uint32_t data) {
+    if (pending_m_ > 0) {
+        words_[load_got_++] = data;
+        if (load_got_ < model_words) return;
+        load_got_ = 0;
+        model m;
+        const uint32_t mu = words_[0];
+        if (mu >> 24)
+            throw protocol_error(std::string(name()) + ": load_models mu word has bits above 23");
+        m.mu_lanes = uint32_t(lanes(mu & 0xff, (mu >> 8) & 0xff, (mu >> 16) & 0xff));
+        for (unsigned i = 0; i < 6; ++i) {
+            m.lo[i] = words_[1 + 2 * i] & 0xffffff;
+            m.hi[i] = words_[2 + 2 * i] & 0x1ffffff;
+        }
+        m.k_lo = words_[13] & 0xffffff;
+        m.k_hi = (uint64_t(words_[15] & 0xffff) << 32) | words_[14];
+        loading_.push_back(m);
+        if (loading_.size() < pending_m_) return;
+    }
+    models_ = loading_;
+    shift_ = pending_shift_;
+    loaded_ = true;
+    cache_.resize(std::size_t(1) << (3 * (8 - shift_)));
+    if (++generation_ >= (1u << 31)) {
+        std::fill(cache_.begin(), cache_.end(), 0u);
+        generation_ = 1;
+    }
+    state_ = state::idle;
+}
+
+void scorer::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
+    ++pixels_;
+    const uint64_t c = (models_.size() + pipes() - 1) / pipes();
+    uint64_t f = ready; // no model: the flag is 0 from the start
+    bool navigable = false;
+    if (c > 0) {
+        const uint64_t first = std::max(ready, next_slot_);
+        last_start_ = first + (c - 1) * ii;
+        next_slot_ = last_start_ + ii;
+        slots_ += c;
+        f = last_start_ + verdict_cycles();
+        r >>= shift_;
+        g >>= shift_;
+        b >>= shift_;
+        const unsigned bits = 8 - shift_;
+        uint32_t& entry = cache_[(r << (2 * bits)) | (g << bits) | b];
+        if ((entry >> 1) != generation_)
+            entry = (generation_ << 1) | (evaluate(r, g, b, first) ? 1 : 0);
+        navigable = (entry & 1) != 0;
+    }
+    const unsigned k = done_ % 4;
+    if (navigable) out_word_ |= 0xffu << (8 * k);
+    out_final_ = std::max(out_final_, f);
+    ++done_;
+    if (k == 3 || done_ == n_) {
+        send(out_word_, done_ == n_, out_final_ + 1);
+        out_word_ = 0;
+        out_final_ = 0;
+    }
+}
+
+bool scorer::evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t first_slot) {
+    // Every model through its pipe's slices, at the cycles of the schedule; navigable when any
+    // sign is negative (the flag register's OR).
+    const uint64_t px = lanes(r, g, b);
+    bool any = false;
+    for (std::size_t k = 0; k < models_.size(); ++k) {
+        const uint64_t s = first_slot + (k / pipes()) * ii;
+        any = model_sign(k % pipes(), models_[k], px, s) || any;
+    }
+    return any;
+}
+
+bool scorer::model_sign(std::size_t pipe, const model& m, uint64_t px, uint64_t s) {
+    const std::size_t D = pipe * slices_per_pipe, E = D + 1, L = D + 2, H = D + 3;
+    uint64_t ready = 0;
+    // D: d = p - mu, three lanes.
+    dsp::inputs op;
+    op.opmode = lanes_minus_ab;
+    op.alumode = dsp::alumode::subtract;
+    op.c = px;
+    op.a = m.mu_lanes >> 18;
+    op.b = m.mu_lanes & 0x3ffff;
+    const dsp::outputs dp = issue(D, op, s, ready);
+    int64_t d[3];
+    for (unsigned k = 0; k < 3; ++k) d[k] = dsp::sext(dp.segment(dsp::simd_mode::four12, k), 12);
+    // E: the coefficients; L and H: the two chunk columns.
+    uint64_t e[6];
+    for (unsigned i = 0; i < 6; ++i) {
+        dsp::inputs eo;
+        eo.opmode = m_only;
+        eo.alumode = dsp::alumode::add;
+        eo.a = uint32_t(dsp::bits(d[terms[i].a] * (int64_t(1) << terms[i].shift), 30));
+        eo.b = uint32_t(dsp::bits(d[terms[i].b], 18));
+        e[i] = issue(E, eo, s + lD_ + i, ready).p & 0x3ffff;
+    }
+    dsp::outputs lo;
+    for (unsigned i = 0; i < 6; ++i) {
+        dsp::inputs lo_op;
+        lo_op.opmode = i == 0 ? c_plus_m : p_plus_m;
+        lo_op.alumode = dsp::alumode::add;
+        lo_op.a = m.lo[i];
+        lo_op.b = uint32_t(e[i]);
+        lo_op.c = m.k_lo;
+        lo = issue(L, lo_op, s + lD_ + lE_ + i, ready);
+    }
+    const uint64_t h0 = s + lD_ + lE_ + lL_ - 1;
+    for (unsigned i = 0; i < 6; ++i) {
+        dsp::inputs hi_op;
+        hi_op.opmode = i == 0 ? c_plus_m : p_plus_m;
+        hi_op.alumode = dsp::alumode::add;
+        hi_op.a = m.hi[i];
+        hi_op.b = uint32_t(e[i]);
+        hi_op.c = m.k_hi;
+        issue(H, hi_op, h0 + i, ready);
+    }
+    dsp::inputs carry;
+    carry.opmode = p_plus_c;
+    carry.alumode = dsp::alumode::add;
+    carry.c = dsp::bits(lo.p_signed() >> 24, 48); // P[47:24], sign-extended: wiring
+    const dsp::outputs hp = issue(H, carry, h0 + 6, ready);
+    if (ready != s + verdict_cycles())
+        throw std::logic_error(std::string(name()) + ": slot schedule collided on a slice");
+    return (hp.p >> 47) & 1;
+}
+
+} // namespace lnt::models::coproc
