@@ -1,0 +1,51 @@
+// V2's S9 and S10 on a scoring PU: the HD co-processor (models/coproc/hd.hpp) counts each
+// decimated row's non-ground pixels, the S co-processor (models/coproc/s.hpp) scores each strip
+// row. The PU streams the rows' words from Ma/Mb as they are (interleaved RGB, four bytes a
+// word: the co-processors shift and unpack in their wiring), and loads the statistics (S9) and
+// the models (S10) into the co-processors when they change, once per frame. For S10 it does
+// the spec's one division per model per frame (bound = floor(th * DCMS / W)) and stores the
+// returned 0/255 mask words into K. T_HD (`horizon`) stays V1's software.
+//
+// Inputs outside what the co-processors' widths take (a shift above 7, mu' or mu_L beyond 255,
+// more than scorer::max_models models, an ACMS entry beyond +-2^48, W_L < 0, unaligned rows or
+// widths not a multiple of 4) fall back to V1's software hook, which is bit-identical; the
+// firmware's data (spec bounds, 320-column rows, 20-column strips) never does.
+#pragma once
+
+#include "variants/common/processing_firmware.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace lnt::variants::v2 {
+
+class ps_coproc_compute : public ps_compute {
+  public:
+    // FSL ports of the PU's HD and S co-processors.
+    ps_coproc_compute(unsigned hd_port, unsigned s_port);
+
+    uint32_t nonground_row_sum(pu_ctx& ctx, byte_view row, int cols, int shift, const rgb3& mu_s,
+                               const rgb3& var_s) override;
+    void score_row(pu_ctx& ctx, byte_view row, int width, int shift,
+                   const std::vector<score_model>& models, int64_t th, byte_view mask) override;
+
+    // The words load_models sends for `models` (16 a model, models/coproc/s.hpp), or false when
+    // a model does not fit the co-processor's widths. Public for tests.
+    static bool model_words(const std::vector<score_model>& models, int64_t th,
+                            std::vector<uint32_t>& words);
+
+  private:
+    unsigned hd_port_, s_port_;
+    // What the co-processors hold.
+    bool stats_loaded_ = false;
+    int stats_shift_ = 0;
+    rgb3 stats_mu_{}, stats_var_{};
+    bool models_loaded_ = false;
+    bool models_fit_ = false;
+    std::vector<score_model> models_;
+    int64_t models_th_ = 0;
+    int models_shift_ = 0;
+    std::vector<uint32_t> words_;
+};
+
+} // namespace lnt::variants::v2
