@@ -10,9 +10,19 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
     static const char* const channel[3] = {"r", "g", "b"};
     for (unsigned c = 0; c < 3; ++c) {
         const std::string n = std::string("rgbfil_") + channel[c];
-        rgbfil.push_back(std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(),
-                                                                   v2.sub("pu0").sub(n)));
+        rgbfil.push_back(
+            std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(), v2.sub("pu0").sub(n)));
         attach(dist.pu0, pu0_rgbfil_compute::port[c], *rgbfil.back());
+    }
+    for (int i = 0; i < ps.ps_count(); ++i) {
+        const std::string u = "pu" + std::to_string(2 + i);
+        hd.push_back(
+            std::make_unique<models::coproc::hd>((u + "_hd").c_str(), v2.sub(u).sub("hd")));
+        scorer.push_back(
+            std::make_unique<models::coproc::scorer>((u + "_s").c_str(), v2.sub(u).sub("s")));
+        attach(ps.ps(i), hd_port, *hd.back());
+        attach(ps.ps(i), s_port, *scorer.back());
+        ps_compute_.push_back(std::make_unique<ps_coproc_compute>(hd_port, s_port));
     }
     dist.connect(bus);
     dist.check_elaborated(ps.units());
@@ -22,7 +32,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
         ps.add_pu0_mailboxes(b);
         pu0_firmware(b, pu0_compute_, ps.targets());
     });
-    ps.run(pu1_compute_, [this](int) -> ps_compute& { return ps_software_; });
+    ps.run(pu1_compute_, [this](int i) -> ps_compute& { return *ps_compute_.at(std::size_t(i)); });
 }
 
 void platform::attach(models::microblaze& pu, unsigned port, models::coproc::coprocessor& cp) {

@@ -5,9 +5,12 @@
 // S4, S7 and S8 stay software, as in V1. This file is the wiring.
 #pragma once
 
+#include "models/coproc/hd.hpp"
 #include "models/coproc/rgbfil.hpp"
+#include "models/coproc/s.hpp"
 #include "variants/common/mb_processing.hpp"
 #include "variants/common/variant.hpp"
+#include "variants/v2/ps_coproc.hpp"
 #include "variants/v2/pu0_rgbfil.hpp"
 
 #include <memory>
@@ -28,6 +31,10 @@ class platform : public sc_core::sc_module, public variant {
     mb_processing_system ps;
     // PU0's RGBfil co-processors, R, G, B (FSL ports 0, 1, 2).
     std::vector<std::unique_ptr<models::coproc::rgbfil>> rgbfil;
+    // Each scoring PU's HD (S9, FSL port 0) and S (S10, FSL port 1) co-processors.
+    static constexpr unsigned hd_port = 0, s_port = 1;
+    std::vector<std::unique_ptr<models::coproc::hd>> hd;
+    std::vector<std::unique_ptr<models::coproc::scorer>> scorer;
 
   private:
     // Connects `cp` to FSL port `port` of `pu` (master: puts into it; slave: gets from it).
@@ -35,7 +42,7 @@ class platform : public sc_core::sc_module, public variant {
 
     pu0_rgbfil_compute pu0_compute_;
     pu1_compute pu1_compute_; // TODO(v2 S2, S3, S5, S6): the PU1 co-processor engines
-    ps_compute ps_software_;  // TODO(v2 S9, S10): one ps_coproc_compute per scoring PU
+    std::vector<std::unique_ptr<ps_coproc_compute>> ps_compute_; // one per scoring PU
 };
 
 } // namespace lnt::variants::v2
