@@ -29,12 +29,12 @@ class ps_coproc_compute : public ps_compute {
     void score_row(pu_ctx& ctx, byte_view row, int width, int shift,
                    const std::vector<score_model>& models, int64_t th, byte_view mask) override;
 
+  private:
     // The words load_models sends for `models` (16 a model, models/coproc/s.hpp), or false when
-    // a model does not fit the co-processor's widths. Public for tests.
+    // a model does not fit the co-processor's widths.
     static bool model_words(const std::vector<score_model>& models, int64_t th,
                             std::vector<uint32_t>& words);
 
-  private:
     unsigned hd_port_, s_port_;
     // What the co-processors hold.
     bool stats_loaded_ = false;
