@@ -39,7 +39,8 @@
 // Simulation: g is a pure function of the shifted colour for the loaded statistics, so the
 // model computes it through the slices on a colour's first sight after set_stats and remembers
 // it (the simulator's cache, not the hardware's: every pixel is still scheduled and charged
-// its cycles as above). dspN.ops count the operations evaluated, `pixels` every pixel.
+// its cycles as above). So dspN.ops (and the base's dspN.utilisation_permille) count the
+// operations evaluated; the hardware's are `pixels` on each slice.
 #pragma once
 
 #include "models/coproc/coprocessor.hpp"

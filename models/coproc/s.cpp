@@ -33,7 +33,7 @@ unsigned pipes_of(const config::scope& params) {
 scorer::scorer(const sc_core::sc_module_name& name, const config::scope& params)
     : coprocessor(name, params, slice_attributes(pipes_of(params))), lD_(latency(0)),
       lE_(latency(1)), lL_(latency(2)), lH_(latency(3)), pixels_(counter("pixels")),
-      slots_(counter("slots")) {
+      slots_(counter("slots")), model_tests_(counter("model_tests")) {
     if (lL_ < 1)
         throw std::invalid_argument(std::string(this->name()) +
                                     ": the L slice needs a pipeline register (PREG)");
@@ -146,6 +146,7 @@ void scorer::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
         last_start_ = first + (c - 1) * ii;
         next_slot_ = last_start_ + ii;
         slots_ += c;
+        model_tests_ += models_.size();
         f = last_start_ + verdict_cycles();
         r >>= shift_;
         g >>= shift_;

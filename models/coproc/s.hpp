@@ -71,7 +71,9 @@
 // Simulation: a verdict is a pure function of the shifted colour for the loaded models, so the
 // model computes it through the slices (every operation above, at its cycle) on a colour's first
 // sight after load_models and remembers it; every pixel is still scheduled and charged as
-// above (the simulator's cache, as V1's ps_compute has for the software).
+// above (the simulator's cache, as V1's ps_compute has for the software). So dspN.ops (and the
+// base's dspN.utilisation_permille) count the operations evaluated; the hardware's are 1, 6, 6
+// and 7 on D, E, L and H for each of `model_tests` (pixels x models), `slots` the slots run.
 #pragma once
 
 #include "models/coproc/coprocessor.hpp"
@@ -133,6 +135,7 @@ class scorer : public coprocessor {
     uint32_t generation_ = 0;
     uint64_t& pixels_;
     uint64_t& slots_;
+    uint64_t& model_tests_;
 };
 
 } // namespace lnt::models::coproc

@@ -370,6 +370,7 @@ void slow_pu(std::size_t m, unsigned pipes) {
     EXPECT_EQ(run.results.back().readable_cycle, f + 1 + cp.to_pu().latency_cycles());
     EXPECT_EQ(cp.from_pu().full_stall_cycles(), 0u);
     EXPECT_EQ(cp.stat("slots"), 20 * c);
+    EXPECT_EQ(cp.stat("model_tests"), 20 * m);
 }
 
 TEST(s, cycles_one_model_one_slot) {
