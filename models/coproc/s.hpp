@@ -35,9 +35,10 @@
 // kind (SIMD subtract, small products, one accumulator per chunk column), as RGBV and HD are
 // built; H's seven operations set the initiation interval II = 7 cycles per model. Models are
 // tested all (no early exit: a verdict comes V cycles after its start, and waiting for it would
-// idle the pipeline), so a pixel costs ceil(m / pipes) * II cycles for m models; two pipes
-// (eight slices) score the one to three models the LUT usually holds at 7 to 14 cycles a
-// pixel. More pipes trade slices for time linearly; `pipes` = N tests every slot at once.
+// idle the pipeline), so a pixel costs ceil(m / pipes) * II cycles for m models. Two pipes
+// (eight slices) by default: the synthetic stream's LUT holds one to five models over its
+// first ten frames, 7 to 21 cycles a pixel, while the PU puts a pixel in about 4.5 cycles.
+// More pipes trade slices for time linearly; `pipes` = N tests every slot at once.
 //
 // Commands (coprocessor.hpp's protocol):
 //   load_models (count = m | shift << 8, m <= max_models, shift 0..7): 16 words per model:
