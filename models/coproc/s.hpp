@@ -37,7 +37,7 @@
 // tested all (no early exit: a verdict comes V cycles after its start, and waiting for it would
 // idle the pipeline), so a pixel costs ceil(m / pipes) * II cycles for m models. Two pipes
 // (eight slices) by default: the synthetic stream's LUT holds one to five models over its
-// first ten frames, 7 to 21 cycles a pixel, while the PU puts a pixel in about 4.5 cycles.
+// first ten frames, 7 to 21 cycles a pixel, while the PU puts a pixel in about 5 cycles (7 a word).
 // More pipes trade slices for time linearly; `pipes` = N tests every slot at once.
 //
 // Commands (coprocessor.hpp's protocol):
