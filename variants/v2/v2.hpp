@@ -7,11 +7,14 @@
 
 #include "models/coproc/ac.hpp"
 #include "models/coproc/cms.hpp"
+#include "models/coproc/hd.hpp"
 #include "models/coproc/rgbfil.hpp"
 #include "models/coproc/rgbm.hpp"
 #include "models/coproc/rgbv.hpp"
+#include "models/coproc/s.hpp"
 #include "variants/common/mb_processing.hpp"
 #include "variants/common/variant.hpp"
+#include "variants/v2/ps_coproc.hpp"
 #include "variants/v2/pu0_rgbfil.hpp"
 #include "variants/v2/pu1_clusters.hpp"
 #include "variants/v2/pu1_stats.hpp"
@@ -67,6 +70,10 @@ class platform : public sc_core::sc_module, public variant {
     // PU1's AC (S5) and CMS (S6), on its FSL ports 2 and 3.
     std::unique_ptr<models::coproc::ac> ac;
     std::unique_ptr<models::coproc::cms> cms;
+    // Each scoring PU's HD (S9, FSL port 0) and S (S10, FSL port 1) co-processors.
+    static constexpr unsigned hd_port = 0, s_port = 1;
+    std::vector<std::unique_ptr<models::coproc::hd>> hd;
+    std::vector<std::unique_ptr<models::coproc::scorer>> scorer;
 
   private:
     // Connects `cp` to FSL port `port` of `pu` (master: puts into it; slave: gets from it).
@@ -74,7 +81,7 @@ class platform : public sc_core::sc_module, public variant {
 
     pu0_rgbfil_compute pu0_compute_;
     pu1_coproc_compute pu1_compute_;
-    ps_compute ps_software_; // TODO(v2 S9, S10): one ps_coproc_compute per scoring PU
+    std::vector<std::unique_ptr<ps_coproc_compute>> ps_compute_; // one per scoring PU
 };
 
 } // namespace lnt::variants::v2
