@@ -17,17 +17,14 @@ component::component(const sc_core::sc_module_name& name, const config::scope& p
                                  "component clock in MHz (timing-facts: target, everything at "
                                  "100 MHz)")),
       period_(1000.0 / clock_mhz_, sc_core::SC_NS) {
+    for (uint64_t n = 0; n < short_cycles; ++n)
+        short_.push_back(sc_core::sc_time::from_value(period_.value() * n));
     registry_list().push_back(this);
 }
 
 component::~component() {
     auto& list = registry_list();
     list.erase(std::remove(list.begin(), list.end(), this), list.end());
-}
-
-uint64_t component::cycles_in(const sc_core::sc_time& t) const {
-    const uint64_t p = period_.value();
-    return (t.value() + p - 1) / p;
 }
 
 uint64_t component::stat(const std::string& name) const {

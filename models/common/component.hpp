@@ -38,10 +38,15 @@ class component : public sc_core::sc_module {
     const sc_core::sc_time& clock_period() const { return period_; }
     // Whole cycles in integer time units (no floating-point rounding on the hot path).
     sc_core::sc_time cycles(uint64_t n) const {
-        return sc_core::sc_time::from_value(period_.value() * n);
+        // sc_time::from_value is out of line in the SystemC library; short waits (an FSL put,
+        // a co-processor's pipeline) come from a table.
+        return n < short_cycles ? short_[n] : sc_core::sc_time::from_value(period_.value() * n);
     }
     // Whole cycles in `t`, rounded up (a partial cycle occupies the clock edge after it).
-    uint64_t cycles_in(const sc_core::sc_time& t) const;
+    uint64_t cycles_in(const sc_core::sc_time& t) const {
+        const uint64_t p = period_.value();
+        return t.value() == 0 ? 0 : (t.value() + p - 1) / p;
+    }
 
     // The four statistics every component has, and any number of named extra counters.
     void count_transaction(uint64_t bytes = 0) {
@@ -64,6 +69,8 @@ class component : public sc_core::sc_module {
     config::scope params_;
     double clock_mhz_;
     sc_core::sc_time period_;
+    static constexpr uint64_t short_cycles = 64;
+    std::vector<sc_core::sc_time> short_;
     uint64_t transactions_ = 0;
     uint64_t bytes_ = 0;
     uint64_t busy_cycles_ = 0;

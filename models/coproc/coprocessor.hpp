@@ -82,11 +82,17 @@ class coprocessor : public component {
     // word the current state does not take.
     virtual void on_word(const fsl_word& w) = 0;
 
-    // The FSM stays busy `n` more cycles (a state that takes time before the next latch).
+    // The FSM latches no word before cycle `c`. The rule every co-processor follows: a word
+    // may latch in the cycle of the last operation that reads the previous one (the slice's
+    // input register and data_in load on the same edge), so `c` is that operation's issue.
     void busy_until(uint64_t c);
     // One operation on slice `s`, issued at the first cycle >= `at` the slice is free.
     // Returns the slice's outputs; `ready` receives the cycle its result is usable.
     dsp48e1::outputs issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at, uint64_t& ready);
+    // Operations the hardware issues on slice `s` that the simulator did not evaluate, because
+    // it remembered their result (a verdict cached per colour): counted, not computed. The
+    // caller keeps their schedule itself.
+    void count_ops(std::size_t s, uint64_t n) { *slices_.at(s).ops += n; }
     // A slice's P register, as the last operation left it (the `preg` input of the muxes).
     uint64_t p_of(std::size_t s) const { return slices_.at(s).core.p_reg().p; }
     // data_out, with the end signal on the call's last word, sent at cycle `at`, or later when

@@ -108,7 +108,11 @@ void hd::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t at) {
     b >>= shift_;
     const unsigned bits = 8 - shift_;
     uint32_t& entry = cache_[(r << (2 * bits)) | (g << bits) | b];
-    if ((entry >> 1) != generation_) entry = (generation_ << 1) | (evaluate(r, g, b, at) ? 1 : 0);
+    if ((entry >> 1) != generation_) {
+        entry = (generation_ << 1) | (evaluate(r, g, b, at) ? 1 : 0);
+    } else {
+        for (std::size_t k = 0; k < 4; ++k) count_ops(k, 1); // the subtract and three squares
+    }
     count_ += entry & 1;
     last_ready_ = at + latency(0) + latency(1);
 }

@@ -98,7 +98,7 @@ void rgbfil::vertical() {
         vs_[std::size_t(x)] = static_cast<uint32_t>(o.segment(dsp::simd_mode::two24, 0));
         vs_[std::size_t(x + 1)] = static_cast<uint32_t>(o.segment(dsp::simd_mode::two24, 1));
         vs_ready_[std::size_t(x)] = vs_ready_[std::size_t(x + 1)] = ready;
-        if (pair == 1) busy_until(ready - latency(0) + 1); // the last read of the taps issued
+        if (pair == 1) busy_until(ready - latency(0)); // the last read of the taps issues then
     }
 }
 

@@ -15,6 +15,12 @@
 //   - data_out: four outputs a word (j = 4h in the low byte), the last with the end signal.
 // Output j = W/2 - 1 comes after the last group (the drain). Per row: 18 operations a group
 // plus 6, all on the one slice.
+// Schedule (lat = the slice's latency, AREG + PREG = 2 by default): chain 1 of a group issues
+// once its five words are latched, chain 2 right after (12 cycles); the FSM latches the next
+// group's words from chain 2's last issue; the horizontal pair waits `lat` for chain 2's sums.
+// With words arriving faster than that, a group takes 17 + lat cycles (one bubble waiting for
+// the sums), so the slice, not the FIFO, sets the pace; with PU0's packing loop (about 14
+// cycles a word, 70 a group) the slice idles three quarters of the time.
 #pragma once
 
 #include "models/coproc/coprocessor.hpp"

@@ -153,8 +153,19 @@ void scorer::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
         b >>= shift_;
         const unsigned bits = 8 - shift_;
         uint32_t& entry = cache_[(r << (2 * bits)) | (g << bits) | b];
-        if ((entry >> 1) != generation_)
+        if ((entry >> 1) != generation_) {
             entry = (generation_ << 1) | (evaluate(r, g, b, first) ? 1 : 0);
+        } else {
+            // A colour seen this frame: the same operations, remembered (D 1, E 6, L 6, H 7
+            // a model on its pipe).
+            for (std::size_t k = 0; k < models_.size(); ++k) {
+                const std::size_t D = (k % pipes()) * slices_per_pipe;
+                count_ops(D, 1);
+                count_ops(D + 1, 6);
+                count_ops(D + 2, 6);
+                count_ops(D + 3, 7);
+            }
+        }
         navigable = (entry & 1) != 0;
     }
     const unsigned k = done_ % 4;

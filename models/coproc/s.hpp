@@ -72,9 +72,10 @@
 // Simulation: a verdict is a pure function of the shifted colour for the loaded models, so the
 // model computes it through the slices (every operation above, at its cycle) on a colour's first
 // sight after load_models and remembers it; every pixel is still scheduled and charged as
-// above (the simulator's cache, as V1's ps_compute has for the software). So dspN.ops (and the
-// base's dspN.utilisation_permille) count the operations evaluated; the hardware's are 1, 6, 6
-// and 7 on D, E, L and H for each of `model_tests` (pixels x models), `slots` the slots run.
+// above (the simulator's cache, as V1's ps_compute has for the software). dspN.ops (and the
+// base's dspN.utilisation_permille) count the hardware's operations either way: 1, 6, 6 and 7
+// on D, E, L and H of a model's pipe for each of `model_tests` (pixels x models); `slots` counts
+// the slots run.
 #pragma once
 
 #include "models/coproc/coprocessor.hpp"

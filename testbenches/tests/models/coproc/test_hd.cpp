@@ -85,9 +85,9 @@ TEST(hd, random_rows_match_the_spec) {
     }
     EXPECT_EQ(cp.calls(), want.size());
     EXPECT_EQ(cp.stat("pixels"), 320u * want.size());
-    // Every operation evaluated is one of the four a pixel takes (on a colour's first sight).
-    EXPECT_EQ(cp.slice_ops(0), cp.slice_ops(1));
-    EXPECT_GT(cp.slice_ops(0), 0u);
+    // One subtract and three squares a pixel, whether the simulator evaluated or remembered
+    // the colour's verdict.
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(cp.slice_ops(k), 320u * want.size()) << k;
 }
 
 TEST(hd, extreme_colours_variances_and_ties) {

@@ -122,7 +122,7 @@ TEST(rgbfil, cycles_follow_the_schedule_when_the_pu_is_slower) {
 // Put as fast as the link allows, so the slice is the bottleneck and the writer stalls on the
 // full FIFO. The schedule (rgbfil.hpp): group n's chain 1 starts at s_n, chain 2 ends at
 // s_n + 11, its sums are ready `lat` later and the horizontal pair runs s_n + 11 + lat ..
-// s_n + 16 + lat; the FSM latches the next five words from s_n + 12 (the taps are free), so
+// s_n + 16 + lat; the FSM latches the next five words from s_n + 11 (the taps are free), so
 // chain 1 of group n + 1 waits for the slice: s_{n+1} = s_n + 17 + lat. Group 0's chain 1
 // starts after its five words are latched (one a cycle from the first). The drain follows the
 // last pair: s + 17 + lat .. s + 22 + lat, ready `lat` later, readable a link latency after.

@@ -161,8 +161,14 @@ TEST(s, learned_models_match_the_spec_on_random_rows) {
     std::vector<scripted_word> s;
     std::vector<uint8_t> want;
     std::size_t results = 0;
+    // Operations per slice of the two pipes (D, E, L, H each): model k runs on pipe k % 2,
+    // 1 + 6 + 6 + 7 operations a pixel.
+    std::vector<uint64_t> ops(8, 0);
     // One to six models, each set replacing the last; th 9 (the default) and 1.
     for (std::size_t m = 1; m <= 6; ++m) {
+        for (std::size_t k = 0; k < m; ++k)
+            for (const auto& [slice, n] : {std::pair{0, 1}, {1, 6}, {2, 6}, {3, 7}})
+                ops[(k % 2) * 4 + std::size_t(slice)] += uint64_t(n) * 2 * 20;
         std::vector<model> models;
         for (std::size_t i = 0; i < m; ++i) models.push_back(learned(rng));
         const int64_t th = m % 2 ? 9 : 1;
@@ -192,6 +198,8 @@ TEST(s, learned_models_match_the_spec_on_random_rows) {
     for (std::size_t i = 0; i < run.results.size(); ++i)
         EXPECT_EQ(run.results[i].word.control, i % 5 == 4) << i;
     EXPECT_EQ(cp.calls(), 12u);
+    ASSERT_EQ(cp.slice_count(), 8u);
+    for (std::size_t k = 0; k < 8; ++k) EXPECT_EQ(cp.slice_ops(k), ops[k]) << "slice " << k;
 }
 
 TEST(s, wide_random_models_and_every_colour_match_the_spec) {
