@@ -41,9 +41,17 @@ coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scop
 }
 
 void coprocessor::take() {
+    // The FSM's free cycle as a time, moved on from the last one (short steps come from the
+    // component's table; sc_time::from_value is out of line).
+    if (cycle_ != time_cycle_) {
+        cycle_time_ = cycle_ > time_cycle_ && cycle_ - time_cycle_ < 64
+                          ? cycle_time_ + cycles(cycle_ - time_cycle_)
+                          : cycles(cycle_);
+        time_cycle_ = cycle_;
+    }
     sc_core::sc_time taken;
-    const fsl_word w = in_->take(cycles(cycle_), taken);
-    const uint64_t at = cycles_in(taken);
+    const fsl_word w = in_->take(cycle_time_, taken);
+    const uint64_t at = taken == cycle_time_ ? cycle_ : cycle_ + cycles_in(taken - cycle_time_);
     if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
     cycle_ = at + 1;                              // data_in loads on this edge
     ++words_in_;

@@ -117,6 +117,8 @@ class coprocessor : public component {
     std::unique_ptr<fsl_link> in_, out_;
     std::vector<slice_unit> slices_;
     uint64_t cycle_ = 0;
+    uint64_t time_cycle_ = 0; // the cycle cycle_time_ is the start of
+    sc_core::sc_time cycle_time_;
     uint64_t out_free_ = 0; // first cycle data_out can take the next word
     uint64_t calls_ = 0;
     uint64_t call_start_ = 0;
