@@ -20,7 +20,16 @@ for v in $variants; do
     "$sim" run --variant "$v" --input synthetic:1 --frames 30 --out "$tmp/$v" > /dev/null
     mkdir -p "$root/traces/$v"
     for f in stages.csv frames.csv; do cp "$tmp/$v/$v/$f" "$root/traces/$v/synthetic-1.$f"; done
-    cp "$tmp/$v/summary.json" "$root/traces/$v/synthetic-1.summary.json"
+    # Without what changes from run to run (the command's temporary path, the wall time).
+    python3 - "$tmp/$v/summary.json" "$root/traces/$v/synthetic-1.summary.json" <<'PY'
+import json, sys
+summary = json.load(open(sys.argv[1]))
+summary["run"].pop("command", None)
+for v in summary["variants"]:
+    v.pop("simulation_wall_s", None)
+json.dump(summary, open(sys.argv[2], "w"), indent=1, sort_keys=True)
+open(sys.argv[2], "a").write("\n")
+PY
     echo "updated traces/$v/synthetic-1.{stages.csv,frames.csv,summary.json}"
 done
 echo "updated traces/golden/synthetic-1.frames.jsonl"
