@@ -50,8 +50,9 @@ VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
 FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or
-fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links). Exit codes of run: 0 every output identical
-to golden, 3 an output differs, 4 a unit detected an error or the run hung.
+fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links). Exit codes of
+run: 0 every output identical to golden, 3 an output differs, 4 a unit detected an error or
+the run hung.
 --variant all: golden runs in this process, each simulated variant in a process of its own,
 N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
 3 over 0); any variant's error fails the run, naming it, and leaves no output.

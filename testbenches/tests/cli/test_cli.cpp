@@ -114,14 +114,16 @@ VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
 FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or
-fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links). Exit codes of run: 0 every output identical
-to golden, 3 an output differs, 4 a unit detected an error or the run hung.
+fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links). Exit codes of
+run: 0 every output identical to golden, 3 an output differs, 4 a unit detected an error or
+the run hung.
 --variant all: golden runs in this process, each simulated variant in a process of its own,
 N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
 3 over 0); any variant's error fails the run, naming it, and leaves no output.
 OLD, NEW: run directories (their summary.json) or summary.json files.
 Variants:
   v1: MicroBlaze PUs, AXI crossbar, CDMA and mailboxes; every stage in software
+  v2: V1 plus FSL co-processors built from DSP48E1 slices (S1-S3, S5, S6, S9, S10)
 )";
     return text;
 }
@@ -333,8 +335,11 @@ TEST(Bench, PrintsOneJsonLineAndWritesNothing) {
     EXPECT_GT(j["model_s"].get<double>(), 0.0);
     EXPECT_GT(j["input_s"].get<double>(), 0.0);
     EXPECT_LE(j["model_s"].get<double>() + j["input_s"].get<double>(), j["total_s"].get<double>());
-    EXPECT_NEAR(j["total_fps"].get<double>(), 2 / j["total_s"].get<double>(), 0.01);
-    EXPECT_NEAR(j["model_fps"].get<double>(), 2 / j["model_s"].get<double>(), 0.01);
+    // fps is printed to 0.005 and seconds to 0.5 us, which moves 2 / s by 2 / s^2 * 0.5e-6.
+    const auto fps_tolerance = [](double s) { return 0.005 + 2 / (s * s) * 0.5e-6 * 1.01; };
+    const double total_s = j["total_s"].get<double>(), model_s = j["model_s"].get<double>();
+    EXPECT_NEAR(j["total_fps"].get<double>(), 2 / total_s, fps_tolerance(total_s));
+    EXPECT_NEAR(j["model_fps"].get<double>(), 2 / model_s, fps_tolerance(model_s));
     EXPECT_GT(j["peak_rss_mb"].get<double>(), 1.0);
     EXPECT_TRUE(entries(d.str()).empty()) << "bench wrote into its working directory";
 }
@@ -485,6 +490,22 @@ TEST(IoErrors, FailedRunKeepsThePreviousOutput) {
     EXPECT_EQ(entries(d / "golden/masks"), (std::vector<std::string>{"0000.png", "0001.png"}));
 }
 
+namespace {
+// The simulated variants this build has, as `lnt-sim help` lists them.
+std::vector<std::string> registered_variants() {
+    const result r = lnt_sim({"help"});
+    std::vector<std::string> names;
+    bool listed = false;
+    for (const std::string& l : lines_of(r.out)) {
+        if (l == "Variants:")
+            listed = true;
+        else if (listed && l.rfind("  ", 0) == 0)
+            names.push_back(l.substr(2, l.find(':') - 2));
+    }
+    return names;
+}
+} // namespace
+
 TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     temp_dir d;
     const result r =
@@ -492,8 +513,10 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     ASSERT_EQ(r.code, 0) << describe(r);
     EXPECT_TRUE(mentions_all(r.out, {"identical to golden on every frame", "S10", "frame latency"}))
         << r.out;
-    EXPECT_EQ(entries(d / "a"),
-              (std::vector<std::string>{"golden", "summary.json", "summary.md", "v1"}));
+    std::vector<std::string> want{"golden", "summary.json", "summary.md"};
+    for (const std::string& v : registered_variants()) want.push_back(v);
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(entries(d / "a"), want);
     EXPECT_EQ(entries(d / "a/v1"),
               (std::vector<std::string>{"components.csv", "frames.csv", "frames.jsonl", "masks",
                                         "stages.csv", "trace.json"}));
@@ -509,14 +532,15 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     const nlohmann::json trace = nlohmann::json::parse(read_file(d / "a/v1/trace.json"));
     std::set<std::string> tracks;
     for (const auto& e : trace["traceEvents"])
-        if (e["ph"] == "M") tracks.insert(e["args"]["name"].get<std::string>());
+        if (e["ph"] == "M" && e["name"] == "thread_name")
+            tracks.insert(e["args"]["name"].get<std::string>());
     for (const char* t :
          {"v1.pu0", "v1.pu1", "v1.pu2", "v1.cdma", "v1.mb_pu0_pu1", "v1.cdma.m_axi"})
         EXPECT_EQ(tracks.count(t), 1u) << t;
 
     // The same run again compares equal; a slower PU0 is flagged, and passes a loose tolerance.
-    ASSERT_EQ(lnt_sim({"run", "--variant", "v1", "--frames", "2", "--out", d / "b"}).code, 0);
-    ASSERT_EQ(lnt_sim({"run", "--variant", "v1", "--frames", "2", "--set", "v1.pu0.pipeline=3",
+    ASSERT_EQ(lnt_sim({"run", "--variant", "all", "--frames", "2", "--out", d / "b"}).code, 0);
+    ASSERT_EQ(lnt_sim({"run", "--variant", "all", "--frames", "2", "--set", "v1.pu0.pipeline=3",
                        "--out", d / "c"})
                   .code,
               0);
@@ -691,20 +715,6 @@ TEST(Faults, InjectClassifiesTheOutcomeAndExitsByIt) {
 // variant the build registers.
 
 namespace {
-
-// The simulated variants this build has, as `lnt-sim help` lists them.
-std::vector<std::string> registered_variants() {
-    const result r = lnt_sim({"help"});
-    std::vector<std::string> names;
-    bool listed = false;
-    for (const std::string& l : lines_of(r.out)) {
-        if (l == "Variants:")
-            listed = true;
-        else if (listed && l.rfind("  ", 0) == 0)
-            names.push_back(l.substr(2, l.find(':') - 2));
-    }
-    return names;
-}
 
 nlohmann::json read_json(const std::string& path) {
     return nlohmann::json::parse(read_file(path));
