@@ -21,10 +21,10 @@
 #include "models/common/initiator.hpp"
 
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <map>
 #include <systemc>
+#include <vector>
 
 namespace lnt::models {
 
@@ -106,8 +106,30 @@ class fsl_link : public component {
     unsigned depth_;
     unsigned latency_;
     unsigned put_cycles_, get_cycles_, nput_cycles_, nget_cycles_;
-    std::deque<entry> fifo_;
-    std::deque<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
+    // A FIFO of at most `capacity` elements in a fixed array (a deque's allocation per block
+    // costs more than the link's own work on the word path).
+    template <class T>
+    class ring {
+      public:
+        explicit ring(std::size_t capacity) {
+            std::size_t n = 1;
+            while (n < capacity) n <<= 1;
+            items_.resize(n);
+        }
+        std::size_t size() const { return std::size_t(tail_ - head_); }
+        bool empty() const { return tail_ == head_; }
+        T& front() { return items_[head_ & (items_.size() - 1)]; }
+        const T& front() const { return items_[head_ & (items_.size() - 1)]; }
+        T& back() { return items_[(tail_ - 1) & (items_.size() - 1)]; }
+        void push_back(const T& v) { items_[tail_++ & (items_.size() - 1)] = v; }
+        void pop_front() { ++head_; }
+
+      private:
+        std::vector<T> items_;
+        uint64_t head_ = 0, tail_ = 0;
+    };
+    ring<entry> fifo_;
+    ring<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
     std::function<void()> reader_;
     std::map<uint64_t, std::pair<unsigned, fault_report>> faults_;

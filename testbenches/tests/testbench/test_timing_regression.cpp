@@ -55,6 +55,6 @@ TEST_P(timing_regression, the_default_stream_matches_the_baseline) {
 }
 
 INSTANTIATE_TEST_SUITE_P(registered, timing_regression, ::testing::ValuesIn(registered()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test) { return test.param; });
 
 } // namespace

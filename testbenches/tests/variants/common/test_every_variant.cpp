@@ -120,6 +120,6 @@ TEST_P(every_variant, conformance_deep_roi) {
 }
 
 INSTANTIATE_TEST_SUITE_P(registered, every_variant, ::testing::ValuesIn(registered()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& test) { return test.param; });
 
 } // namespace
