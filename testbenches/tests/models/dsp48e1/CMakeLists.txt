@@ -14,3 +14,7 @@ else()
                   LIBS lnt_models dsp48e1_oracle)
 endif()
 target_compile_definitions(test_dsp48e1_diff PRIVATE LNT_DSP48E1_CONFIGS="${configs}")
+
+# ns per slice::eval() for a few configurations (not a test: run it by hand, see the source).
+add_executable(dsp48e1_eval_bench dsp48e1_eval_bench.cpp)
+target_link_libraries(dsp48e1_eval_bench PRIVATE lnt_models)
