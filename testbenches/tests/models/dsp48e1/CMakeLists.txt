@@ -1,4 +1,6 @@
-lnt_add_gtest(dsp48e1 LABEL models SOURCES test_dsp48e1.cpp test_dsp48e1_cycle.cpp LIBS lnt_models)
+lnt_add_gtest(dsp48e1 LABEL models
+              SOURCES test_dsp48e1.cpp test_dsp48e1_cycle.cpp test_dsp48e1_eval.cpp
+              LIBS lnt_models)
 
 # Against yosys's DSP48E1, Verilated (cmake/verilator_dsp48e1.cmake); skips, saying why, where
 # yosys or Verilator is missing.
