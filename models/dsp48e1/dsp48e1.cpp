@@ -182,54 +182,101 @@ slice::stage slice::front(const inputs& ports, bool transparent) const {
     return s;
 }
 
-std::string slice::reason(const stage& s) const {
+slice::fault slice::diagnose(uint8_t op, uint8_t alu, uint8_t inm, uint8_t cis,
+                             bool m_defined) const {
     const attributes& at = attr_;
-    const uint8_t op = s.opmode;
     const unsigned xs = op & 3, ys = (op >> 2) & 3, zs = (op >> 4) & 7;
-    const uint8_t alu = s.alumode, cis = s.carryinsel;
     const bool logic = (alu & 0x4) != 0;
     const bool multiply = xs == 1 || ys == 1;
-    const auto fail = [&](const std::string& why) {
-        return "DSP48E1: " + op_text(op) + ": " + why;
-    };
 
     // UG369's illegal and undefined selections, and where the two simulation models disagree.
-    if (multiply && !(xs == 1 && ys == 1))
-        return fail("X and Y must both select M (OPMODE[3:0] = 0101) to use the multiplier");
-    if (multiply && !at.multiplier()) return fail("selects the multiplier but USE_MULT = NONE");
-    if (multiply && cis == carryinsel::carrycascin)
-        return fail("a multiply with CARRYINSEL = 010 (CARRYCASCIN) is undefined");
-    if (multiply && !s.m_defined)
-        return fail("multiplies an M register loaded while CARRYINSEL was 010 (CARRYCASCIN), which "
-                    "leaves M undefined");
+    // The first that applies is reported.
+    if (multiply && !(xs == 1 && ys == 1)) return fault::multiply_not_xy;
+    if (multiply && !at.multiplier()) return fault::multiply_without_multiplier;
+    if (multiply && cis == carryinsel::carrycascin) return fault::multiply_carrycascin;
+    if (multiply && !m_defined) return fault::multiply_m_undefined;
     if (xs == 3 && at.use_mult == mult_usage::multiply &&
         ((at.areg == 0 && at.breg == 0 && (at.mreg == 0 || at.preg == 0)) ||
          (at.mreg == 0 && at.preg == 0)))
-        return fail("X = A:B with USE_MULT = MULTIPLY needs AREG/BREG and MREG/PREG registers "
-                    "(use USE_MULT = DYNAMIC or NONE)");
-    if (zs == 7) return fail("Z = 111 is undefined");
-    if (zs == 4 && (op & 0xF) != 0x8)
-        return fail("Z = 100 (MACC extend) requires OPMODE[3:0] = 1000");
-    if (at.preg == 0 && (xs == 2 || zs == 2 || zs == 4 || zs == 6))
-        return fail("feeds P back, which requires PREG = 1");
+        return fault::ab_needs_registers;
+    if (zs == 7) return fault::z_111;
+    if (zs == 4 && (op & 0xF) != 0x8) return fault::macc_extend_opmode;
+    if (at.preg == 0 && (xs == 2 || zs == 2 || zs == 4 || zs == 6)) return fault::p_feedback_preg;
     if (at.preg == 0 &&
         (cis == carryinsel::carrycascout || cis == carryinsel::not_p47 || cis == carryinsel::p47))
-        return fail("CARRYINSEL = " + binary(cis, 3) + " feeds P back, which requires PREG = 1");
-    if ((alu & 0xC) == 0x8) return fail("ALUMODE = " + binary(alu, 4) + " is undefined");
-    if (logic && (ys == 1 || ys == 3))
-        return fail("ALUMODE = " + binary(alu, 4) + " (logic) requires OPMODE[3:2] = 00 or 10");
-    if (logic && zs == 4) return fail("MACC extend with a logic ALUMODE is undefined");
+        return fault::carryinsel_feedback_preg;
+    if ((alu & 0xC) == 0x8) return fault::alumode_undefined;
+    if (logic && (ys == 1 || ys == 3)) return fault::logic_y;
+    if (logic && zs == 4) return fault::logic_macc_extend;
     // The simulation models disagree here (A versus the unloaded A1/B1 register).
-    if ((s.inmode & inmode::a1) && at.areg == 0)
-        return fail("INMODE[0] = 1 selects A1, which requires AREG = 1 or 2");
-    if ((s.inmode & inmode::b1) && at.breg == 0)
-        return fail("INMODE[4] = 1 selects B1, which requires BREG = 1 or 2");
+    if ((inm & inmode::a1) && at.areg == 0) return fault::a1_without_areg;
+    if ((inm & inmode::b1) && at.breg == 0) return fault::b1_without_breg;
+    return fault::none;
+}
 
-    return {};
+std::string slice::message(fault f, uint8_t op, uint8_t alu, uint8_t cis) {
+    std::string why;
+    switch (f) {
+    case fault::none:
+        return {};
+    case fault::multiply_not_xy:
+        why = "X and Y must both select M (OPMODE[3:0] = 0101) to use the multiplier";
+        break;
+    case fault::multiply_without_multiplier:
+        why = "selects the multiplier but USE_MULT = NONE";
+        break;
+    case fault::multiply_carrycascin:
+        why = "a multiply with CARRYINSEL = 010 (CARRYCASCIN) is undefined";
+        break;
+    case fault::multiply_m_undefined:
+        why = "multiplies an M register loaded while CARRYINSEL was 010 (CARRYCASCIN), which "
+              "leaves M undefined";
+        break;
+    case fault::ab_needs_registers:
+        why = "X = A:B with USE_MULT = MULTIPLY needs AREG/BREG and MREG/PREG registers "
+              "(use USE_MULT = DYNAMIC or NONE)";
+        break;
+    case fault::z_111:
+        why = "Z = 111 is undefined";
+        break;
+    case fault::macc_extend_opmode:
+        why = "Z = 100 (MACC extend) requires OPMODE[3:0] = 1000";
+        break;
+    case fault::p_feedback_preg:
+        why = "feeds P back, which requires PREG = 1";
+        break;
+    case fault::carryinsel_feedback_preg:
+        why = "CARRYINSEL = " + binary(cis, 3) + " feeds P back, which requires PREG = 1";
+        break;
+    case fault::alumode_undefined:
+        why = "ALUMODE = " + binary(alu, 4) + " is undefined";
+        break;
+    case fault::logic_y:
+        why = "ALUMODE = " + binary(alu, 4) + " (logic) requires OPMODE[3:2] = 00 or 10";
+        break;
+    case fault::logic_macc_extend:
+        why = "MACC extend with a logic ALUMODE is undefined";
+        break;
+    case fault::a1_without_areg:
+        why = "INMODE[0] = 1 selects A1, which requires AREG = 1 or 2";
+        break;
+    case fault::b1_without_breg:
+        why = "INMODE[4] = 1 selects B1, which requires BREG = 1 or 2";
+        break;
+    }
+    return "DSP48E1: " + op_text(op) + ": " + why;
+}
+
+std::string slice::reason(const stage& s) const {
+    return message(diagnose(s.opmode, s.alumode, s.inmode, s.carryinsel, s.m_defined), s.opmode,
+                   s.alumode, s.carryinsel);
 }
 
 outputs slice::alu(const stage& s, const inputs& ports) const {
-    if (std::string why = reason(s); !why.empty()) throw illegal(why);
+    // The message only when it is thrown: the verdict is a code.
+    if (const fault f = diagnose(s.opmode, s.alumode, s.inmode, s.carryinsel, s.m_defined);
+        f != fault::none)
+        throw illegal(message(f, s.opmode, s.alumode, s.carryinsel));
     const attributes& at = attr_;
     const uint8_t op = s.opmode;
     const unsigned xs = op & 3, ys = (op >> 2) & 3, zs = (op >> 4) & 7;

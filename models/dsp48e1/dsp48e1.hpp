@@ -251,8 +251,28 @@ class slice {
         bool pd = false, pbd = false, pd_past = false, pbd_past = false;
     };
     struct stage; // one cycle's values after the input and control registers
+    // Why UG369 rejects an operation; the message is built only when it is thrown (message()).
+    enum class fault : uint8_t {
+        none,
+        multiply_not_xy,
+        multiply_without_multiplier,
+        multiply_carrycascin,
+        multiply_m_undefined,
+        ab_needs_registers,
+        z_111,
+        macc_extend_opmode,
+        p_feedback_preg,
+        carryinsel_feedback_preg,
+        alumode_undefined,
+        logic_y,
+        logic_macc_extend,
+        a1_without_areg,
+        b1_without_breg,
+    };
 
     stage front(const inputs& ports, bool transparent) const;
+    fault diagnose(uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis, bool m_defined) const;
+    static std::string message(fault f, uint8_t op, uint8_t alu, uint8_t cis);
     std::string reason(const stage& s) const;
     outputs alu(const stage& s, const inputs& ports) const;
     bool autoreset_due() const;
