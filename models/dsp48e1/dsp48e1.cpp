@@ -1,7 +1,16 @@
 #include "models/dsp48e1/dsp48e1.hpp"
 
 #include <algorithm>
+#include <cstddef>
+#include <cstring>
 #include <string>
+
+// GCC's basic-block (SLP) vectorizer packs unrelated 64-bit operations of eval()'s evaluators
+// (two masks, two XORs) into SSE registers and back through the stack: more instructions, not
+// fewer, on the path eval() is measured by (dsp48e1_eval_bench).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-tree-slp-vectorize")
+#endif
 
 namespace lnt::models::dsp48e1 {
 namespace {
@@ -128,14 +137,175 @@ struct slice::stage {
     bool m_defined = true, round = false;
 };
 
+namespace {
+
+// The one-byte fields of `outputs` from CARRYOUT to OVERFLOW lie side by side; the model keeps
+// them as one 64-bit word with each field at its byte (little-endian), at the bit positions
+// here; slice::unpack() copies the word into `outputs`. eval() is limited by the instructions it
+// executes: one word is one load, store or OR where the fields would be eight. The P register
+// keeps no OVERFLOW but the detectors' previous values, each one bit above its detector (so
+// that one shift makes the history); p_word() makes OVERFLOW and UNDERFLOW of them.
+namespace flag {
+constexpr unsigned carryout = 0, carryout_valid = 8, carrycascout = 16, multsignout = 24;
+constexpr unsigned multsignout_valid = 32, patterndetect = 40, patternbdetect = 48;
+constexpr unsigned overflow = 56, underflow = 63; // in outputs (slice::result) only
+constexpr unsigned pd_past = 41, pbd_past = 49;   // in registers::flags only
+constexpr uint64_t bit(unsigned pos) {
+    return uint64_t{1} << pos;
+}
+constexpr uint64_t detectors = bit(patterndetect) | bit(patternbdetect);
+constexpr uint64_t history = detectors << 1;
+static_assert((bit(pd_past) | bit(pbd_past)) == history);
+
+inline bool get(uint64_t flags, unsigned pos) {
+    return (flags >> pos) & 1;
+}
+
+// The P register's flags after loading `now` (an ALU result) over `last` (the P register's):
+// the detectors of the last P become the history.
+inline uint64_t load(uint64_t now, uint64_t last) {
+    return now | (last & detectors) << 1;
+}
+
+// The outputs of a P register's flags: OVERFLOW (UNDERFLOW) when the detector (the complement
+// detector) matched the last P and neither matches this one.
+inline uint64_t p_word(uint64_t flags) {
+    const uint64_t now = flags & ~history;
+    const uint64_t was = (now & detectors) == 0 ? (flags & history) >> 1 : 0;
+    return now | (was & bit(patterndetect)) << (overflow - patterndetect) |
+           (was & bit(patternbdetect)) << (underflow - patternbdetect);
+}
+} // namespace flag
+
+inline uint64_t all_if(bool b) {
+    return b ? mask48 : 0;
+}
+
+// P or PCIN shifted right 17, arithmetically (Z = 101, 110).
+inline uint64_t shr17(uint64_t v) {
+    return bits(sext(v, 48) >> 17, 48);
+}
+
+// A24 XNOR B17 of the multiplier's inputs, the rounding carry of CARRYINSEL = 110.
+inline bool round_bit(uint64_t a_mult, uint64_t b_mult) {
+    return ((a_mult >> 24) & 1) == ((b_mult >> 17) & 1);
+}
+
+// The SIMD adder: Z' + X + Y + CIN in each segment of a 48-bit word, the carry chain broken at
+// the segment edges, CIN into the lowest segment. Even segments (0, 2) and odd ones (1, 3) are
+// added apart, so each segment's sum (at most 2 bits wider, three operands) spills into the free
+// segment above it; the bit just above a segment is its carry-out, as the hardware's.
+template <simd_mode SM>
+struct adder {
+    static constexpr unsigned n = segments(SM), w = segment_width(SM), step = 4 / n;
+    static constexpr uint64_t lanes(unsigned parity) {
+        uint64_t v = 0;
+        for (unsigned seg = parity; seg < n; seg += 2) v |= mask(w) << (seg * w);
+        return v;
+    }
+    static constexpr uint64_t carries_of(unsigned parity) {
+        uint64_t v = 0;
+        for (unsigned seg = parity; seg < n; seg += 2) v |= uint64_t{1} << ((seg + 1) * w);
+        return v;
+    }
+    // Each segment's carry, moved down to bit seg * w, times this lands on bit 40 + its
+    // CARRYOUT bit, and the top segment's also on bit 40 + 16 (CARRYCASCOUT): shifted down 40,
+    // the carries are where namespace flag has them. The other partial products fall on
+    // distinct bits elsewhere (no carries between them), checked below.
+    static constexpr uint64_t gather() {
+        uint64_t v = uint64_t{1} << (40 + flag::carrycascout - (n - 1) * w);
+        for (unsigned seg = 0; seg < n; ++seg)
+            v |= uint64_t{1} << (40 + (seg + 1) * step - 1 - seg * w);
+        return v;
+    }
+    static constexpr uint64_t even = lanes(0), odd = lanes(1);
+    static constexpr uint64_t carry_flags =
+        uint64_t{carryout_bits(SM)} | flag::bit(flag::carrycascout);
+
+    // The segments' carries (each at bit seg * w) as flags: CARRYOUT and CARRYCASCOUT.
+    static constexpr uint64_t flags_of(uint64_t at_segments) {
+        return ((at_segments * gather()) >> 40) & carry_flags;
+    }
+    static constexpr bool gather_works() {
+        for (unsigned c = 0; c < (1u << n); ++c) {
+            uint64_t at_segments = 0, want = 0;
+            for (unsigned seg = 0; seg < n; ++seg)
+                if ((c >> seg) & 1) {
+                    at_segments |= uint64_t{1} << (seg * w);
+                    want |= uint64_t{1} << ((seg + 1) * step - 1);
+                }
+            if ((c >> (n - 1)) & 1) want |= flag::bit(flag::carrycascout);
+            if (flags_of(at_segments) != want) return false;
+        }
+        return true;
+    }
+    static_assert(gather_works());
+
+    // The sum, and the segment carries as flags (CARRYOUT, CARRYCASCOUT). Z, usually P when
+    // an operation feeds P back, goes in last: the previous P is one addition from the next.
+    static uint64_t add(uint64_t zz, uint64_t x, uint64_t y, uint64_t cin, uint64_t& carries) {
+        if constexpr (n == 1) {
+            const uint64_t t = zz + (x + y + cin);
+            // One segment: its carry is CARRYOUT[3] and CARRYCASCOUT.
+            carries = (0 - ((t >> 48) & 1)) & carry_flags;
+            return t & mask48;
+        } else {
+            const uint64_t e = (zz & even) + ((x & even) + (y & even) + cin);
+            const uint64_t o = (zz & odd) + ((x & odd) + (y & odd));
+            carries = flags_of(((e & carries_of(0)) | (o & carries_of(1))) >> w);
+            return (e & even) | (o & odd);
+        }
+    }
+
+    // The same for two operands, Z' + X + CIN (what eval()'s ordinary shapes add), in all
+    // segments at once: with each segment's top bit left out no carry leaves a segment; the top
+    // bits are then XORed in, and a segment's carry-out is the majority of the top bits and
+    // the carry into the top bit.
+    static uint64_t add(uint64_t zz, uint64_t x, uint64_t cin, uint64_t& carries) {
+        if constexpr (n == 1) {
+            const uint64_t t = zz + (x + cin); // at most 49 bits
+            carries = (0 - (t >> 48)) & carry_flags;
+            return t & mask48;
+        } else {
+            constexpr uint64_t top = carries_of(0) >> 1 | carries_of(1) >> 1;
+            const uint64_t low = (zz & ~top) + ((x & ~top) + cin);
+            const uint64_t differ = zz ^ x;
+            const uint64_t out = ((zz & x) | (differ & low)) & top;
+            carries = flags_of(out >> (w - 1));
+            return low ^ (differ & top);
+        }
+    }
+};
+
+} // namespace
+
 slice::slice(const attributes& attr) : attr_(attr) {
     attr_.validate();
     reset();
+    if (attr_.a_input == input_source::cascade) a_port_ = &inputs::acin;
+    if (attr_.b_input == input_source::cascade) b_port_ = &inputs::bcin;
+    // The detector compares with constants unless C gives the pattern or the mask.
+    detector_uses_c_ = attr_.sel_pattern_c || attr_.sel_mask != mask_source::mask;
+    pattern_ = attr_.pattern;
+    care_ = ~attr_.mask & mask48;
+    if (!attr_.use_pattern_detect)
+        after_alu_ = attr_.preg ? after_alu::load_p : after_alu::none;
+    else if (attr_.preg && !detector_uses_c_ && attr_.autoreset_patdet == autoreset::no_reset)
+        after_alu_ = after_alu::detect_load_p;
+    else
+        after_alu_ = after_alu::detect;
 }
+
+namespace {
+// The P stage's flags as the power-up value, or an auto-reset, leaves them.
+constexpr uint64_t p_flags_reset(simd_mode sm) {
+    return uint64_t{carryout_bits(sm)} << flag::carryout_valid | flag::bit(flag::multsignout_valid);
+}
+} // namespace
 
 void slice::reset() {
     r_ = registers{};
-    r_.carryout_valid = carryout_bits(attr_.use_simd);
+    r_.flags = p_flags_reset(attr_.use_simd);
 }
 
 slice::stage slice::front(const inputs& ports, bool transparent) const {
@@ -175,7 +345,7 @@ slice::stage slice::front(const inputs& ports, bool transparent) const {
     // Xilinx's and yosys's simulation models both make M unknown while the CARRYINSEL port
     // reads 010, whichever operation it belongs to.
     s.m_now_defined = ports.carryinsel != carryinsel::carrycascin;
-    s.round_now = ((a_mult >> 24) & 1) == ((b_mult >> 17) & 1);
+    s.round_now = round_bit(a_mult, b_mult);
     s.m = reg(at.mreg, r_.m, s.m_now);
     s.m_defined = reg(at.mreg, r_.m_defined, s.m_now_defined);
     s.round = reg(at.mreg, r_.round, s.round_now);
@@ -272,179 +442,263 @@ std::string slice::reason(const stage& s) const {
                    s.alumode, s.carryinsel);
 }
 
-outputs slice::alu(const stage& s, const inputs& ports) const {
-    // The message only when it is thrown: the verdict is a code.
-    if (const fault f = diagnose(s.opmode, s.alumode, s.inmode, s.carryinsel, s.m_defined);
-        f != fault::none)
-        throw illegal(message(f, s.opmode, s.alumode, s.carryinsel));
+// The verdict assumes M defined (as it always is with every register transparent: a multiply
+// with CARRYINSEL = 010 is rejected first); the clock() path checks its M register itself.
+slice::decoded slice::decode(uint8_t op, uint8_t alu, uint8_t inm, uint8_t cis) const {
     const attributes& at = attr_;
-    const uint8_t op = s.opmode;
+    decoded e;
+    e.key = key(op, alu, inm, cis);
+    e.why = diagnose(op, alu, inm, cis, true);
     const unsigned xs = op & 3, ys = (op >> 2) & 3, zs = (op >> 4) & 7;
-    const uint8_t alu = s.alumode, cis = s.carryinsel;
-    const bool logic = (alu & 0x4) != 0;
     const bool multiply = xs == 1 || ys == 1;
+    e.reads_p = xs == 2 || zs == 2 || zs == 4;
+    e.macc_extend = zs == 4;
+    e.unusual = zs == 5 || zs == 6 || e.macc_extend || cis != carryinsel::carryin;
+    e.logic = (alu & 0x4) != 0;
+    e.majority = (alu & 0x8) != 0;
+    e.a_negate = (inm & inmode::sub) ? ~uint32_t{0} : 0;
+    e.z_select = static_cast<uint8_t>(zs);
+    e.carryinsel = cis;
+    e.carryout_valid = multiply || e.logic ? 0 : carryout_bits(at.use_simd);
+    e.carry_keep = e.carryout_valid | flag::bit(flag::carrycascout);
+    e.a_keep = (inm & inmode::a_zero) ? 0 : mask(25);
+    e.d_keep = (inm & inmode::d_en) ? mask(25) : 0;
+    // MACC extend passes the upstream sign on, valid; otherwise the sign of M (unisim), valid
+    // with a multiplier whose M is defined.
+    const bool multsign_valid =
+        e.macc_extend || (at.multiplier() && cis != carryinsel::carrycascin);
+    e.flags = uint64_t{e.carryout_valid} << flag::carryout_valid |
+              (multsign_valid ? flag::bit(flag::multsignout_valid) : 0);
+    // Nothing to compare: both detectors read 1 (both simulation models).
+    if (!at.use_pattern_detect) e.flags |= flag::detectors;
+    // Subtraction reports NOT borrow.
+    if (alu == alumode::subtract) e.flags |= uint64_t{e.carryout_valid} << flag::carryout;
+    // The multiplier's two partial products add up to M; X carries it all, Y nothing. Z =
+    // PCIN>>17, P>>17 and MACC extend's Y are the unusual ones, done by alu() itself.
+    e.x_m = all_if(xs == 1);
+    e.x_p = all_if(xs == 2);
+    e.x_ab = all_if(xs == 3);
+    e.y_c = all_if(ys == 3);
+    e.y_ones = all_if(ys == 2 && zs != 4);
+    e.z_pcin = all_if(zs == 1);
+    e.z_p = all_if(zs == 2 || zs == 4);
+    e.z_c = all_if(zs == 3);
+    e.z_invert = all_if(alu & 0x1);
+    e.p_invert = all_if(alu & 0x2);
+    return e;
+}
 
-    const uint64_t ab = ((uint64_t{s.a2} << 18) | s.b2) & mask48;
-    const uint64_t pcin = ports.pcin & mask48;
-    // The multiplier's two partial products add up to M; X carries it all, Y nothing.
-    const uint64_t x = xs == 0 ? 0 : xs == 1 ? s.m : xs == 2 ? r_.p : ab;
-    uint64_t y = 0;
-    if (ys == 3)
-        y = s.c;
-    else if (ys == 2)
-        y = (zs == 4 && !ports.multsignin) ? 0 : mask48; // MACC extend: MULTSIGNIN
-    uint64_t z = 0;
-    switch (zs) {
-    case 1:
-        z = pcin;
+// Out of line: the first eval() of a tuple, or one that throws.
+const slice::decoded& slice::refill(decoded& e, const inputs& op) const {
+    width(op.opmode, 7, "OPMODE");
+    width(op.alumode, 4, "ALUMODE");
+    width(op.inmode, 5, "INMODE");
+    width(op.carryinsel, 3, "CARRYINSEL");
+    decoded n = decode(op.opmode, op.alumode, op.inmode, op.carryinsel);
+    if (n.why != fault::none) throw illegal(message(n.why, op.opmode, op.alumode, op.carryinsel));
+    const unsigned xs = op.opmode & 3, ys = (op.opmode >> 2) & 3, zs = (op.opmode >> 4) & 7;
+    // validate() allows SIMD only without the multiplier.
+    switch (attr_.use_simd) {
+    case simd_mode::one48:
+        if (!attr_.multiplier())
+            n.run = evaluator_for<simd_mode::one48, multiplier::none>(n, xs, ys, zs);
+        else if (attr_.use_dport)
+            n.run = evaluator_for<simd_mode::one48, multiplier::preadder>(n, xs, ys, zs);
+        else
+            n.run = evaluator_for<simd_mode::one48, multiplier::product>(n, xs, ys, zs);
         break;
-    case 2:
-    case 4:
-        z = r_.p;
+    case simd_mode::two24:
+        n.run = evaluator_for<simd_mode::two24, multiplier::none>(n, xs, ys, zs);
         break;
-    case 3:
-        z = s.c;
-        break;
-    case 5:
-        z = bits(sext(pcin, 48) >> 17, 48);
-        break;
-    case 6:
-        z = bits(sext(r_.p, 48) >> 17, 48);
-        break;
-    default:
+    case simd_mode::four12:
+        n.run = evaluator_for<simd_mode::four12, multiplier::none>(n, xs, ys, zs);
         break;
     }
+    e = n;
+    return e;
+}
 
-    uint64_t cin = 0;
+uint64_t slice::carry_in(uint8_t cis, bool carryin, bool carrycascin, uint64_t pcin,
+                         bool round) const {
     switch (cis) {
     case carryinsel::carryin:
-        cin = s.carryin;
-        break;
+        return carryin;
     case carryinsel::not_pcin47:
-        cin = !((pcin >> 47) & 1);
-        break;
+        return !((pcin >> 47) & 1);
     case carryinsel::carrycascin:
-        cin = ports.carrycascin;
-        break;
+        return carrycascin;
     case carryinsel::pcin47:
-        cin = (pcin >> 47) & 1;
-        break;
+        return (pcin >> 47) & 1;
     case carryinsel::carrycascout:
-        cin = r_.carrycascout;
-        break;
+        return flag::get(r_.flags, flag::carrycascout);
     case carryinsel::not_p47:
-        cin = !((r_.p >> 47) & 1);
-        break;
+        return !((r_.p >> 47) & 1);
     case carryinsel::round_ab:
-        cin = s.round;
-        break;
+        return round;
     default:
-        cin = (r_.p >> 47) & 1;
-        break;
+        return (r_.p >> 47) & 1;
+    }
+}
+
+// The ALU and MULTSIGNOUT for a legal decoded tuple, X, Y and Z from the decoded masks or
+// (Shape) fixed; the pattern detector is the caller's (detect()). Every operand is within 48
+// bits, so inverting is an XOR with the all-ones mask.
+template <simd_mode SM, class Shape>
+inline slice::result slice::alu(const decoded& e, const operands& v) const {
+    uint64_t x = 0, y = 0, z = 0;
+    bool multsign = (v.m >> 47) & 1; // the sign of M (unisim)
+    if constexpr (Shape::any) {
+        x = (v.m & e.x_m) | (v.ab & e.x_ab);
+        y = (v.c & e.y_c) | e.y_ones;
+        z = (v.pcin & e.z_pcin) | (v.c & e.z_c);
+        // Branches, not masks, for P: an operation that does not feed P back then need not
+        // wait for the last one's P.
+        if (e.reads_p) {
+            x |= r_.p & e.x_p;
+            z |= r_.p & e.z_p;
+        }
+        if (e.unusual) {
+            if (e.z_select == 5) z = shr17(v.pcin);
+            if (e.z_select == 6) z = shr17(r_.p);
+            // MACC extend: Y is 48 copies of MULTSIGNIN, which MULTSIGNOUT passes on.
+            if (e.macc_extend) {
+                y = v.multsignin ? mask48 : 0;
+                multsign = v.multsignin;
+            }
+        }
+    } else {
+        static_assert(Shape::x == source::zero || Shape::y == source::zero);
+        const auto pick = [&](source src) -> uint64_t {
+            switch (src) {
+            case source::m:
+                return v.m;
+            case source::p:
+                return r_.p;
+            case source::ab:
+                return v.ab;
+            case source::c:
+                return v.c;
+            case source::pcin:
+                return v.pcin;
+            default:
+                return 0;
+            }
+        };
+        x = pick(Shape::x);
+        y = pick(Shape::y);
+        z = pick(Shape::z);
     }
 
-    outputs out;
-    const uint64_t zz = (alu & 0x1) ? ~z & mask48 : z; // ALUMODE[0] inverts Z
-    if (logic) {
+    result out;
+    const uint64_t zz = z ^ e.z_invert; // ALUMODE[0] inverts Z
+    if (Shape::any && e.logic) {
         // Bitwise: XOR of X, Y, Z, or (ALUMODE[3]) their majority, which with Y = 0 is AND
         // and with Y = ones is OR; ALUMODE[1] inverts the result. No carry.
-        const uint64_t r = (alu & 0x8) ? (x & y) | (x & zz) | (y & zz) : x ^ y ^ zz;
-        out.p = ((alu & 0x2) ? ~r : r) & mask48;
+        const uint64_t r = e.majority ? (x & y) | (x & zz) | (y & zz) : x ^ y ^ zz;
+        out.p = r ^ e.p_invert;
+        out.flags = e.flags;
     } else {
-        // Z' + X + Y + CIN in each SIMD segment; the carry chain breaks at segment edges and
-        // CIN enters the lowest one. ALUMODE[1] inverts the sum (NOT, and with ALUMODE[0] the
-        // subtraction Z - (X+Y+CIN) = NOT(NOT Z + X + Y + CIN)).
-        const simd_mode sm = at.use_simd;
-        const unsigned w = segment_width(sm), n = segments(sm), step = 4 / n;
-        uint64_t sum = 0;
-        uint8_t carries = 0;
-        for (unsigned seg = 0; seg < n; ++seg) {
-            const unsigned lo = seg * w;
-            const uint64_t t = ((zz >> lo) & mask(w)) + ((x >> lo) & mask(w)) +
-                               ((y >> lo) & mask(w)) + (seg == 0 ? cin : 0);
-            sum |= (t & mask(w)) << lo;
-            carries |= static_cast<uint8_t>(((t >> w) & 1) << ((seg + 1) * step - 1));
-        }
-        out.p = ((alu & 0x2) ? ~sum : sum) & mask48;
-        out.carrycascout = (carries >> 3) & 1;
-        if (!multiply) {
-            out.carryout_valid = carryout_bits(sm);
-            // Subtraction reports NOT borrow.
-            out.carryout = (alu == alumode::subtract ? ~carries : carries) & out.carryout_valid;
-        }
+        // ALUMODE[1] inverts the sum (NOT, and with ALUMODE[0] the subtraction
+        // Z - (X+Y+CIN) = NOT(NOT Z + X + Y + CIN)). Subtraction reports NOT borrow;
+        // CARRYOUT only where it is valid.
+        uint64_t carries;
+        if constexpr (Shape::any)
+            out.p = adder<SM>::add(zz, x, y, v.cin, carries) ^ e.p_invert;
+        else // every ordinary shape has X or Y zero
+            out.p = adder<SM>::add(zz, x | y, v.cin, carries) ^ e.p_invert;
+        out.flags = (carries & e.carry_keep) ^ e.flags;
     }
-    // MACC extend passes the upstream sign on; otherwise the sign of M (unisim).
-    out.multsignout = zs == 4 ? ports.multsignin : (s.m >> 47) & 1;
-    out.multsignout_valid =
-        zs == 4 || (at.multiplier() && s.m_defined && cis != carryinsel::carrycascin);
+    out.flags |= uint64_t{multsign} << flag::multsignout;
+    if (!v.m_defined && !e.macc_extend) out.flags &= ~flag::bit(flag::multsignout_valid);
 
-    if (at.use_pattern_detect) {
-        const uint64_t pattern = at.sel_pattern_c ? s.c : at.pattern;
-        uint64_t ignore = at.mask;
+    return out;
+}
+
+namespace {
+// PATTERNDETECT and PATTERNBDETECT (flags): P matches the pattern where no compared bit differs,
+// its complement where all do.
+inline uint64_t detectors(uint64_t p, uint64_t pattern, uint64_t care) {
+    const uint64_t differ = (p ^ pattern) & care;
+    return uint64_t{differ == 0} << flag::patterndetect | uint64_t{differ == care}
+                                                              << flag::patternbdetect;
+}
+} // namespace
+
+// The detectors for P, with C for SEL_PATTERN/SEL_MASK = C.
+inline uint64_t slice::detect(uint64_t p, uint64_t c) const {
+    const attributes& at = attr_;
+    uint64_t pattern = pattern_, care = care_;
+    if (detector_uses_c_) {
+        if (at.sel_pattern_c) pattern = c;
         switch (at.sel_mask) {
         case mask_source::c:
-            ignore = s.c;
+            care = ~c & mask48;
             break;
         case mask_source::rounding1:
-            ignore = (~s.c << 1) & mask48;
+            care = ~(~c << 1) & mask48;
             break;
         case mask_source::rounding2:
-            ignore = (~s.c << 2) & mask48;
+            care = ~(~c << 2) & mask48;
             break;
         case mask_source::mask:
             break;
         }
-        const uint64_t care = ~ignore & mask48;
-        out.patterndetect = ((out.p ^ pattern) & care) == 0;
-        out.patternbdetect = ((out.p ^ ~pattern) & care) == 0;
-    } else {
-        // Nothing to compare: both detectors read 1 (both simulation models).
-        out.patterndetect = out.patternbdetect = true;
     }
-    return out;
+    return detectors(p, pattern, care);
+}
+
+slice::result slice::alu(const stage& s, const inputs& ports) const {
+    decoded e = decode(s.opmode, s.alumode, s.inmode, s.carryinsel);
+    if (e.why == fault::none && !s.m_defined)
+        e.why = diagnose(s.opmode, s.alumode, s.inmode, s.carryinsel, false);
+    if (e.why != fault::none) throw illegal(message(e.why, s.opmode, s.alumode, s.carryinsel));
+    operands v;
+    v.m = s.m;
+    v.ab = ((uint64_t{s.a2} << 18) | s.b2) & mask48;
+    v.c = s.c;
+    v.pcin = ports.pcin & mask48;
+    v.cin = carry_in(s.carryinsel, s.carryin, ports.carrycascin, v.pcin, s.round);
+    v.multsignin = ports.multsignin;
+    v.m_defined = s.m_defined;
+    using any = shape<source::any, source::any, source::any>;
+    result r;
+    switch (attr_.use_simd) {
+    case simd_mode::one48:
+        r = alu<simd_mode::one48, any>(e, v);
+        break;
+    case simd_mode::two24:
+        r = alu<simd_mode::two24, any>(e, v);
+        break;
+    case simd_mode::four12:
+        r = alu<simd_mode::four12, any>(e, v);
+        break;
+    }
+    if (attr_.use_pattern_detect) r.flags |= detect(r.p, v.c);
+    return r;
 }
 
 bool slice::autoreset_due() const {
     // AUTORESET_PATDET clears the P stage on the edge after a match (or after a match ends).
-    return (attr_.autoreset_patdet == autoreset::reset_match && r_.pd) ||
-           (attr_.autoreset_patdet == autoreset::reset_not_match && r_.pd_past && !r_.pd);
+    const bool pd = flag::get(r_.flags, flag::patterndetect);
+    const bool pd_past = flag::get(r_.flags, flag::pd_past);
+    return (attr_.autoreset_patdet == autoreset::reset_match && pd) ||
+           (attr_.autoreset_patdet == autoreset::reset_not_match && pd_past && !pd);
 }
 
-void slice::load_p(registers& r, const outputs& o, bool load, bool clear) const {
+inline void slice::load_p(registers& r, const result& o, bool load, bool clear) const {
     if (clear) {
         r.p = 0;
-        r.carryout = 0;
-        r.carryout_valid = carryout_bits(attr_.use_simd);
-        r.carrycascout = r.multsignout = false;
-        r.multsignout_valid = true;
-        r.pd = r.pbd = r.pd_past = r.pbd_past = false;
+        r.flags = p_flags_reset(attr_.use_simd);
     } else if (load) {
         r.p = o.p;
-        r.carryout = o.carryout;
-        r.carryout_valid = o.carryout_valid;
-        r.carrycascout = o.carrycascout;
-        r.multsignout = o.multsignout;
-        r.multsignout_valid = o.multsignout_valid;
-        r.pd_past = r.pd;
-        r.pbd_past = r.pbd;
-        r.pd = o.patterndetect;
-        r.pbd = o.patternbdetect;
+        r.flags = flag::load(o.flags, r.flags);
     }
 }
 
-outputs slice::from_p(const registers& r) const {
+inline outputs slice::from_p(const registers& r) const {
     outputs o;
     o.p = r.p;
-    o.carryout = r.carryout;
-    o.carryout_valid = r.carryout_valid;
-    o.carrycascout = r.carrycascout;
-    o.multsignout = r.multsignout;
-    o.multsignout_valid = r.multsignout_valid;
-    o.patterndetect = r.pd;
-    o.patternbdetect = r.pbd;
-    // Leaving an all-match (or all-mismatch) state to neither.
-    o.overflow = r.pd_past && !r.pd && !r.pbd;
-    o.underflow = r.pbd_past && !r.pd && !r.pbd;
+    unpack(o, flag::p_word(r.flags));
     return o;
 }
 
@@ -454,7 +708,14 @@ outputs slice::p_reg() const {
 
 outputs slice::out() const {
     const attributes& at = attr_;
-    outputs o = at.preg ? from_p(r_) : alu(front(in, false), in);
+    outputs o;
+    if (at.preg) {
+        o = from_p(r_);
+    } else {
+        const result r = alu(front(in, false), in);
+        o.p = r.p;
+        unpack(o, r.flags);
+    }
     const uint32_t a_src = (at.a_input == input_source::cascade ? in.acin : in.a) & mask(30);
     const uint32_t b_src = (at.b_input == input_source::cascade ? in.bcin : in.b) & mask(18);
     o.acout = at.areg == 0 ? a_src : (at.areg == 2 && at.acascreg == 1) ? r_.a1 : r_.a2;
@@ -465,7 +726,7 @@ outputs slice::out() const {
 void slice::clock() {
     const attributes& at = attr_;
     const stage s = front(in, false);
-    const outputs o = alu(s, in); // throws before any register changes
+    const result o = alu(s, in); // throws before any register changes
     registers n = r_;
     if (at.areg) {
         if (rst.a) {
@@ -515,17 +776,124 @@ std::string slice::check(const inputs& op) const {
     }
 }
 
-outputs slice::eval(const inputs& op) {
-    const attributes& at = attr_;
-    const stage s = front(op, true);
-    outputs o = alu(s, op);
-    if (at.preg) {
-        load_p(r_, o, true, autoreset_due());
-        o = from_p(r_);
+// eval() after the ALU with the pattern detector: the detectors, and with PREG = 1 the P
+// stage (load_p() and from_p() in one), or its auto-reset.
+slice::result slice::detected(result n, uint64_t c) {
+    n.flags |= detect(n.p, c);
+    if (!attr_.preg) return n;
+    if (attr_.autoreset_patdet != autoreset::no_reset && autoreset_due()) return cleared();
+    return loaded_detected(n);
+}
+
+// The P stage after the detectors with PREG = 1: flag::load() and flag::p_word() in one,
+// knowing that n has no history.
+inline slice::result slice::loaded_detected(result n) {
+    const uint64_t last = r_.flags & flag::detectors;
+    r_.p = n.p;
+    r_.flags = n.flags | last << 1;
+    // OVERFLOW (UNDERFLOW): PATTERNDETECT (PATTERNBDETECT) matched the last P, neither this one.
+    const uint64_t was = (n.flags & flag::detectors) == 0 ? last : 0;
+    static_assert(flag::overflow - flag::patterndetect == 16 && flag::underflow == 63);
+    return {n.p, n.flags | was << 16 | (was >> flag::patternbdetect) << flag::underflow};
+}
+
+// AUTORESET_PATDET's cleared P stage, as eval() returns it.
+slice::result slice::cleared() {
+    load_p(r_, {}, false, true);
+    return {r_.p, flag::p_word(r_.flags)};
+}
+
+// eval() for one class of slice and one shape of operation, without front(): every register
+// but P transparent, so A1 = A2 = A, M is this operation's product, and the control tuple is
+// decoded once (eval()'s cache). The SIMD mode (the adder's shape), the multiplier and the
+// operands are template parameters, so an ordinary operation pays only for what it uses.
+template <simd_mode SM, slice::multiplier Mult, class Shape, slice::after_alu After>
+slice::result slice::eval_as(slice& s, const decoded& e, const inputs& op) {
+    const uint32_t a = op.*s.a_port_ & mask(30);
+    const uint32_t b = op.*s.b_port_ & mask(18);
+    operands v;
+    v.ab = (uint64_t{a} << 18) | b;
+    v.c = op.c & mask48;
+    v.pcin = op.pcin & mask48;
+    v.cin = op.carryin;
+    v.multsignin = op.multsignin;
+    // The multiplier's A: A[24:0], zeroed by INMODE[1], or the pre-adder's D +/- that.
+    uint64_t a_mult = a & e.a_keep;
+    if constexpr (Mult != multiplier::none) {
+        if constexpr (Mult == multiplier::preadder) {
+            const uint64_t d = op.d & e.d_keep;
+            // D - A as D + (NOT A + 1): no branch.
+            a_mult = (d + ((a_mult ^ e.a_negate) - e.a_negate)) & mask(25);
+        }
+        v.m = bits(sext(a_mult, 25) * sext(b, 18), 48);
     }
-    o.acout = s.a_src;
-    o.bcout = s.b_src;
-    return o;
+    if (Shape::any && e.carryinsel != carryinsel::carryin)
+        v.cin = s.carry_in(e.carryinsel, op.carryin, op.carrycascin, v.pcin, round_bit(a_mult, b));
+    const result n = s.alu<SM, Shape>(e, v);
+    // Without the detector both detectors read 1 after every load, so the history never
+    // shows (OVERFLOW and UNDERFLOW need neither to be set): not kept.
+    if constexpr (After == after_alu::load_p) {
+        s.r_.p = n.p;
+        s.r_.flags = n.flags;
+    } else if constexpr (After == after_alu::detect_load_p) {
+        return s.loaded_detected({n.p, n.flags | detectors(n.p, s.pattern_, s.care_)});
+    } else if constexpr (After == after_alu::detect) {
+        return s.detected(n, v.c);
+    }
+    return n;
+}
+
+// A plain tuple (an addition or subtraction with CARRYIN, Y = 0 or C, Z no shift and no MACC
+// extend) of one of the ordinary shapes gets that shape's evaluator, any other the general one.
+template <simd_mode SM, slice::multiplier Mult>
+slice::evaluator slice::evaluator_for(const decoded& e, unsigned xs, unsigned ys,
+                                      unsigned zs) const {
+    using S = source;
+    using any = shape<S::any, S::any, S::any>;
+    if (e.logic || e.unusual || ys == 2) return evaluator_of<SM, Mult, any>();
+    // X and Y: 0, M (both), P, A:B; Y: C. Z: 0, PCIN, P, C.
+    const unsigned xy = xs | ys << 2;
+    if constexpr (Mult != multiplier::none) {
+        if (xy == 0x5) {
+            switch (zs) {
+            case 0:
+                return evaluator_of<SM, Mult, shape<S::m, S::zero, S::zero>>();
+            case 1:
+                return evaluator_of<SM, Mult, shape<S::m, S::zero, S::pcin>>();
+            case 2:
+                return evaluator_of<SM, Mult, shape<S::m, S::zero, S::p>>();
+            case 3:
+                return evaluator_of<SM, Mult, shape<S::m, S::zero, S::c>>();
+            }
+        }
+    }
+    if (xy == 0x3 && zs == 3) return evaluator_of<SM, Mult, shape<S::ab, S::zero, S::c>>();
+    if (xy == 0x3 && zs == 2) return evaluator_of<SM, Mult, shape<S::ab, S::zero, S::p>>();
+    if (xy == 0xC && zs == 2) return evaluator_of<SM, Mult, shape<S::zero, S::c, S::p>>();
+    return evaluator_of<SM, Mult, any>();
+}
+
+// The evaluator of a shape for this slice's P stage and detector.
+template <simd_mode SM, slice::multiplier Mult, class Shape>
+slice::evaluator slice::evaluator_of() const {
+    switch (after_alu_) {
+    case after_alu::none:
+        return &eval_as<SM, Mult, Shape, after_alu::none>;
+    case after_alu::load_p:
+        return &eval_as<SM, Mult, Shape, after_alu::load_p>;
+    case after_alu::detect_load_p:
+        return &eval_as<SM, Mult, Shape, after_alu::detect_load_p>;
+    case after_alu::detect:
+        break;
+    }
+    return &eval_as<SM, Mult, Shape, after_alu::detect>;
+}
+
+slice::result slice::eval_missed(const inputs& op) {
+    static_assert(sizeof(decoded) == 128, "a cache entry is 128 bytes");
+    decoded& e = cache_[slot(key(op.opmode, op.alumode, op.inmode, op.carryinsel))];
+    const decoded& n = refill(e, op); // throws for an illegal tuple
+    return n.run(*this, n, op);
 }
 
 } // namespace lnt::models::dsp48e1

@@ -12,7 +12,9 @@
 // B 18, C 48, D 25, PCIN 48, P 48); `bits()` and `sext()` convert from and to signed values.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -224,7 +226,8 @@ class slice {
     // Functional shortcut: one operation with every register but the P stage transparent;
     // it loads the P stage (P, CARRYCASCOUT, pattern history) as an enabled clock edge would,
     // so the next operation's feedback (accumulate, P>>17, CARRYINSEL from P) sees it. For
-    // slices driven by eval() only; it ignores and leaves alone `in`, `ce`, `rst`.
+    // slices driven by eval() only; it ignores and leaves alone `in`, `ce`, `rst`. Inline (end
+    // of this file): co-processor models call it millions of times a frame.
     outputs eval(const inputs& op);
     // Why eval(op) would throw `illegal`, or empty when it would not.
     std::string check(const inputs& op) const;
@@ -244,13 +247,14 @@ class slice {
         bool round = false;    // A24 XNOR B17 beside M (CARRYINSEL = 110)
         uint8_t inmode = 0, opmode = 0, alumode = 0, carryinsel = 0;
         bool carryin = false;
-        // P stage
+        // P stage: P, and CARRYOUT ... PATTERNBDETECT packed in one word at the bytes where
+        // `outputs` has them, with the detectors one P earlier (dsp48e1.cpp, namespace flag):
+        // eval() loads and stores the P stage as two words.
         uint64_t p = 0;
-        uint8_t carryout = 0, carryout_valid = 0;
-        bool carrycascout = false, multsignout = false, multsignout_valid = true;
-        bool pd = false, pbd = false, pd_past = false, pbd_past = false;
+        uint64_t flags = 0;
     };
     struct stage; // one cycle's values after the input and control registers
+    static constexpr unsigned cache_bits = 4; // eval()'s cache: 16 control tuples
     // Why UG369 rejects an operation; the message is built only when it is thrown (message()).
     enum class fault : uint8_t {
         none,
@@ -269,18 +273,153 @@ class slice {
         a1_without_areg,
         b1_without_breg,
     };
+    // What the ALU makes, and what eval()'s evaluators return (in two registers, for eval()
+    // to make `outputs` of inline): P and the flags (dsp48e1.cpp, namespace flag), CARRYOUT ...
+    // OVERFLOW at the bytes where `outputs` has them and UNDERFLOW in bit 63.
+    struct result {
+        uint64_t p = 0, flags = 0;
+    };
+    // One control tuple (OPMODE, ALUMODE, INMODE, CARRYINSEL) decoded for this slice's
+    // attributes: its verdict, the X/Y/Z multiplexers as masks (all ones or 0, so the ALU ANDs
+    // and ORs instead of branching on OPMODE fields), and the output flags that follow from the
+    // tuple alone. 128 bytes, so that the cache index scales by a shift.
+    struct decoded {
+        uint32_t key = ~uint32_t{0}; // key(); all ones is no legal tuple (OPMODE 0xFF)
+        fault why = fault::none;
+        bool reads_p = false;     // X or Z is P: wait for the last P only then
+        bool unusual = false;     // Z = PCIN>>17 or P>>17, MACC extend, CARRYINSEL not 000
+        bool logic = false;       // ALUMODE[2]: bitwise function, no carries
+        bool majority = false;    // ALUMODE[3] of a logic function: AND/OR, else XOR
+        bool macc_extend = false; // Z = 100: Y and MULTSIGNOUT from MULTSIGNIN
+        uint8_t z_select = 0;     // OPMODE[6:4]
+        uint8_t carryinsel = 0;
+        uint8_t carryout_valid = 0; // none with the multiplier or a logic function
+        uint32_t a_keep = 0;        // INMODE[1] = 0: A[24:0] into the multiplier, else 0
+        uint32_t d_keep = 0;        // INMODE[2] = 1: D[24:0] into the pre-adder, else 0
+        uint32_t a_negate = 0;      // INMODE[3] = 1: all ones, the pre-adder's D - A
+        uint32_t carry_keep = 0;    // flags: CARRYOUT_VALID's bits and CARRYCASCOUT
+        // Flags (namespace flag) that follow from the tuple: CARRYOUT_VALID, MULTSIGNOUT_VALID
+        // (M defined), both detectors' 1 without the detector; and for a subtraction CARRYOUT
+        // inverted (NOT borrow), so that the carries go in with one AND and one XOR.
+        uint64_t flags = 0;
+        uint64_t x_m = 0, x_ab = 0, x_p = 0;
+        uint64_t y_c = 0, y_ones = 0;
+        uint64_t z_pcin = 0, z_c = 0, z_p = 0;
+        uint64_t z_invert = 0, p_invert = 0; // ALUMODE[0], ALUMODE[1]
+        // eval() for this tuple on this slice (evaluator_for()).
+        result (*run)(slice& s, const decoded& e, const inputs& op) = nullptr;
+    };
+    // The ALU's operands besides the P-stage registers.
+    struct operands {
+        uint64_t m = 0, ab = 0, c = 0, pcin = 0, cin = 0;
+        bool multsignin = false, m_defined = true;
+    };
+    // eval() for one class of slice and one shape of operation (evaluator_for()).
+    using evaluator = result (*)(slice& s, const decoded& e, const inputs& op);
+    result eval_missed(const inputs& op);
+    static void unpack(outputs& o, uint64_t flags);
+    // The cache key of a control tuple: the four control bytes side by side, unmasked, so a
+    // control wider than its port never matches a (legal) cached tuple; and its cache slot.
+    static uint32_t key(uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis) {
+        return uint32_t{op} | uint32_t{alu} << 8 | uint32_t{inmode} << 16 | uint32_t{cis} << 24;
+    }
+    static uint32_t slot(uint32_t key) { return (key * 0x9E3779B1u) >> (32 - cache_bits); }
 
     stage front(const inputs& ports, bool transparent) const;
     fault diagnose(uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis, bool m_defined) const;
     static std::string message(fault f, uint8_t op, uint8_t alu, uint8_t cis);
     std::string reason(const stage& s) const;
-    outputs alu(const stage& s, const inputs& ports) const;
+    decoded decode(uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis) const;
+    const decoded& refill(decoded& e, const inputs& op) const;
+    uint64_t carry_in(uint8_t cis, bool carryin, bool carrycascin, uint64_t pcin, bool round) const;
+    result alu(const stage& s, const inputs& ports) const;
+    // The X, Y and Z sources of an ordinary operation, as eval_as() and alu() take them at
+    // compile time; `any`: the decoded tuple's, for every operation.
+    enum class source : uint8_t { any, zero, m, p, ab, c, pcin };
+    template <source X, source Y, source Z>
+    struct shape {
+        static constexpr source x = X, y = Y, z = Z;
+        static constexpr bool any = X == source::any;
+    };
+    template <simd_mode SM, class Shape>
+    result alu(const decoded& e, const operands& v) const;
+    // What eval() does after the ALU: nothing (PREG = 0); load P; the pattern detector with a
+    // constant PATTERN and MASK, load P and the detector's history (PREG = 1, no auto-reset);
+    // or (out of line, detected()) any other use of the detector.
+    enum class after_alu : uint8_t { none, load_p, detect_load_p, detect };
+    // The multiplier eval() computes M with: none (USE_MULT = NONE), A * B, (D +/- A) * B.
+    enum class multiplier : uint8_t { none, product, preadder };
+    template <simd_mode SM, multiplier Mult, class Shape, after_alu After>
+    static result eval_as(slice& s, const decoded& e, const inputs& op);
+    template <simd_mode SM, multiplier Mult>
+    evaluator evaluator_for(const decoded& e, unsigned xs, unsigned ys, unsigned zs) const;
+    template <simd_mode SM, multiplier Mult, class Shape>
+    evaluator evaluator_of() const;
+    uint64_t detect(uint64_t p, uint64_t c) const;
+    result detected(result n, uint64_t c);
+    result loaded_detected(result n);
+    result cleared();
     bool autoreset_due() const;
-    void load_p(registers& r, const outputs& o, bool load, bool clear) const;
+    void load_p(registers& r, const result& o, bool load, bool clear) const;
     outputs from_p(const registers& r) const;
 
     attributes attr_;
     registers r_;
+    // A (or ACIN) and B (or BCIN): A_INPUT and B_INPUT as the port eval() reads.
+    uint32_t inputs::*a_port_ = &inputs::a;
+    uint32_t inputs::*b_port_ = &inputs::b;
+    after_alu after_alu_ = after_alu::load_p;
+    // The pattern detector's PATTERN and its bits compared (NOT MASK), unless C gives either.
+    uint64_t pattern_ = 0, care_ = 0;
+    bool detector_uses_c_ = false;
+    // eval()'s decoded control tuples, direct-mapped by a hash of the tuple. Only legal tuples
+    // are stored, so a hit also means every control is within its port width.
+    decoded cache_[1u << cache_bits];
 };
+
+// The flags word of a `result` into the outputs: CARRYOUT ... OVERFLOW are consecutive bytes of
+// `outputs`, so the word (little-endian) is one 8-byte copy, which the compiler drops with the
+// fields a caller does not read.
+inline void slice::unpack(outputs& o, uint64_t flags) {
+    static_assert(offsetof(outputs, carryout_valid) == offsetof(outputs, carryout) + 1 &&
+                      offsetof(outputs, carrycascout) == offsetof(outputs, carryout) + 2 &&
+                      offsetof(outputs, multsignout) == offsetof(outputs, carryout) + 3 &&
+                      offsetof(outputs, multsignout_valid) == offsetof(outputs, carryout) + 4 &&
+                      offsetof(outputs, patterndetect) == offsetof(outputs, carryout) + 5 &&
+                      offsetof(outputs, patternbdetect) == offsetof(outputs, carryout) + 6 &&
+                      offsetof(outputs, overflow) == offsetof(outputs, carryout) + 7 &&
+                      sizeof(bool) == 1,
+                  "the flags word mirrors `outputs`");
+    o.underflow = (flags >> 63) & 1;
+    flags &= ~(uint64_t{1} << 63);
+    if constexpr (__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__) {
+        std::memcpy(reinterpret_cast<unsigned char*>(&o) + offsetof(outputs, carryout), &flags,
+                    sizeof flags);
+    } else {
+        o.carryout = static_cast<uint8_t>(flags);
+        o.carryout_valid = static_cast<uint8_t>(flags >> 8);
+        o.carrycascout = (flags >> 16) & 1;
+        o.multsignout = (flags >> 24) & 1;
+        o.multsignout_valid = (flags >> 32) & 1;
+        o.patterndetect = (flags >> 40) & 1;
+        o.patternbdetect = (flags >> 48) & 1;
+        o.overflow = (flags >> 56) & 1;
+    }
+}
+
+// A cache hit costs a hash, a compare and a call of the tuple's evaluator; a miss (the first
+// eval() of a tuple, or an illegal one) goes out of line. The evaluator returns P and the flags
+// in registers; the outputs are made here, so a caller pays only for the fields it reads.
+inline outputs slice::eval(const inputs& op) {
+    const uint32_t k = key(op.opmode, op.alumode, op.inmode, op.carryinsel);
+    const decoded& e = cache_[slot(k)];
+    const result r = e.key == k ? e.run(*this, e, op) : eval_missed(op);
+    outputs o;
+    o.p = r.p;
+    o.acout = op.*a_port_ & 0x3FFFFFFF; // ACOUT, BCOUT: the A and B registers are transparent
+    o.bcout = op.*b_port_ & 0x3FFFF;
+    unpack(o, r.flags);
+    return o;
+}
 
 } // namespace lnt::models::dsp48e1
