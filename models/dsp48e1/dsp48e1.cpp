@@ -488,15 +488,16 @@ slice::decoded slice::decode(uint8_t op, uint8_t alu, uint8_t inm, uint8_t cis) 
     return e;
 }
 
-// Out of line: the first eval() of a tuple, or one that throws.
-const slice::decoded& slice::refill(decoded& e, const inputs& op) const {
-    width(op.opmode, 7, "OPMODE");
-    width(op.alumode, 4, "ALUMODE");
-    width(op.inmode, 5, "INMODE");
-    width(op.carryinsel, 3, "CARRYINSEL");
-    decoded n = decode(op.opmode, op.alumode, op.inmode, op.carryinsel);
-    if (n.why != fault::none) throw illegal(message(n.why, op.opmode, op.alumode, op.carryinsel));
-    const unsigned xs = op.opmode & 3, ys = (op.opmode >> 2) & 3, zs = (op.opmode >> 4) & 7;
+// A cache entry for a tuple: out of line, the first use of a tuple or one that throws.
+const slice::decoded& slice::refill(decoded& e, uint8_t op, uint8_t alu, uint8_t inm,
+                                    uint8_t cis) const {
+    width(op, 7, "OPMODE");
+    width(alu, 4, "ALUMODE");
+    width(inm, 5, "INMODE");
+    width(cis, 3, "CARRYINSEL");
+    decoded n = decode(op, alu, inm, cis);
+    if (n.why != fault::none) throw illegal(message(n.why, op, alu, cis));
+    const unsigned xs = op & 3, ys = (op >> 2) & 3, zs = (op >> 4) & 7;
     // validate() allows SIMD only without the multiplier.
     switch (attr_.use_simd) {
     case simd_mode::one48:
@@ -647,11 +648,18 @@ inline uint64_t slice::detect(uint64_t p, uint64_t c) const {
     return detectors(p, pattern, care);
 }
 
-slice::result slice::alu(const stage& s, const inputs& ports) const {
+// The tuple at the ALU this cycle decoded, or `illegal` thrown for it (with its M register).
+slice::decoded slice::checked(const stage& s) const {
     decoded e = decode(s.opmode, s.alumode, s.inmode, s.carryinsel);
     if (e.why == fault::none && !s.m_defined)
         e.why = diagnose(s.opmode, s.alumode, s.inmode, s.carryinsel, false);
     if (e.why != fault::none) throw illegal(message(e.why, s.opmode, s.alumode, s.carryinsel));
+    return e;
+}
+
+// The ALU and the detector after the registers, for the legal tuple `e` (checked(), or eval()'s
+// cache).
+slice::result slice::alu(const stage& s, const inputs& ports, const decoded& e) const {
     operands v;
     v.m = s.m;
     v.ab = ((uint64_t{s.a2} << 18) | s.b2) & mask48;
@@ -712,7 +720,8 @@ outputs slice::out() const {
     if (at.preg) {
         o = from_p(r_);
     } else {
-        const result r = alu(front(in, false), in);
+        const stage s = front(in, false);
+        const result r = alu(s, in, checked(s));
         o.p = r.p;
         unpack(o, r.flags);
     }
@@ -726,7 +735,19 @@ outputs slice::out() const {
 void slice::clock() {
     const attributes& at = attr_;
     const stage s = front(in, false);
-    const result o = alu(s, in); // throws before any register changes
+    // The tuple from eval()'s cache, whose verdicts assume M defined, or decoded afresh. Either
+    // throws for an illegal tuple, before any register changes.
+    decoded fresh;
+    const decoded* e = &fresh;
+    if (s.m_defined) {
+        const uint32_t k = key(s.opmode, s.alumode, s.inmode, s.carryinsel);
+        decoded& cached = cache_[slot(k)];
+        e = cached.key == k ? &cached
+                            : &refill(cached, s.opmode, s.alumode, s.inmode, s.carryinsel);
+    } else {
+        fresh = checked(s);
+    }
+    const result o = alu(s, in, *e);
     registers n = r_;
     if (at.areg) {
         if (rst.a) {
@@ -892,7 +913,8 @@ slice::evaluator slice::evaluator_of() const {
 slice::result slice::eval_missed(const inputs& op) {
     static_assert(sizeof(decoded) == 128, "a cache entry is 128 bytes");
     decoded& e = cache_[slot(key(op.opmode, op.alumode, op.inmode, op.carryinsel))];
-    const decoded& n = refill(e, op); // throws for an illegal tuple
+    // Throws for an illegal tuple.
+    const decoded& n = refill(e, op.opmode, op.alumode, op.inmode, op.carryinsel);
     return n.run(*this, n, op);
 }
 

@@ -330,9 +330,10 @@ class slice {
     static std::string message(fault f, uint8_t op, uint8_t alu, uint8_t cis);
     std::string reason(const stage& s) const;
     decoded decode(uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis) const;
-    const decoded& refill(decoded& e, const inputs& op) const;
+    const decoded& refill(decoded& e, uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis) const;
+    decoded checked(const stage& s) const;
     uint64_t carry_in(uint8_t cis, bool carryin, bool carrycascin, uint64_t pcin, bool round) const;
-    result alu(const stage& s, const inputs& ports) const;
+    result alu(const stage& s, const inputs& ports, const decoded& e) const;
     // The X, Y and Z sources of an ordinary operation, as eval_as() and alu() take them at
     // compile time; `any`: the decoded tuple's, for every operation.
     enum class source : uint8_t { any, zero, m, p, ab, c, pcin };
@@ -372,8 +373,8 @@ class slice {
     // The pattern detector's PATTERN and its bits compared (NOT MASK), unless C gives either.
     uint64_t pattern_ = 0, care_ = 0;
     bool detector_uses_c_ = false;
-    // eval()'s decoded control tuples, direct-mapped by a hash of the tuple. Only legal tuples
-    // are stored, so a hit also means every control is within its port width.
+    // eval()'s (and clock()'s) decoded control tuples, direct-mapped by a hash of the tuple. Only
+    // legal tuples are stored, so a hit also means every control is within its port width.
     decoded cache_[1u << cache_bits];
 };
 
