@@ -1,4 +1,6 @@
-lnt_add_gtest(dsp48e1 LABEL models SOURCES test_dsp48e1.cpp test_dsp48e1_cycle.cpp LIBS lnt_models)
+lnt_add_gtest(dsp48e1 LABEL models
+              SOURCES test_dsp48e1.cpp test_dsp48e1_cycle.cpp test_dsp48e1_eval.cpp
+              LIBS lnt_models)
 
 # Against yosys's DSP48E1, Verilated (cmake/verilator_dsp48e1.cmake); skips, saying why, where
 # yosys or Verilator is missing.
@@ -14,3 +16,7 @@ else()
                   LIBS lnt_models dsp48e1_oracle)
 endif()
 target_compile_definitions(test_dsp48e1_diff PRIVATE LNT_DSP48E1_CONFIGS="${configs}")
+
+# ns per slice::eval() for a few configurations (not a test: run it by hand, see the source).
+add_executable(dsp48e1_eval_bench dsp48e1_eval_bench.cpp)
+target_link_libraries(dsp48e1_eval_bench PRIVATE lnt_models)
