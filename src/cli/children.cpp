@@ -1,5 +1,7 @@
 #include "cli/children.hpp"
 
+#include "cli/interrupt.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -115,6 +117,7 @@ bool child_pool::reap(bool block) {
             if (WIFSIGNALED(status)) results_[i].signal = WTERMSIG(status);
         }
         if (any || !block) return any;
+        throw_if_interrupted(); // the destructor kills and reaps the children
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
 }
@@ -154,6 +157,10 @@ void child_pool::fail() {
 }
 
 void child_pool::poll() {
+    // An interrupted run kills its children (the destructor, as the exception unwinds) before
+    // it looks at how they ended: a terminal's SIGINT reaches them too, and their exit 130 is
+    // not their failure.
+    throw_if_interrupted();
     for (;;) {
         reap(false);
         for (std::size_t i = 0; i < specs_.size(); ++i) {

@@ -24,7 +24,8 @@ struct child_result {
 // Runs `specs`' children, at most `jobs` at once, in order. A child whose exit code is not in
 // `ok_codes` failed: poll() or wait() then kills the ones still running and throws one line
 // naming the first failed child (in `specs` order), its exit status and its first error line.
-// Destroyed before every child ended (an error elsewhere), it kills and reaps the rest.
+// Destroyed before every child ended (an error elsewhere), it kills and reaps the rest. Once
+// SIGINT or SIGTERM came (interrupt.hpp), poll() and wait() throw `interrupted`.
 class child_pool {
   public:
     child_pool(std::vector<child_spec> specs, int jobs, std::vector<int> ok_codes);

@@ -1,5 +1,6 @@
 // lnt-sim: the command line. Users' scripts rely on this contract (README, "Command line").
 #include "cli/children.hpp"
+#include "cli/interrupt.hpp"
 #include "config/params.hpp"
 #include "lnt/float_ref.hpp"
 #include "lnt/golden.hpp"
@@ -529,7 +530,9 @@ void run_golden(const lnt_params& p, streams::frame_stream& stream, uint64_t& fr
                 const std::function<void()>& between) {
     progress_line progress("golden");
     golden_model model(p);
-    for (streams::frame f; stream.next(f);) {
+    for (streams::frame f;;) {
+        cli::throw_if_interrupted();
+        if (!stream.next(f)) break;
         ++frames_in;
         const auto start = std::chrono::steady_clock::now();
         const frame_result g = model.process(f.image, f.roi_valid);
@@ -602,6 +605,7 @@ int run_one(const options& o) {
         ro.keep_frames = false;
         ro.on_frame = [&](const testbench::variant_frame& vf, const frame_result& g) {
             guarded([&] {
+                cli::throw_if_interrupted();
                 held.erase(held.begin(), held.lower_bound(vf.frame));
                 const auto it = held.find(vf.frame);
                 if (it == held.end())
@@ -615,6 +619,7 @@ int run_one(const options& o) {
         };
         const auto next = [&](streams::frame& f) {
             return guarded([&] {
+                cli::throw_if_interrupted();
                 if (!stream->next(f)) return false;
                 held.emplace(f.index, f); // a copy: the testbench takes `f`
                 return true;
@@ -622,12 +627,15 @@ int run_one(const options& o) {
         };
         testbench::variant_run r;
         try {
+            const cli::simulation_interrupter stop_on_signal;
             r = testbench::run_variant(v, reg, p, next, ro);
         } catch (...) {
             if (failure) std::rethrow_exception(failure);
+            cli::throw_if_interrupted(); // the simulation stopped for it
             throw;
         }
         if (failure) std::rethrow_exception(failure);
+        cli::throw_if_interrupted(); // stopped with --inject: not an outcome to classify
         frames_in = r.frames_in;
         golden_s += r.golden_s;
         report::write_text_atomic(variant_out->path("stages.csv"), testbench::stages_csv(r));
@@ -642,6 +650,9 @@ int run_one(const options& o) {
         }
         runs.push_back(std::move(r));
     }
+    // The last point a signal stops the run: from here the outputs are moved into place and
+    // the summaries written whatever comes (main then reports the signal).
+    cli::throw_if_interrupted();
     if (golden_out) golden_out->commit();
     if (variant_out) variant_out->commit();
 
@@ -748,6 +759,7 @@ int run_all(const options& o) {
             if (owning_variant(k).empty() || owning_variant(k) == v) params[k] = val;
         child_stderr[v] = read_text(children.specs()[i].stderr_path);
     }
+    cli::throw_if_interrupted(); // the last point a signal stops the run (as run_one)
     golden_out->commit();
     for (const std::string& v : sims)
         report::move_into_place(work.path(v + "/" + v), o.out + "/" + v);
@@ -787,6 +799,7 @@ int bench(const options& o) {
     const std::unique_ptr<streams::frame_stream> stream = open_input(o, p);
     double input_s = 0;
     auto next = [&](streams::frame& f) {
+        cli::throw_if_interrupted();
         const auto t = std::chrono::steady_clock::now();
         const bool more = stream->next(f);
         input_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -808,7 +821,15 @@ int bench(const options& o) {
         ro.on_frame = [&](const testbench::variant_frame& v, const frame_result&) {
             for (uint8_t b : v.mask.px) navigable += b != 0;
         };
-        const testbench::variant_run r = testbench::run_variant(o.variant, reg, p, next, ro);
+        testbench::variant_run r;
+        try {
+            const cli::simulation_interrupter stop_on_signal;
+            r = testbench::run_variant(o.variant, reg, p, next, ro);
+        } catch (...) {
+            cli::throw_if_interrupted(); // the simulation stopped for it, or `next` threw it
+            throw;
+        }
+        cli::throw_if_interrupted();
         if (!r.mismatches.empty())
             throw std::runtime_error(o.variant + " differs from golden at " + r.mismatches.front());
         frames = r.frames_in - r.dropped.size();
@@ -924,25 +945,55 @@ int sc_main(int, char**) {
     return 0;
 }
 
+namespace {
+
+int dispatch(const options& o) {
+    if (o.command == "run") return run(o);
+    if (o.command == "bench") return bench(o);
+    if (o.command == "params") return params(o);
+    if (o.command == "compare") return compare(o);
+    if (o.command == "map") return map(o);
+    std::fputs(usage().c_str(), stdout);
+    return 0;
+}
+
+// The one line SIGINT or SIGTERM ends with, and the exit code (128 + the signal). A run says
+// whether it wrote its outputs: a signal before the last check leaves DIR as it was; one
+// after it comes while the outputs are moved into place, which completes.
+int interrupted_exit(int sig, const std::string& command, const std::string& out, bool done) {
+    std::string what;
+    if (command == "run") what = done ? " after " + out + " was written" : "; nothing written";
+    std::fflush(stdout);
+    std::fprintf(stderr, "lnt-sim: interrupted (%s)%s\n", cli::signal_name(sig).c_str(),
+                 what.c_str());
+    return 128 + sig;
+}
+
+} // namespace
+
 int main(int argc, char** argv) {
     setenv("SC_COPYRIGHT_MESSAGE", "DISABLE", 1); // keep stdout to results (bench: one JSON line)
     cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT); // our errors say it
+    std::string command, out;
+    int code = 0;
     try {
+        cli::install_interrupt_handlers();
         const options o = parse(argc, argv);
-        if (o.command == "run") return run(o);
-        if (o.command == "bench") return bench(o);
-        if (o.command == "params") return params(o);
-        if (o.command == "compare") return compare(o);
-        if (o.command == "map") return map(o);
-        std::fputs(usage().c_str(), stdout);
-        return 0;
+        command = o.command;
+        out = o.out;
+        code = dispatch(o);
     } catch (const usage_error& e) {
         std::fprintf(stderr, "lnt-sim: %s\n%s", e.what(), usage().c_str());
         return 2;
     } catch (const std::exception& e) {
+        // Whatever an interrupted run threw (`interrupted`, or a simulation that sc_stop
+        // ended early) is the signal's doing.
+        if (const int sig = cli::interrupt_signal()) return interrupted_exit(sig, command, out, false);
         std::string msg = e.what();
         std::replace(msg.begin(), msg.end(), '\n', ' '); // SystemC reports span lines
         std::fprintf(stderr, "lnt-sim: error: %s\n", msg.c_str());
         return 1;
     }
+    if (const int sig = cli::interrupt_signal()) return interrupted_exit(sig, command, out, true);
+    return code;
 }

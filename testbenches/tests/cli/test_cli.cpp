@@ -10,13 +10,20 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -992,4 +999,229 @@ TEST(VariantAll, ParamsListsEveryVariantsParametersOnce) {
     }
     EXPECT_EQ(std::set<std::string>(listed.begin(), listed.end()), expected);
     EXPECT_TRUE(mentions_all(all.out, {"\nv1.pu0.pipeline = 3  (", "from --set", "\nlnt.k = 3"}));
+}
+
+// --- signals -----------------------------------------------------------------------------
+// SIGINT and SIGTERM mid-run: exit 128 + the signal, one line, no staging directory left, a
+// previous output untouched, every child process killed and reaped.
+
+namespace {
+
+// lnt-sim started as a shell starts a foreground job: a process group of its own (which a
+// terminal's Ctrl-C signals whole), SIGINT and SIGTERM at their defaults (a background job of
+// a non-interactive shell, ctest's included, may inherit them ignored).
+class started_run {
+  public:
+    explicit started_run(const std::vector<std::string>& args) {
+        std::vector<std::string> argv = {LNT_SIM_BINARY};
+        argv.insert(argv.end(), args.begin(), args.end());
+        std::vector<char*> cargv;
+        for (std::string& a : argv) cargv.push_back(a.data());
+        cargv.push_back(nullptr);
+        const std::string out = io_ / "out", err = io_ / "err";
+        pid_ = fork();
+        if (pid_ == 0) {
+            setpgid(0, 0);
+            std::signal(SIGINT, SIG_DFL);
+            std::signal(SIGTERM, SIG_DFL);
+            sigset_t none;
+            sigemptyset(&none);
+            sigprocmask(SIG_SETMASK, &none, nullptr);
+            if (!std::freopen("/dev/null", "r", stdin) || !std::freopen(out.c_str(), "w", stdout) ||
+                !std::freopen(err.c_str(), "w", stderr))
+                _exit(126);
+            execv(cargv[0], cargv.data());
+            _exit(127);
+        }
+        if (pid_ > 0) setpgid(pid_, pid_); // either side may set it first
+    }
+    ~started_run() {
+        if (pid_ > 0 && !reaped_) {
+            kill(-pid_, SIGKILL);
+            waitpid(pid_, nullptr, 0);
+        }
+    }
+    started_run(const started_run&) = delete;
+    started_run& operator=(const started_run&) = delete;
+
+    pid_t pid() const { return pid_; }
+
+    // Waits (up to a minute) until `ready` holds; false if it never did or lnt-sim ended first.
+    bool wait_until(const std::function<bool()>& ready) {
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(1);
+        while (std::chrono::steady_clock::now() < deadline) {
+            if (ready()) return true;
+            int status = 0;
+            if (waitpid(pid_, &status, WNOHANG) == pid_) {
+                reaped_ = true;
+                ended_early_ = status;
+                return false;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        return false;
+    }
+
+    result finish() {
+        int status = ended_early_;
+        if (!reaped_) waitpid(pid_, &status, 0);
+        reaped_ = true;
+        result r;
+        r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        r.out = read_file(io_ / "out");
+        r.err = read_file(io_ / "err");
+        return r;
+    }
+
+  private:
+    temp_dir io_;
+    pid_t pid_ = -1;
+    bool reaped_ = false;
+    int ended_early_ = 0;
+};
+
+// Every `.NAME.partial-PID` staging directory under `dir` (at any depth): their PIDs by path.
+std::map<std::string, long> staging_dirs(const std::string& dir) {
+    std::map<std::string, long> found;
+    std::error_code ec;
+    // The run creates and removes directories meanwhile: skip what vanished.
+    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        const auto at = name.find(".partial-");
+        if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
+        found[it->path().string()] = std::strtol(name.c_str() + at + 9, nullptr, 10);
+    }
+    return found;
+}
+
+// A staging directory of `name` (golden, v1, ...) under `dir` with its first mask written:
+// that process is simulating (or running golden) frame 1 or later.
+bool first_mask_staged(const std::string& dir, const std::string& name) {
+    std::error_code ec;
+    for (const auto& [path, pid] : staging_dirs(dir))
+        if (fs::path(path).filename().string().rfind("." + name + ".partial-", 0) == 0 &&
+            fs::exists(fs::path(path) / "masks/0000.png", ec))
+            return true;
+    return false;
+}
+
+// Every file under `dir` with its contents, for "left as it was".
+std::map<std::string, std::string> snapshot(const std::string& dir) {
+    std::map<std::string, std::string> files;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        files[fs::relative(e.path(), dir).string()] =
+            e.is_regular_file() ? read_file(e.path().string()) : std::string("(directory)");
+    return files;
+}
+
+// CPU seconds `pid` has used (utime + stime from /proc/PID/stat).
+double cpu_seconds(pid_t pid) {
+    const std::string stat = read_file("/proc/" + std::to_string(pid) + "/stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) return 0;
+    std::istringstream in(stat.substr(close + 2)); // state is field 3, utime 14, stime 15
+    std::string field;
+    unsigned long long utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && in >> field; ++i) {
+        if (i == 14) utime = std::stoull(field);
+        if (i == 15) stime = std::stoull(field);
+    }
+    return double(utime + stime) / double(sysconf(_SC_CLK_TCK));
+}
+
+// No process is left in the run's process group: the children lnt-sim started were killed
+// and reaped before it exited (an unreaped one would linger there, a zombie).
+void expect_no_process_left(pid_t group, const std::vector<long>& children) {
+    errno = 0;
+    EXPECT_EQ(kill(-group, 0), -1) << "a process of the run is still there";
+    EXPECT_EQ(errno, ESRCH);
+    for (long c : children) {
+        errno = 0;
+        EXPECT_EQ(kill(pid_t(c), 0), -1) << "child " << c << " is still there";
+        EXPECT_EQ(errno, ESRCH) << c;
+    }
+}
+
+void expect_interrupted(const result& r, int sig, const std::string& line) {
+    EXPECT_EQ(r.code, 128 + sig) << describe(r);
+    EXPECT_EQ(r.out, "") << describe(r);
+    EXPECT_EQ(r.err, line + "\n") << describe(r);
+}
+
+} // namespace
+
+TEST(Signals, RunStopsMidSimulationLeavingNothing) {
+    temp_dir d;
+    {
+        SCOPED_TRACE("SIGINT, a new output directory");
+        started_run run({"run", "--variant", "v1", "--frames", "30", "--out", d / "new"});
+        ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "new", "v1"); }))
+            << describe(run.finish());
+        ASSERT_EQ(kill(run.pid(), SIGINT), 0);
+        expect_interrupted(run.finish(), SIGINT, "lnt-sim: interrupted (SIGINT); nothing written");
+        EXPECT_FALSE(fs::exists(d / "new")) << "the run created it: it removes it";
+        expect_no_process_left(run.pid(), {});
+    }
+    {
+        SCOPED_TRACE("SIGTERM, a previous output in the directory");
+        ASSERT_EQ(lnt_sim({"run", "--frames", "2", "--out", d / "prev"}).code, 0);
+        const auto before = snapshot(d / "prev");
+        started_run run({"run", "--variant", "v1", "--frames", "30", "--overlay", "--out",
+                         d / "prev"});
+        ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "prev", "v1"); }))
+            << describe(run.finish());
+        ASSERT_EQ(kill(run.pid(), SIGTERM), 0);
+        expect_interrupted(run.finish(), SIGTERM,
+                           "lnt-sim: interrupted (SIGTERM); nothing written");
+        EXPECT_EQ(snapshot(d / "prev"), before) << "no staging left, the previous output whole";
+    }
+    {
+        SCOPED_TRACE("SIGINT to the process group, golden only");
+        started_run run({"run", "--frames", "100000", "--out", d / "golden"});
+        ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "golden", "golden"); }))
+            << describe(run.finish());
+        ASSERT_EQ(kill(-run.pid(), SIGINT), 0);
+        expect_interrupted(run.finish(), SIGINT, "lnt-sim: interrupted (SIGINT); nothing written");
+        EXPECT_FALSE(fs::exists(d / "golden"));
+    }
+}
+
+// --variant all: golden here, each variant in a child process. A signal to lnt-sim alone (kill
+// PID) or to its whole process group (a terminal's Ctrl-C, which reaches the children too).
+TEST(Signals, VariantAllKillsAndReapsItsChildren) {
+    const std::vector<std::string> sims = registered_variants();
+    for (const bool group : {false, true}) {
+        SCOPED_TRACE(group ? "SIGINT to the process group" : "SIGTERM to lnt-sim");
+        temp_dir d;
+        ASSERT_EQ(lnt_sim({"run", "--frames", "1", "--out", d / "o"}).code, 0);
+        const auto before = snapshot(d / "o");
+        started_run run({"run", "--variant", "all", "--frames", "30", "-j", std::to_string(sims.size()),
+                         "--out", d / "o"});
+        // Every child has its staging directory and V1 has written its first frame.
+        std::vector<long> children;
+        ASSERT_TRUE(run.wait_until([&] {
+            if (!first_mask_staged(d / "o", "v1")) return false;
+            children.clear();
+            for (const auto& [path, pid] : staging_dirs(d / "o"))
+                if (pid != run.pid()) children.push_back(pid);
+            return children.size() >= sims.size();
+        })) << describe(run.finish());
+        const int sig = group ? SIGINT : SIGTERM;
+        ASSERT_EQ(kill(group ? -run.pid() : run.pid(), sig), 0);
+        expect_interrupted(run.finish(), sig,
+                           std::string("lnt-sim: interrupted (") +
+                               (group ? "SIGINT" : "SIGTERM") + "); nothing written");
+        EXPECT_EQ(snapshot(d / "o"), before);
+        expect_no_process_left(run.pid(), children);
+    }
+}
+
+TEST(Signals, BenchStopsWithoutItsLine) {
+    started_run run({"bench", "--variant", "v1", "--frames", "30"});
+    // bench writes nothing to watch: half a CPU second in, it is simulating (elaborating V1
+    // takes a fraction of that, the 30 frames a few seconds).
+    ASSERT_TRUE(run.wait_until([&] { return cpu_seconds(run.pid()) > 0.5; }))
+        << describe(run.finish());
+    ASSERT_EQ(kill(run.pid(), SIGTERM), 0);
+    expect_interrupted(run.finish(), SIGTERM, "lnt-sim: interrupted (SIGTERM)");
 }
