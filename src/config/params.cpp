@@ -1,9 +1,12 @@
 #include "config/params.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace lnt::config {
@@ -30,6 +33,31 @@ std::string where(const std::string& key, const std::string& text, const std::st
     return "parameter '" + key + "' = '" + text + "' (from " + origin + ")";
 }
 
+enum class parsed { ok, not_integer, out_of_range };
+
+// An integer: an optional sign, then decimal digits or 0x and hexadecimal digits (addresses
+// and masks read better in hex). A leading zero does not mean octal: 010 is ten.
+parsed parse_integer(const std::string& text, int64_t& value) {
+    std::size_t i = 0;
+    const bool negative = !text.empty() && text[0] == '-';
+    if (!text.empty() && (text[0] == '-' || text[0] == '+')) i = 1;
+    int base = 10;
+    if (text.size() > i + 1 && text[i] == '0' && (text[i + 1] == 'x' || text[i + 1] == 'X'))
+        base = 16, i += 2;
+    const char* first = text.data() + i;
+    const char* last = text.data() + text.size();
+    if (first == last) return parsed::not_integer;
+    uint64_t magnitude = 0;
+    const auto [end, ec] = std::from_chars(first, last, magnitude, base);
+    // Digits of the base to the end: "1.5", "12abc", "--3" and "0x" are not integers.
+    if (end == first || end != last) return parsed::not_integer;
+    if (ec == std::errc::result_out_of_range) return parsed::out_of_range;
+    const uint64_t limit = uint64_t(std::numeric_limits<int64_t>::max()) + (negative ? 1 : 0);
+    if (magnitude > limit) return parsed::out_of_range;
+    value = negative ? int64_t(0 - magnitude) : int64_t(magnitude);
+    return parsed::ok;
+}
+
 std::string format_real(double v) {
     std::ostringstream os;
     os.precision(12);
@@ -41,7 +69,8 @@ std::string format_real(double v) {
 
 void registry::load_file(const std::string& path) {
     std::ifstream in(path);
-    if (!in) throw error("config file '" + path + "': cannot be opened");
+    if (!in)
+        throw error("config file '" + path + "': cannot be opened (" + std::strerror(errno) + ")");
     std::string line;
     int number = 0;
     while (std::getline(in, line)) {
@@ -97,14 +126,12 @@ int64_t registry::get_int(const std::string& key, int64_t def, int64_t lo, int64
     int64_t value = def;
     std::string origin = "default";
     if (const raw_value* raw = lookup(key)) {
-        errno = 0;
-        char* end = nullptr;
-        const long long parsed = std::strtoll(raw->text.c_str(), &end, 0);
-        if (errno != 0 || end == raw->text.c_str() || *end != '\0')
-            throw error(where(key, raw->text, raw->origin) + ": not an integer");
-        value = parsed;
+        const parsed p = parse_integer(raw->text, value);
+        if (p == parsed::not_integer)
+            throw error(where(key, raw->text, raw->origin) +
+                        ": not an integer (decimal, or hexadecimal after 0x)");
         origin = raw->origin;
-        if (value < lo || value > hi)
+        if (p == parsed::out_of_range || value < lo || value > hi)
             throw error(where(key, raw->text, raw->origin) + ": out of range [" +
                         std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
@@ -123,10 +150,13 @@ double registry::get_real(const std::string& key, double def, double lo, double 
         errno = 0;
         char* end = nullptr;
         value = std::strtod(raw->text.c_str(), &end);
-        if (errno != 0 || end == raw->text.c_str() || *end != '\0' || !std::isfinite(value))
+        if (end == raw->text.c_str() || *end != '\0' || std::isnan(value))
             throw error(where(key, raw->text, raw->origin) + ": not a number");
         origin = raw->origin;
-        if (value < lo || value > hi)
+        // Too large for a double (1e999), or inf: out of range as any value past hi is. A
+        // value too small for one (1e-999) is read as the nearest, as strtod gives it.
+        const bool overflow = errno == ERANGE && std::fabs(value) > 1;
+        if (overflow || !std::isfinite(value) || value < lo || value > hi)
             throw error(where(key, raw->text, raw->origin) + ": out of range [" + format_real(lo) +
                         ", " + format_real(hi) + "]");
     }
@@ -139,12 +169,14 @@ bool registry::get_bool(const std::string& key, bool def, const std::string& des
     bool value = def;
     std::string origin = "default";
     if (const raw_value* raw = lookup(key)) {
-        if (raw->text == "true" || raw->text == "1" || raw->text == "on")
+        const std::string& t = raw->text;
+        if (t == "true" || t == "1" || t == "on" || t == "yes")
             value = true;
-        else if (raw->text == "false" || raw->text == "0" || raw->text == "off")
+        else if (t == "false" || t == "0" || t == "off" || t == "no")
             value = false;
         else
-            throw error(where(key, raw->text, raw->origin) + ": not a boolean (true|false)");
+            throw error(where(key, raw->text, raw->origin) +
+                        ": not a boolean (true|false, 1|0, on|off or yes|no)");
         origin = raw->origin;
     }
     record({key, "bool", def ? "true" : "false", "true|false", description,

@@ -398,6 +398,24 @@ TEST(ParamErrors, EachBadParameterIsNamed) {
     EXPECT_FALSE(fs::exists(d / "roi"));
 }
 
+// Values as the README's Parameters section says they are read.
+TEST(ParamErrors, NumbersAndBooleansAsDocumented) {
+    expect_error(lnt_sim({"params", "--set", "lnt.k=99999999999999999999"}),
+                 {"'lnt.k' = '99999999999999999999'", "out of range [2, 16]"});
+    expect_error(lnt_sim({"params", "--set", "lnt.k=3.5"}),
+                 {"'lnt.k' = '3.5'", "not an integer (decimal, or hexadecimal after 0x)"});
+    result r = lnt_sim({"params", "--set", "lnt.k=0x4", "--set", "lnt.shift=02"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_TRUE(mentions_all(r.out, {"\nlnt.k = 4  (", "\nlnt.shift = 2  ("}));
+    r = lnt_sim({"params", "--variant", "v1", "--set", "v1.pu0.use_div=yes", "--set",
+                 "v1.pu1.use_div=1", "--set", "v1.pu2.use_div=on"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    for (const char* pu : {"pu0", "pu1", "pu2"})
+        EXPECT_TRUE(mentions_all(r.out, {std::string("\nv1.") + pu + ".use_div = true  ("}));
+    expect_error(lnt_sim({"params", "--variant", "v1", "--set", "v1.pu0.use_div=maybe"}),
+                 {"'v1.pu0.use_div' = 'maybe'", "true|false, 1|0, on|off or yes|no"});
+}
+
 TEST(ParamErrors, ConfigFileErrorsNameFileAndLine) {
     temp_dir d;
     write_file(d / "bad.cfg", "lnt.k = 3\n# fine\nthis line has no equals sign\n");
@@ -406,7 +424,8 @@ TEST(ParamErrors, ConfigFileErrorsNameFileAndLine) {
     write_file(d / "range.cfg", "\nlnt.shift = 9\n");
     expect_error(lnt_sim({"params", "--config", d / "range.cfg"}),
                  {"lnt.shift", d / "range.cfg" + ":2"});
-    expect_error(lnt_sim({"params", "--config", d / "none.cfg"}), {d / "none.cfg"});
+    expect_error(lnt_sim({"params", "--config", d / "none.cfg"}),
+                 {d / "none.cfg", "(No such file or directory)"});
 }
 
 // --- usage errors ------------------------------------------------------------------------

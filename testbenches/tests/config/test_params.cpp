@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <string>
 
 using lnt::config::error;
@@ -78,6 +79,83 @@ TEST(params, out_of_range_and_malformed_values_name_the_key) {
     EXPECT_NE(msg.find("not a boolean"), std::string::npos) << msg;
     msg = message_of([&] { reg.get_string("lnt.mode", "lt", {"lt", "at"}, "m"); });
     EXPECT_NE(msg.find("one of lt|at"), std::string::npos) << msg;
+}
+
+// Integers are decimal or 0x hexadecimal, never octal; a value past int64 is out of range
+// like any other value past the range, not "not an integer".
+TEST(params, integers_are_decimal_or_hex_and_overflow_is_out_of_range) {
+    const auto value_of = [](const std::string& text) {
+        registry reg;
+        reg.set_override("x=" + text);
+        return reg.get_int("x", 0, std::numeric_limits<int64_t>::min(),
+                           std::numeric_limits<int64_t>::max(), "x");
+    };
+    EXPECT_EQ(value_of("20"), 20);
+    EXPECT_EQ(value_of("+20"), 20);
+    EXPECT_EQ(value_of("-20"), -20);
+    EXPECT_EQ(value_of("0x14"), 20);
+    EXPECT_EQ(value_of("0X1f"), 31);
+    EXPECT_EQ(value_of("-0x14"), -20);
+    EXPECT_EQ(value_of("010"), 10) << "a leading zero is not octal";
+    EXPECT_EQ(value_of("09"), 9);
+    EXPECT_EQ(value_of("9223372036854775807"), std::numeric_limits<int64_t>::max());
+    EXPECT_EQ(value_of("-9223372036854775808"), std::numeric_limits<int64_t>::min());
+    for (const char* text : {"99999999999999999999", "9223372036854775808",
+                             "-9223372036854775809", "0x10000000000000000"}) {
+        const std::string msg = message_of([&] { value_of(text); });
+        EXPECT_NE(msg.find(std::string("'x' = '") + text + "' (from --set): out of range ["),
+                  std::string::npos)
+            << msg;
+    }
+    for (const char* text : {"1.5", "12abc", "--3", "0x", "0x1g", "abc", "1e3", "+", "- 3"}) {
+        const std::string msg = message_of([&] { value_of(text); });
+        EXPECT_NE(msg.find("not an integer (decimal, or hexadecimal after 0x)"),
+                  std::string::npos)
+            << text << ": " << msg;
+    }
+    // The range message is the same past int64 as past the declared range.
+    registry reg;
+    reg.set_override("lnt.k=99999999999999999999");
+    EXPECT_NE(message_of([&] { reg.get_int("lnt.k", 3, 2, 16, "k"); }).find("out of range [2, 16]"),
+              std::string::npos);
+}
+
+TEST(params, reals_too_large_are_out_of_range) {
+    for (const char* text : {"1e999", "-1e999", "inf"}) {
+        registry reg;
+        reg.set_override(std::string("r=") + text);
+        const std::string msg = message_of([&] { reg.get_real("r", 1, 0, 10, "r"); });
+        EXPECT_NE(msg.find("out of range [0, 10]"), std::string::npos) << text << ": " << msg;
+    }
+    registry reg;
+    reg.set_override("r=nan");
+    EXPECT_NE(message_of([&] { reg.get_real("r", 1, 0, 10, "r"); }).find("not a number"),
+              std::string::npos);
+}
+
+// A boolean is what its error message lists, and nothing else.
+TEST(params, booleans_accept_exactly_what_the_message_lists) {
+    const auto value_of = [](const std::string& text) {
+        registry reg;
+        reg.set_override("b=" + text);
+        return reg.get_bool("b", false, "b");
+    };
+    for (const char* t : {"true", "1", "on", "yes"}) EXPECT_TRUE(value_of(t)) << t;
+    for (const char* f : {"false", "0", "off", "no"}) EXPECT_FALSE(value_of(f)) << f;
+    for (const char* bad : {"maybe", "True", "YES", "2", "y", "t"}) {
+        const std::string msg = message_of([&] { value_of(bad); });
+        EXPECT_NE(msg.find("not a boolean (true|false, 1|0, on|off or yes|no)"),
+                  std::string::npos)
+            << bad << ": " << msg;
+    }
+}
+
+TEST(params, an_unopenable_config_file_says_why) {
+    registry reg;
+    const std::string msg = message_of([&] { reg.load_file("/nonexistent/lnt.cfg"); });
+    EXPECT_NE(msg.find("'/nonexistent/lnt.cfg': cannot be opened (No such file or directory)"),
+              std::string::npos)
+        << msg;
 }
 
 TEST(params, malformed_lines_and_keys_are_errors) {
