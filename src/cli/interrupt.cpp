@@ -56,14 +56,17 @@ struct stop_channel : sc_core::sc_prim_channel {
 
 } // namespace
 
-interrupted::interrupted(int sig) : std::runtime_error("interrupted (" + signal_name(sig) + ")"),
-                                    signal(sig) {}
+interrupted::interrupted(int sig)
+    : std::runtime_error("interrupted (" + signal_name(sig) + ")"), signal(sig) {}
 
 std::string signal_name(int sig) {
     switch (sig) {
-    case SIGINT: return "SIGINT";
-    case SIGTERM: return "SIGTERM";
-    default: return "signal " + std::to_string(sig);
+    case SIGINT:
+        return "SIGINT";
+    case SIGTERM:
+        return "SIGTERM";
+    default:
+        return "signal " + std::to_string(sig);
     }
 }
 

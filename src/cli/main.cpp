@@ -134,6 +134,13 @@ options parse(int argc, char** argv) {
         if (i + 1 >= argc) throw usage_error(std::string(argv[i]) + " needs a value");
         return argv[++i];
     };
+    // A file or directory: an empty one would reach the file system as "" and its error
+    // would name nothing ("': no such file").
+    auto path_value = [&](int& i, const char* expected) -> std::string {
+        std::string v = value(i);
+        if (v.empty()) throw usage_error(std::string(argv[i - 1]) + " '': expected " + expected);
+        return v;
+    };
     const bool streams = o.command == "run" || o.command == "bench";
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
@@ -148,7 +155,7 @@ options parse(int argc, char** argv) {
         } else if (o.command == "compare" && a.rfind("--", 0) != 0)
             o.positional.push_back(a);
         else if (o.command != "compare" && a == "--config")
-            o.config_file = value(i);
+            o.config_file = path_value(i, "a config file");
         else if (o.command != "compare" && a == "--set")
             o.sets.push_back(value(i));
         else if (o.command != "compare" && a == "--variant") {
@@ -166,7 +173,7 @@ options parse(int argc, char** argv) {
             o.jobs = int(n);
             pass_on = false;
         } else if (streams && a == "--input")
-            o.input = value(i);
+            o.input = path_value(i, "a directory of images, a video, an image or synthetic[:SEED]");
         else if (streams && a == "--frames") {
             const std::string v = value(i);
             char* end = nullptr;
@@ -177,15 +184,15 @@ options parse(int argc, char** argv) {
         } else if (streams && a == "--resize")
             o.stream.resize = true;
         else if (streams && a == "--roi-valid")
-            o.stream.roi_valid_file = value(i);
+            o.stream.roi_valid_file = path_value(i, "a ROI-validity file");
         else if (o.command == "run" && a == "--overlay")
             o.overlay = true;
         else if (o.command == "run" && a == "--trace")
             o.trace = true;
         else if (o.command == "run" && a == "--truth")
-            o.stream.truth_dir = value(i);
+            o.stream.truth_dir = path_value(i, "a directory of ground-truth masks");
         else if (o.command == "run" && a == "--out") {
-            o.out = value(i);
+            o.out = path_value(i, "an output directory");
             pass_on = false;
         } else if (o.command == "run" && a == "--inject") {
             try {
@@ -988,7 +995,8 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
         // Whatever an interrupted run threw (`interrupted`, or a simulation that sc_stop
         // ended early) is the signal's doing.
-        if (const int sig = cli::interrupt_signal()) return interrupted_exit(sig, command, out, false);
+        if (const int sig = cli::interrupt_signal())
+            return interrupted_exit(sig, command, out, false);
         std::string msg = e.what();
         std::replace(msg.begin(), msg.end(), '\n', ' '); // SystemC reports span lines
         std::fprintf(stderr, "lnt-sim: error: %s\n", msg.c_str());

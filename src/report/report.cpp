@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -111,12 +112,27 @@ void write_rgb_png(const std::string& path, const rgb_image& f) {
     if (!cv::imwrite(path, bgr)) throw std::runtime_error(path + ": cannot write the image");
 }
 
+namespace {
+
+// " (the system's reason)" for an error code, as strerror words it.
+std::string reason(const std::error_code& ec) {
+    return ec ? " (" + ec.message() + ")" : "";
+}
+std::string reason_errno() {
+    return errno ? " (" + std::string(std::strerror(errno)) + ")" : "";
+}
+
+} // namespace
+
 staged_dir::staged_dir(const std::string& out_dir, const std::string& name) : out_dir_(out_dir) {
     std::error_code ec;
     created_out_dir_ = !fs::exists(out_dir, ec);
+    if (!created_out_dir_ && !fs::is_directory(out_dir, ec))
+        throw std::runtime_error(out_dir + ": cannot create the output directory (" +
+                                 "it exists and is not a directory)");
     fs::create_directories(out_dir, ec);
     if (ec || !fs::is_directory(out_dir))
-        throw std::runtime_error(out_dir + ": cannot create the output directory");
+        throw std::runtime_error(out_dir + ": cannot create the output directory" + reason(ec));
     final_ = (fs::path(out_dir) / name).string();
     const std::string prefix = "." + name + ".partial-";
     staging_ = (fs::path(out_dir) / (prefix + std::to_string(getpid()))).string();
@@ -129,7 +145,7 @@ staged_dir::staged_dir(const std::string& out_dir, const std::string& name) : ou
     }
     fs::remove_all(staging_, ec);
     if (!fs::create_directory(staging_, ec) || ec)
-        throw std::runtime_error(out_dir + ": output directory is not writable");
+        throw std::runtime_error(out_dir + ": output directory is not writable" + reason(ec));
 }
 
 staged_dir::~staged_dir() {
@@ -147,7 +163,7 @@ std::string staged_dir::path(const std::string& relative) const {
 void staged_dir::make_subdir(const std::string& relative) const {
     std::error_code ec;
     fs::create_directories(path(relative), ec);
-    if (ec) throw std::runtime_error(path(relative) + ": cannot create directory");
+    if (ec) throw std::runtime_error(path(relative) + ": cannot create directory" + reason(ec));
 }
 
 void staged_dir::commit() {
@@ -159,12 +175,13 @@ void move_into_place(const std::string& built, const std::string& final_path) {
     std::error_code ec;
     const std::string old = final_path + ".old-" + std::to_string(getpid());
     if (fs::exists(final_path, ec)) fs::rename(final_path, old, ec);
-    if (ec) throw std::runtime_error(final_path + ": cannot replace the previous output");
+    if (ec)
+        throw std::runtime_error(final_path + ": cannot replace the previous output" + reason(ec));
     fs::rename(built, final_path, ec);
     if (ec) {
         std::error_code restore;
         if (fs::exists(old, restore)) fs::rename(old, final_path, restore); // keep the previous
-        throw std::runtime_error(final_path + ": cannot move the output into place");
+        throw std::runtime_error(final_path + ": cannot move the output into place" + reason(ec));
     }
     fs::remove_all(old, ec);
 }
@@ -172,17 +189,20 @@ void move_into_place(const std::string& built, const std::string& final_path) {
 void write_text_atomic(const std::string& path, const std::string& text) {
     const std::string tmp = path + ".tmp-" + std::to_string(getpid());
     {
+        errno = 0;
         std::ofstream out(tmp, std::ios::binary);
         out << text;
         out.flush();
         if (!out) {
+            const std::string why = reason_errno(); // what the failing open or write set
             std::remove(tmp.c_str());
-            throw std::runtime_error(path + ": cannot write");
+            throw std::runtime_error(path + ": cannot write" + why);
         }
     }
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const std::string why = reason_errno();
         std::remove(tmp.c_str());
-        throw std::runtime_error(path + ": cannot write");
+        throw std::runtime_error(path + ": cannot write" + why);
     }
 }
 

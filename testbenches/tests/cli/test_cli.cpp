@@ -453,8 +453,18 @@ TEST(IoErrors, BadInputOrOutputIsNamed) {
     // An output directory under a regular file cannot be created.
     write_file(d / "file.txt", "x");
     expect_error(lnt_sim({"run", "--frames", "1", "--out", d / "file.txt/out"}),
-                 {d / "file.txt/out", "cannot create"});
+                 {d / "file.txt/out", "cannot create", "(Not a directory)"});
+    expect_error(lnt_sim({"run", "--frames", "1", "--out", d / "file.txt"}),
+                 {d / "file.txt", "cannot create", "(it exists and is not a directory)"});
     EXPECT_EQ(read_file(d / "file.txt"), "x");
+    // An empty file or directory name is the option's error, named.
+    expect_usage_error(lnt_sim({"run", "--input", "", "--out", d / "out"}),
+                       {"--input ''", "expected a directory of images, a video"});
+    for (const char* option : {"--config", "--roi-valid", "--truth", "--out"})
+        expect_usage_error(lnt_sim({"run", option, "", "--out", d / "out"}),
+                           {std::string(option) + " '': expected a"});
+    expect_usage_error(lnt_sim({"bench", "--input", ""}), {"--input ''"});
+    EXPECT_FALSE(fs::exists(d / "out"));
 }
 
 // OpenCV's videoio logs its backends' failures (GStreamer, CAP_IMAGES: about ten lines) unless
@@ -1185,8 +1195,8 @@ TEST(Signals, RunStopsMidSimulationLeavingNothing) {
         SCOPED_TRACE("SIGTERM, a previous output in the directory");
         ASSERT_EQ(lnt_sim({"run", "--frames", "2", "--out", d / "prev"}).code, 0);
         const auto before = snapshot(d / "prev");
-        started_run run({"run", "--variant", "v1", "--frames", "30", "--overlay", "--out",
-                         d / "prev"});
+        started_run run(
+            {"run", "--variant", "v1", "--frames", "30", "--overlay", "--out", d / "prev"});
         ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "prev", "v1"); }))
             << describe(run.finish());
         ASSERT_EQ(kill(run.pid(), SIGTERM), 0);
@@ -1214,8 +1224,8 @@ TEST(Signals, VariantAllKillsAndReapsItsChildren) {
         temp_dir d;
         ASSERT_EQ(lnt_sim({"run", "--frames", "1", "--out", d / "o"}).code, 0);
         const auto before = snapshot(d / "o");
-        started_run run({"run", "--variant", "all", "--frames", "30", "-j", std::to_string(sims.size()),
-                         "--out", d / "o"});
+        started_run run({"run", "--variant", "all", "--frames", "30", "-j",
+                         std::to_string(sims.size()), "--out", d / "o"});
         // Every child has its staging directory and V1 has written its first frame.
         std::vector<long> children;
         ASSERT_TRUE(run.wait_until([&] {
@@ -1228,8 +1238,8 @@ TEST(Signals, VariantAllKillsAndReapsItsChildren) {
         const int sig = group ? SIGINT : SIGTERM;
         ASSERT_EQ(kill(group ? -run.pid() : run.pid(), sig), 0);
         expect_interrupted(run.finish(), sig,
-                           std::string("lnt-sim: interrupted (") +
-                               (group ? "SIGINT" : "SIGTERM") + "); nothing written");
+                           std::string("lnt-sim: interrupted (") + (group ? "SIGINT" : "SIGTERM") +
+                               "); nothing written");
         EXPECT_EQ(snapshot(d / "o"), before);
         expect_no_process_left(run.pid(), children);
     }

@@ -100,8 +100,8 @@ TEST(params, integers_are_decimal_or_hex_and_overflow_is_out_of_range) {
     EXPECT_EQ(value_of("09"), 9);
     EXPECT_EQ(value_of("9223372036854775807"), std::numeric_limits<int64_t>::max());
     EXPECT_EQ(value_of("-9223372036854775808"), std::numeric_limits<int64_t>::min());
-    for (const char* text : {"99999999999999999999", "9223372036854775808",
-                             "-9223372036854775809", "0x10000000000000000"}) {
+    for (const char* text : {"99999999999999999999", "9223372036854775808", "-9223372036854775809",
+                             "0x10000000000000000"}) {
         const std::string msg = message_of([&] { value_of(text); });
         EXPECT_NE(msg.find(std::string("'x' = '") + text + "' (from --set): out of range ["),
                   std::string::npos)
@@ -109,8 +109,7 @@ TEST(params, integers_are_decimal_or_hex_and_overflow_is_out_of_range) {
     }
     for (const char* text : {"1.5", "12abc", "--3", "0x", "0x1g", "abc", "1e3", "+", "- 3"}) {
         const std::string msg = message_of([&] { value_of(text); });
-        EXPECT_NE(msg.find("not an integer (decimal, or hexadecimal after 0x)"),
-                  std::string::npos)
+        EXPECT_NE(msg.find("not an integer (decimal, or hexadecimal after 0x)"), std::string::npos)
             << text << ": " << msg;
     }
     // The range message is the same past int64 as past the declared range.
@@ -144,8 +143,7 @@ TEST(params, booleans_accept_exactly_what_the_message_lists) {
     for (const char* f : {"false", "0", "off", "no"}) EXPECT_FALSE(value_of(f)) << f;
     for (const char* bad : {"maybe", "True", "YES", "2", "y", "t"}) {
         const std::string msg = message_of([&] { value_of(bad); });
-        EXPECT_NE(msg.find("not a boolean (true|false, 1|0, on|off or yes|no)"),
-                  std::string::npos)
+        EXPECT_NE(msg.find("not a boolean (true|false, 1|0, on|off or yes|no)"), std::string::npos)
             << bad << ": " << msg;
     }
 }
