@@ -291,6 +291,13 @@ std::unique_ptr<streams::frame_stream> open_input(const options& o, const lnt_pa
     streams::stream_options so = o.stream;
     so.width = p.width;
     so.height = p.height;
+    // One line each, ours. A child of --variant all reads the input its parent reads and
+    // warns about: it says nothing.
+    if (!o.child_of_all)
+        so.warn = [](const std::string& message) {
+            if (isatty(STDERR_FILENO)) std::fputs("\r\033[K", stderr); // over a progress line
+            std::fprintf(stderr, "lnt-sim: warning: %s\n", message.c_str());
+        };
     return streams::open_stream(o.input, so);
 }
 

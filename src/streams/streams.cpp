@@ -7,13 +7,70 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sys/mman.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
 namespace lnt::streams {
 namespace {
+
+// A warning of some kind ("alpha", "decoder") about an image, for stream_options::warn.
+using warn_fn = std::function<void(const char* kind, const std::string& message)>;
+
+// What the decoding libraries print on stderr while one image is decoded (libpng's "libpng
+// error: Read Error", libjpeg's and libtiff's warnings) is captured instead, so that lnt-sim's
+// own line can say it: the process's stderr (fd 2) points at an anonymous file meanwhile.
+// lnt-sim decodes on one thread and nothing else of it writes to stderr during a decode.
+class captured_stderr {
+  public:
+    captured_stderr() {
+        static const int file = memfd_create("lnt-sim-decoder-messages", MFD_CLOEXEC);
+        // Empty, and written from its start (the offset is shared with the fd 2 it becomes).
+        if (file < 0 || ftruncate(file, 0) != 0 || lseek(file, 0, SEEK_SET) != 0)
+            return; // then the messages go through
+        std::fflush(stderr);
+        saved_ = dup(STDERR_FILENO);
+        if (saved_ < 0 || dup2(file, STDERR_FILENO) < 0) {
+            if (saved_ >= 0) close(saved_);
+            saved_ = -1;
+            return;
+        }
+        file_ = file;
+    }
+    ~captured_stderr() { restore(); }
+    captured_stderr(const captured_stderr&) = delete;
+    captured_stderr& operator=(const captured_stderr&) = delete;
+
+    // Ends the capture: the first line the libraries printed, "" when none.
+    std::string first_line() {
+        restore();
+        if (file_ < 0) return "";
+        char buf[1024];
+        const ssize_t n = pread(file_, buf, sizeof buf, 0);
+        std::string text(buf, n > 0 ? std::size_t(n) : 0);
+        std::size_t b = text.find_first_not_of(" \t\r\n");
+        if (b == std::string::npos) return "";
+        text = text.substr(b, text.find_first_of("\r\n", b) - b);
+        return text.substr(0, text.find_last_not_of(" \t") + 1);
+    }
+
+  private:
+    void restore() {
+        if (saved_ < 0) return;
+        std::fflush(stderr);
+        dup2(saved_, STDERR_FILENO);
+        close(saved_);
+        saved_ = -1;
+    }
+    int file_ = -1;
+    int saved_ = -1;
+};
 
 std::string lower_extension(const fs::path& p) {
     std::string e = p.extension().string();
@@ -59,14 +116,15 @@ rgb_image to_rgb(const cv::Mat& bgr) {
     return f;
 }
 
-// 8-bit colour or a clear error; BGRA loses its alpha.
-cv::Mat check_colour(const cv::Mat& img, const std::string& name) {
+// 8-bit colour or a clear error; BGRA loses its alpha, with a warning.
+cv::Mat check_colour(const cv::Mat& img, const std::string& name, const warn_fn& warn = {}) {
     if (img.depth() != CV_8U)
         throw stream_error(name + ": " + (img.depth() == CV_16U ? "16-bit" : "non-8-bit") +
                            " image; lnt-sim takes 8-bit RGB");
     if (img.channels() == 1 || img.channels() == 2)
         throw stream_error(name + ": grayscale image; lnt-sim takes 8-bit RGB");
     if (img.channels() == 4) {
+        if (warn) warn("alpha", name + ": RGBA image: its alpha channel is ignored");
         cv::Mat bgr;
         cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
         return bgr;
@@ -92,7 +150,8 @@ bool jpeg_is_truncated(std::ifstream& in) {
     return true;
 }
 
-cv::Mat read_image(const std::string& path) {
+// Decodes `path`; the decoder's own messages are in the error, or a warning when it decoded.
+cv::Mat read_image(const std::string& path, const warn_fn& warn = {}) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw stream_error(path + ": no such file");
     if (!fs::is_regular_file(path, ec)) throw stream_error(path + ": not a regular file");
@@ -101,13 +160,26 @@ cv::Mat read_image(const std::string& path) {
     if (jpeg_is_truncated(probe))
         throw stream_error(path + ": truncated JPEG (no end-of-image marker)");
     cv::Mat img;
-    try {
-        img = cv::imread(path, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception&) {
-        img.release();
+    std::string said;
+    {
+        captured_stderr decoder;
+        try {
+            img = cv::imread(path, cv::IMREAD_UNCHANGED);
+        } catch (const cv::Exception&) {
+            img.release();
+        }
+        said = decoder.first_line();
     }
-    if (img.empty()) throw stream_error(path + ": not an image (or a corrupt one)");
+    if (img.empty())
+        throw stream_error(path + ": not an image (or a corrupt one)" +
+                           (said.empty() ? "" : ": " + said));
+    if (!said.empty() && warn) warn("decoder", path + ": the decoder warns: " + said);
     return img;
+}
+
+rgb_image load_frame(const std::string& path, const stream_options& opts, const warn_fn& warn) {
+    return to_rgb(fit(check_colour(read_image(path, warn), path, warn), opts.width, opts.height,
+                      opts.resize, path));
 }
 
 class image_list_stream : public frame_stream {
@@ -122,7 +194,7 @@ class image_list_stream : public frame_stream {
         if (next_ >= files_.size()) return false;
         const fs::path& p = files_[next_++];
         f.source = p.filename().string();
-        f.image = load_frame_file(p.string(), opts_);
+        f.image = load_frame(p.string(), opts_, warn_once_);
         f.truth.reset();
         if (!truth_dir_.empty()) f.truth = load_truth_for(p);
         return true;
@@ -141,6 +213,12 @@ class image_list_stream : public frame_stream {
     std::size_t next_ = 0;
     stream_options opts_;
     std::string truth_dir_;
+    // Each kind of warning for the first frame it concerns, not for every frame of a stream.
+    std::set<std::string> warned_;
+    const warn_fn warn_once_ = [this](const char* kind, const std::string& message) {
+        if (opts_.warn && warned_.insert(kind).second)
+            opts_.warn(message + " (said for the first such frame only)");
+    };
 };
 
 class video_stream : public frame_stream {
@@ -149,6 +227,10 @@ class video_stream : public frame_stream {
         : frame_stream("video " + path), path_(path), opts_(o) {
         std::error_code ec;
         if (!fs::exists(path, ec)) throw stream_error(path + ": no such file");
+        // FFmpeg's own log ("moov atom not found", a corrupt packet's warnings) is off: the
+        // error line is lnt-sim's. OpenCV reads this when its FFmpeg backend starts; a user's
+        // own setting wins.
+        setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0); // AV_LOG_QUIET
         if (!cap_.open(path) || !cap_.isOpened())
             throw stream_error(path + ": cannot be opened as a video");
         const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
@@ -232,8 +314,9 @@ bool frame_stream::next(frame& f) {
 }
 
 rgb_image load_frame_file(const std::string& path, const stream_options& opts) {
-    return to_rgb(
-        fit(check_colour(read_image(path), path), opts.width, opts.height, opts.resize, path));
+    return load_frame(path, opts, [&opts](const char*, const std::string& message) {
+        if (opts.warn) opts.warn(message);
+    });
 }
 
 mask_image load_truth_file(const std::string& path, int width, int height, bool resize) {

@@ -3,12 +3,15 @@
 // A source is a directory of images (sorted by file name), a video file, a single image, or
 // `synthetic[:SEED]` (the embedded default: procedural terrain with ground truth). Frames are
 // W x H RGB; another size is an error unless `resize` is set (centre-crop to 4:3, then area
-// resize). Errors are stream_error with one line naming the input.
+// resize). Errors are stream_error with one line naming the input. What the decoding libraries
+// print themselves is not printed: an image decoder's message is quoted in the error (libpng's
+// "Read Error") or in a warning (stream_options::warn); FFmpeg's log is off.
 #pragma once
 
 #include "lnt/types.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -37,6 +40,10 @@ struct stream_options {
     int max_frames = -1;        // -1: the source's own length (synthetic: 30)
     std::string truth_dir;      // masks named like the images (any image extension)
     std::string roi_valid_file; // one verdict a frame: 1/0, valid/invalid; '#' comments
+    // Told what is taken but worth a word, one line naming the file: an RGBA image's alpha
+    // channel is ignored; the decoder warned about an image it decoded. A stream says each
+    // kind for its first frame only. Unset: nothing is said.
+    std::function<void(const std::string&)> warn;
 };
 
 class frame_stream {

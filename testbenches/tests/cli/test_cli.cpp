@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -474,6 +475,10 @@ TEST(IoErrors, UnopenableVideoErrorIsOneLine) {
     write_file(d / "bogus.avi", "not a video");
     expect_error(lnt_sim({"bench", "--input", d / "bogus.avi"}),
                  {d / "bogus.avi", "cannot be opened as a video"});
+    // FFmpeg's own log ("moov atom not found") is off too.
+    write_file(d / "fake.mp4", "not a video");
+    expect_error(lnt_sim({"bench", "--input", d / "fake.mp4"}),
+                 {d / "fake.mp4", "cannot be opened as a video"});
 }
 
 // Frames 0 and 1 are good, frame 2 is `bad`; the run must fail naming it and leave nothing.
@@ -482,15 +487,8 @@ void expect_mid_stream_failure_leaves_nothing(const std::string& bad) {
     write_frames(d / "in", 3);
     write_file(d / "in/2.png", bad);
     const result r = lnt_sim({"run", "--input", d / "in", "--overlay", "--out", d / "out"});
-    EXPECT_EQ(r.code, 1) << describe(r);
-    EXPECT_EQ(r.out, "");
-    const auto lines = lines_of(r.err);
-    ASSERT_FALSE(lines.empty()) << describe(r);
-    EXPECT_EQ(lines.back().rfind("lnt-sim: error: ", 0), 0u) << describe(r);
-    EXPECT_TRUE(mentions_all(lines.back(), {d / "in/2.png", "not an image"}));
-    // libpng prints "libpng error: ..." itself before OpenCV gives up; nothing else may.
-    for (std::size_t i = 0; i + 1 < lines.size(); ++i)
-        EXPECT_EQ(lines[i].rfind("libpng error", 0), 0u) << "unexpected stderr line: " << lines[i];
+    // One line, lnt-sim's: libpng's own "libpng error: ..." is in it, not before it.
+    expect_error(r, {d / "in/2.png", "not an image"});
     // Whatever the run created is gone (staging directory included); the directory itself
     // may remain, empty.
     expect_no_output(d / "out");
@@ -510,6 +508,53 @@ TEST(IoErrors, CorruptThirdImageLeavesNoOutput) {
         expect_mid_stream_failure_leaves_nothing(
             std::string(png.begin(), png.begin() + png.size() / 2));
     }
+}
+
+// RGBA frames are taken as RGB, their alpha ignored, and a decoder's warning on a frame it
+// decoded is lnt-sim's line: each said once a run, naming the first frame it concerns.
+TEST(IoErrors, AlphaAndDecoderWarningsAreSaidOnce) {
+    temp_dir d;
+    write_frames(d / "rgb", 4);
+    fs::copy(d / "rgb", d / "in");
+    for (int i : {1, 2}) {
+        cv::Mat bgr = cv::imread(d / ("in/" + std::to_string(i) + ".png")), bgra;
+        cv::cvtColor(bgr, bgra, cv::COLOR_BGR2BGRA);
+        ASSERT_TRUE(cv::imwrite(d / ("in/" + std::to_string(i) + ".png"), bgra));
+    }
+    const result r = lnt_sim({"run", "--input", d / "in", "--out", d / "out"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "lnt-sim: warning: " + d / "in/1.png" +
+                         ": RGBA image: its alpha channel is ignored (said for the first such "
+                         "frame only)\n");
+    // The alpha is dropped, nothing else: the masks are the RGB frames'.
+    ASSERT_EQ(lnt_sim({"run", "--input", d / "rgb", "--out", d / "rgb-out"}).code, 0);
+    EXPECT_EQ(read_file(d / "out/golden/frames.jsonl"),
+              read_file(d / "rgb-out/golden/frames.jsonl"));
+    for (const char* m : {"0000.png", "0001.png", "0002.png", "0003.png"})
+        EXPECT_EQ(read_file(d / (std::string("out/golden/masks/") + m)),
+                  read_file(d / (std::string("rgb-out/golden/masks/") + m)))
+            << m;
+    // A JPEG libjpeg decodes with a warning ("Corrupt JPEG data: 1 extraneous bytes before
+    // marker 0xd9": a stray byte after its last block), twice.
+    fs::create_directories(d / "jpeg");
+    std::vector<uchar> jpeg;
+    ASSERT_TRUE(cv::imencode(".jpg", solid(640, 480, 150, 120, 90), jpeg));
+    jpeg.insert(jpeg.end() - 2, {0x00, 0x00});
+    for (const char* name : {"a.jpg", "b.jpg"})
+        write_file(d / (std::string("jpeg/") + name), std::string(jpeg.begin(), jpeg.end()));
+    const result j = lnt_sim({"bench", "--input", d / "jpeg"});
+    ASSERT_EQ(j.code, 0) << describe(j);
+    EXPECT_EQ(lines_of(j.out).size(), 1u) << j.out;
+    ASSERT_EQ(lines_of(j.err).size(), 1u) << j.err;
+    EXPECT_TRUE(mentions_all(
+        j.err, {"lnt-sim: warning: " + d / "jpeg/a.jpg" + ": the decoder warns: Corrupt JPEG data",
+                "(said for the first such frame only)"}));
+    // --variant all: the children read the same frames and say nothing; the run says it once.
+    const result all = lnt_sim(
+        {"run", "--variant", "all", "--input", d / "in", "--frames", "2", "--out", d / "all"});
+    ASSERT_EQ(all.code, 0) << describe(all);
+    EXPECT_EQ(lines_of(all.err).size(), 1u) << all.err;
+    EXPECT_TRUE(mentions_all(all.err, {d / "in/1.png", "alpha channel is ignored"}));
 }
 
 TEST(IoErrors, FailedRunKeepsThePreviousOutput) {

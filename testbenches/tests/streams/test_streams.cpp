@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -214,7 +215,10 @@ void file_truncated_png() {
     cv::randu(img, 0, 256);
     write_image(p, img);
     truncate_to(p, fs::file_size(p) / 2);
-    expect_stream_error([&] { load_frame_file(p, {}); }, {p});
+    // libpng's own line is not printed: lnt-sim's error quotes it.
+    ::testing::internal::CaptureStderr();
+    expect_stream_error([&] { load_frame_file(p, {}); }, {p, "not an image", ": libpng error: "});
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
 }
 
 void file_grayscale() {
@@ -238,11 +242,52 @@ void file_rgba() {
     const std::string p = d / "alpha.png";
     // Alpha 0 everywhere: the colour must survive, not be premultiplied away.
     write_image(p, cv::Mat(480, 640, CV_8UC4, cv::Scalar(30, 20, 10, 0)));
-    const rgb_image f = load_frame_file(p, {});
+    std::vector<std::string> warnings;
+    stream_options o;
+    o.warn = [&](const std::string& w) { warnings.push_back(w); };
+    const rgb_image f = load_frame_file(p, o);
     ASSERT_EQ(f.width, 640);
     ASSERT_EQ(f.height, 480);
     ASSERT_EQ(f.px.size(), 640u * 480 * 3);
     EXPECT_TRUE(all_pixels_near(f, 10, 20, 30));
+    // The alpha channel is dropped, and said.
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_EQ(warnings[0], p + ": RGBA image: its alpha channel is ignored");
+    EXPECT_NO_THROW(load_frame_file(p, {})) << "no warn: nothing said";
+}
+
+// A stream says each kind of warning once, for the first frame it concerns.
+void directory_warns_once_a_kind() {
+    temp_dir d;
+    fs::create_directories(d / "in");
+    for (const char* name : {"0.png", "1.png", "2.png"})
+        write_image(d / (std::string("in/") + name),
+                    cv::Mat(480, 640, CV_8UC4, cv::Scalar(30, 20, 10, 255)));
+    // A JPEG with two stray bytes before its end-of-image marker: libjpeg decodes it and warns
+    // ("Corrupt JPEG data: 1 extraneous bytes before marker 0xd9").
+    std::vector<uchar> jpeg;
+    ASSERT_TRUE(cv::imencode(".jpg", solid(640, 480, 90, 120, 150), jpeg));
+    ASSERT_EQ(jpeg[jpeg.size() - 2], 0xFF);
+    jpeg.insert(jpeg.end() - 2, {0x00, 0x00});
+    ASSERT_EQ(jpeg[jpeg.size() - 1], 0xD9);
+    for (const char* name : {"3.jpg", "4.jpg"})
+        write_text(d / (std::string("in/") + name), std::string(jpeg.begin(), jpeg.end()));
+    std::vector<std::string> warnings;
+    stream_options o;
+    o.warn = [&](const std::string& w) { warnings.push_back(w); };
+    ::testing::internal::CaptureStderr();
+    auto s = open_stream(d / "in", o);
+    const std::vector<frame> frames = read_all(*s);
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << "libjpeg's warning got through";
+    ASSERT_EQ(frames.size(), 5u);
+    ASSERT_EQ(warnings.size(), 2u);
+    EXPECT_EQ(warnings[0], d / "in/0.png" +
+                               ": RGBA image: its alpha channel is ignored (said for the first "
+                               "such frame only)");
+    EXPECT_NE(warnings[1].find(d / "in/3.jpg" + ": the decoder warns: Corrupt JPEG data"),
+              std::string::npos)
+        << warnings[1];
+    EXPECT_NE(warnings[1].find("(said for the first such frame only)"), std::string::npos);
 }
 
 void file_wrong_size() {
@@ -288,6 +333,7 @@ TEST(FrameFile, FormatAndSizeChecks) {
     PART(file_grayscale);
     PART(file_sixteen_bit);
     PART(file_rgba);
+    PART(directory_warns_once_a_kind);
     PART(file_wrong_size);
     PART(file_other_target_size);
 }
@@ -470,7 +516,7 @@ void video_truncated() {
 
 void video_missing_or_bogus() {
     temp_dir d;
-    const std::string missing = d / "none.mp4", bogus = d / "bogus.avi";
+    const std::string missing = d / "none.mp4", bogus = d / "bogus.avi", fake = d / "fake.mp4";
     expect_stream_error([&] { open_stream(missing, {}); }, {missing, "no such file"});
     write_text(bogus, "not a video at all");
     expect_stream_error(
@@ -479,6 +525,14 @@ void video_missing_or_bogus() {
             read_all(*s);
         },
         {bogus});
+    // FFmpeg's own "moov atom not found" is not printed: the error is the one line. (OpenCV's
+    // log of the backends it tried is its own, which lnt-sim's main silences.)
+    write_text(fake, "not a video at all");
+    const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    ::testing::internal::CaptureStderr();
+    expect_stream_error([&] { open_stream(fake, {}); }, {fake, "cannot be opened as a video"});
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+    cv::utils::logging::setLogLevel(level);
     stream_options o;
     o.truth_dir = d.path().string();
     expect_stream_error([&] { open_stream(missing, o); }, {"--truth"});
