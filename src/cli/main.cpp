@@ -474,20 +474,26 @@ std::string variant_files(const options& o) {
 }
 
 // summary.json's `run`: what was run. `parameters` are what the user set (not what a variant
-// derives), as the registry has them and as `more` (the children's) adds.
+// derives), as the registry has them and as `more` (the children's) adds; `parameter_values`
+// every parameter's value in force, defaults included (and `more_values`, the children's), so
+// that compare can say what a parameter one run did not set was in it.
 nlohmann::json run_description(const options& o, const config::registry& reg,
                                const streams::frame_stream& stream, uint64_t frames_in,
-                               const nlohmann::json& more = nlohmann::json::object()) {
-    nlohmann::json params = more;
-    for (const config::param_info& i : reg.declared())
+                               const nlohmann::json& more = nlohmann::json::object(),
+                               const nlohmann::json& more_values = nlohmann::json::object()) {
+    nlohmann::json params = more, values = more_values;
+    for (const config::param_info& i : reg.declared()) {
+        values[i.key] = i.value_text;
         if (i.origin == "--set" ||
             (!o.config_file.empty() && i.origin.rfind(o.config_file + ":", 0) == 0))
             params[i.key] = i.value_text;
+    }
     nlohmann::json variants = nlohmann::json::array();
     if (o.variant == "golden" || o.variant == "all") variants.push_back("golden");
     for (const std::string& v : simulated(o)) variants.push_back(v);
     return {{"command", o.command_line}, {"input", stream.description()}, {"frames", frames_in},
-            {"variant", o.variant},      {"variants", variants},          {"parameters", params}};
+            {"variant", o.variant},      {"variants", variants},          {"parameters", params},
+            {"parameter_values", values}};
 }
 
 // The end of every run: the frame table, what was run, the summary files and table, the
@@ -750,7 +756,7 @@ int run_all(const options& o) {
     // Each child's summary: its variant's object, the parameters it used, what it said on
     // stderr (the frames that differ from golden).
     std::vector<nlohmann::json> objects;
-    nlohmann::json params = nlohmann::json::object();
+    nlohmann::json params = nlohmann::json::object(), values = nlohmann::json::object();
     std::map<std::string, std::string> child_stderr;
     for (std::size_t i = 0; i < sims.size(); ++i) {
         const std::string& v = sims[i];
@@ -771,6 +777,10 @@ int run_all(const options& o) {
         objects.push_back(*vs[0]);
         for (const auto& [k, val] : s["run"]["parameters"].items())
             if (owning_variant(k).empty() || owning_variant(k) == v) params[k] = val;
+        const nlohmann::json child_values =
+            s["run"].value("parameter_values", nlohmann::json::object());
+        for (const auto& [k, val] : child_values.items())
+            if (owning_variant(k).empty() || owning_variant(k) == v) values[k] = val;
         child_stderr[v] = read_text(children.specs()[i].stderr_path);
     }
     cli::throw_if_interrupted(); // the last point a signal stops the run (as run_one)
@@ -779,7 +789,7 @@ int run_all(const options& o) {
         report::move_into_place(work.path(v + "/" + v), o.out + "/" + v);
 
     nlohmann::json summary = {{"variants", report::merge_variants(objects)}};
-    summary["run"] = run_description(o, reg, *stream, frames_in, params);
+    summary["run"] = run_description(o, reg, *stream, frames_in, params, values);
     summary["golden"] = quality.to_json();
     std::string processes;
     if (!sims.empty())

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <stdexcept>
 
 namespace lnt::report {
@@ -55,14 +56,37 @@ comparison compare_summaries(const nlohmann::json& old_run, const nlohmann::json
             c.notes += std::string("note: ") + key +
                        " differs: " + ro.value(key, nlohmann::json()).dump() + " vs " +
                        rn.value(key, nlohmann::json()).dump() + "\n";
+    // Parameters: what each run was given, and (summaries since parameter_values) the value
+    // in force of every parameter, so a parameter one run did not set still has its value.
     const nlohmann::json po = ro.value("parameters", none), pn = rn.value("parameters", none);
-    for (const auto& [k, v] : po.items())
-        if (!pn.contains(k) || pn[k] != v)
-            c.notes += "note: parameter " + k + " = " + v.get<std::string>() + " vs " +
-                       (pn.contains(k) ? pn[k].get<std::string>() : "its default") + "\n";
-    for (const auto& [k, v] : pn.items())
-        if (!po.contains(k))
-            c.notes += "note: parameter " + k + " = its default vs " + v.get<std::string>() + "\n";
+    const nlohmann::json vo = ro.value("parameter_values", none),
+                         vn = rn.value("parameter_values", none);
+    auto text = [](const nlohmann::json& v) {
+        return v.is_string() ? v.get<std::string>() : v.dump();
+    };
+    // A run's value of `k` as the note says it, and the value alone ("" when not recorded).
+    auto value_in = [&](const nlohmann::json& given, const nlohmann::json& values,
+                        const std::string& k) -> std::pair<std::string, std::string> {
+        if (given.contains(k)) return {text(given[k]), text(given[k])};
+        if (values.contains(k)) return {text(values[k]) + " (not set)", text(values[k])};
+        return {"its default", ""};
+    };
+    std::set<std::string> keys;
+    for (const auto& [k, v] : po.items()) keys.insert(k);
+    for (const auto& [k, v] : pn.items()) keys.insert(k);
+    for (const auto& [k, v] : vo.items())
+        if (vn.contains(k)) keys.insert(k); // the defaults may differ (a model change)
+    for (const std::string& k : keys) {
+        const auto [old_note, old_value] = value_in(po, vo, k);
+        const auto [new_note, new_value] = value_in(pn, vn, k);
+        if (po.contains(k) == pn.contains(k) && old_value == new_value) continue; // the same
+        std::string note = "note: parameter " + k + " = " + old_note + " vs " + new_note;
+        if (!old_value.empty() && old_value == new_value)
+            note += ": the same value";
+        else if (!po.contains(k) && !pn.contains(k))
+            note += ": the defaults differ";
+        c.notes += note + "\n";
+    }
     char line[200];
     std::snprintf(line, sizeof line, "%-8s %-14s %16s %16s %14s %9s\n", "variant", "stage",
                   "old cycles", "new cycles", "difference", "%");

@@ -635,6 +635,52 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     expect_usage_error(lnt_sim({"compare", d / "a"}), {"compare needs two runs"});
 }
 
+// compare notes a parameter one run set and the other did not with the value in force in
+// each (summary.json's run.parameter_values), not "its default": 64 is V1's own burst length.
+TEST(Variants, CompareNotesTheEffectiveValueOfAParameter) {
+    temp_dir d;
+    const auto run = [&](const std::string& dir, const std::vector<std::string>& extra) {
+        std::vector<std::string> args = {"run", "--variant", "v1", "--frames", "1"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        args.insert(args.end(), {"--out", d / dir});
+        const result r = lnt_sim(args);
+        ASSERT_EQ(r.code, 0) << describe(r);
+    };
+    run("plain", {});
+    run("b16", {"--set", "v1.cdma.burst_beats=16"});
+    run("b64", {"--set", "v1.cdma.burst_beats=64"});
+    const nlohmann::json values =
+        nlohmann::json::parse(read_file(d / "plain/summary.json"))["run"]["parameter_values"];
+    EXPECT_EQ(values["v1.cdma.burst_beats"], "64");
+    EXPECT_EQ(values["lnt.k"], "3");
+    EXPECT_GT(values.size(), 200u) << "every parameter, defaults included";
+    result c = lnt_sim({"compare", d / "b16", d / "plain"});
+    EXPECT_TRUE(mentions_all(c.out, {"note: parameter v1.cdma.burst_beats = 16 vs 64 (not set)\n"}))
+        << c.out;
+    c = lnt_sim({"compare", d / "plain", d / "b64"});
+    EXPECT_EQ(c.code, 0) << describe(c);
+    EXPECT_TRUE(mentions_all(
+        c.out, {"note: parameter v1.cdma.burst_beats = 64 (not set) vs 64: the same value\n"}))
+        << c.out;
+    // An all run's values are its children's: V1's from V1's process.
+    ASSERT_EQ(lnt_sim({"run", "--variant", "all", "--frames", "1", "--out", d / "all"}).code, 0);
+    const nlohmann::json all = nlohmann::json::parse(read_file(d / "all/summary.json"));
+    EXPECT_EQ(all["run"]["parameter_values"]["v1.cdma.burst_beats"], "64");
+    c = lnt_sim({"compare", d / "b16", d / "all"});
+    EXPECT_TRUE(mentions_all(c.out, {"note: parameter v1.cdma.burst_beats = 16 vs 64 (not set)\n"}))
+        << c.out;
+    // Summaries from before parameter_values: the note can only say "its default".
+    for (const char* dir : {"b16", "plain"}) {
+        nlohmann::json old =
+            nlohmann::json::parse(read_file(d / (std::string(dir) + "/summary.json")));
+        old["run"].erase("parameter_values");
+        write_file(d / (std::string(dir) + "-old.json"), old.dump());
+    }
+    c = lnt_sim({"compare", d / "b16-old.json", d / "plain-old.json"});
+    EXPECT_TRUE(mentions_all(c.out, {"note: parameter v1.cdma.burst_beats = 16 vs its default\n"}))
+        << c.out;
+}
+
 TEST(Variants, DropPolicyWritesOnlyTheProcessedFrames) {
     // V1 takes about 0.75 s a frame, the camera 15 fps into 3 buffers: it drops most frames.
     // Which ones is derived in v1_camera_ring; here, that every output agrees on them. V1 runs
