@@ -1,5 +1,6 @@
 // lnt-sim: the command line. Users' scripts rely on this contract (README, "Command line").
 #include "cli/children.hpp"
+#include "cli/interrupt.hpp"
 #include "config/params.hpp"
 #include "lnt/float_ref.hpp"
 #include "lnt/golden.hpp"
@@ -133,6 +134,13 @@ options parse(int argc, char** argv) {
         if (i + 1 >= argc) throw usage_error(std::string(argv[i]) + " needs a value");
         return argv[++i];
     };
+    // A file or directory: an empty one would reach the file system as "" and its error
+    // would name nothing ("': no such file").
+    auto path_value = [&](int& i, const char* expected) -> std::string {
+        std::string v = value(i);
+        if (v.empty()) throw usage_error(std::string(argv[i - 1]) + " '': expected " + expected);
+        return v;
+    };
     const bool streams = o.command == "run" || o.command == "bench";
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
@@ -147,7 +155,7 @@ options parse(int argc, char** argv) {
         } else if (o.command == "compare" && a.rfind("--", 0) != 0)
             o.positional.push_back(a);
         else if (o.command != "compare" && a == "--config")
-            o.config_file = value(i);
+            o.config_file = path_value(i, "a config file");
         else if (o.command != "compare" && a == "--set")
             o.sets.push_back(value(i));
         else if (o.command != "compare" && a == "--variant") {
@@ -165,7 +173,7 @@ options parse(int argc, char** argv) {
             o.jobs = int(n);
             pass_on = false;
         } else if (streams && a == "--input")
-            o.input = value(i);
+            o.input = path_value(i, "a directory of images, a video, an image or synthetic[:SEED]");
         else if (streams && a == "--frames") {
             const std::string v = value(i);
             char* end = nullptr;
@@ -176,15 +184,15 @@ options parse(int argc, char** argv) {
         } else if (streams && a == "--resize")
             o.stream.resize = true;
         else if (streams && a == "--roi-valid")
-            o.stream.roi_valid_file = value(i);
+            o.stream.roi_valid_file = path_value(i, "a ROI-validity file");
         else if (o.command == "run" && a == "--overlay")
             o.overlay = true;
         else if (o.command == "run" && a == "--trace")
             o.trace = true;
         else if (o.command == "run" && a == "--truth")
-            o.stream.truth_dir = value(i);
+            o.stream.truth_dir = path_value(i, "a directory of ground-truth masks");
         else if (o.command == "run" && a == "--out") {
-            o.out = value(i);
+            o.out = path_value(i, "an output directory");
             pass_on = false;
         } else if (o.command == "run" && a == "--inject") {
             try {
@@ -283,6 +291,13 @@ std::unique_ptr<streams::frame_stream> open_input(const options& o, const lnt_pa
     streams::stream_options so = o.stream;
     so.width = p.width;
     so.height = p.height;
+    // One line each, ours. A child of --variant all reads the input its parent reads and
+    // warns about: it says nothing.
+    if (!o.child_of_all)
+        so.warn = [](const std::string& message) {
+            if (isatty(STDERR_FILENO)) std::fputs("\r\033[K", stderr); // over a progress line
+            std::fprintf(stderr, "lnt-sim: warning: %s\n", message.c_str());
+        };
     return streams::open_stream(o.input, so);
 }
 
@@ -459,20 +474,26 @@ std::string variant_files(const options& o) {
 }
 
 // summary.json's `run`: what was run. `parameters` are what the user set (not what a variant
-// derives), as the registry has them and as `more` (the children's) adds.
+// derives), as the registry has them and as `more` (the children's) adds; `parameter_values`
+// every parameter's value in force, defaults included (and `more_values`, the children's), so
+// that compare can say what a parameter one run did not set was in it.
 nlohmann::json run_description(const options& o, const config::registry& reg,
                                const streams::frame_stream& stream, uint64_t frames_in,
-                               const nlohmann::json& more = nlohmann::json::object()) {
-    nlohmann::json params = more;
-    for (const config::param_info& i : reg.declared())
+                               const nlohmann::json& more = nlohmann::json::object(),
+                               const nlohmann::json& more_values = nlohmann::json::object()) {
+    nlohmann::json params = more, values = more_values;
+    for (const config::param_info& i : reg.declared()) {
+        values[i.key] = i.value_text;
         if (i.origin == "--set" ||
             (!o.config_file.empty() && i.origin.rfind(o.config_file + ":", 0) == 0))
             params[i.key] = i.value_text;
+    }
     nlohmann::json variants = nlohmann::json::array();
     if (o.variant == "golden" || o.variant == "all") variants.push_back("golden");
     for (const std::string& v : simulated(o)) variants.push_back(v);
     return {{"command", o.command_line}, {"input", stream.description()}, {"frames", frames_in},
-            {"variant", o.variant},      {"variants", variants},          {"parameters", params}};
+            {"variant", o.variant},      {"variants", variants},          {"parameters", params},
+            {"parameter_values", values}};
 }
 
 // The end of every run: the frame table, what was run, the summary files and table, the
@@ -529,7 +550,9 @@ void run_golden(const lnt_params& p, streams::frame_stream& stream, uint64_t& fr
                 const std::function<void()>& between) {
     progress_line progress("golden");
     golden_model model(p);
-    for (streams::frame f; stream.next(f);) {
+    for (streams::frame f;;) {
+        cli::throw_if_interrupted();
+        if (!stream.next(f)) break;
         ++frames_in;
         const auto start = std::chrono::steady_clock::now();
         const frame_result g = model.process(f.image, f.roi_valid);
@@ -602,6 +625,7 @@ int run_one(const options& o) {
         ro.keep_frames = false;
         ro.on_frame = [&](const testbench::variant_frame& vf, const frame_result& g) {
             guarded([&] {
+                cli::throw_if_interrupted();
                 held.erase(held.begin(), held.lower_bound(vf.frame));
                 const auto it = held.find(vf.frame);
                 if (it == held.end())
@@ -615,6 +639,7 @@ int run_one(const options& o) {
         };
         const auto next = [&](streams::frame& f) {
             return guarded([&] {
+                cli::throw_if_interrupted();
                 if (!stream->next(f)) return false;
                 held.emplace(f.index, f); // a copy: the testbench takes `f`
                 return true;
@@ -622,12 +647,15 @@ int run_one(const options& o) {
         };
         testbench::variant_run r;
         try {
+            const cli::simulation_interrupter stop_on_signal;
             r = testbench::run_variant(v, reg, p, next, ro);
         } catch (...) {
             if (failure) std::rethrow_exception(failure);
+            cli::throw_if_interrupted(); // the simulation stopped for it
             throw;
         }
         if (failure) std::rethrow_exception(failure);
+        cli::throw_if_interrupted(); // stopped with --inject: not an outcome to classify
         frames_in = r.frames_in;
         golden_s += r.golden_s;
         report::write_text_atomic(variant_out->path("stages.csv"), testbench::stages_csv(r));
@@ -642,6 +670,9 @@ int run_one(const options& o) {
         }
         runs.push_back(std::move(r));
     }
+    // The last point a signal stops the run: from here the outputs are moved into place and
+    // the summaries written whatever comes (main then reports the signal).
+    cli::throw_if_interrupted();
     if (golden_out) golden_out->commit();
     if (variant_out) variant_out->commit();
 
@@ -725,7 +756,7 @@ int run_all(const options& o) {
     // Each child's summary: its variant's object, the parameters it used, what it said on
     // stderr (the frames that differ from golden).
     std::vector<nlohmann::json> objects;
-    nlohmann::json params = nlohmann::json::object();
+    nlohmann::json params = nlohmann::json::object(), values = nlohmann::json::object();
     std::map<std::string, std::string> child_stderr;
     for (std::size_t i = 0; i < sims.size(); ++i) {
         const std::string& v = sims[i];
@@ -746,14 +777,19 @@ int run_all(const options& o) {
         objects.push_back(*vs[0]);
         for (const auto& [k, val] : s["run"]["parameters"].items())
             if (owning_variant(k).empty() || owning_variant(k) == v) params[k] = val;
+        const nlohmann::json child_values =
+            s["run"].value("parameter_values", nlohmann::json::object());
+        for (const auto& [k, val] : child_values.items())
+            if (owning_variant(k).empty() || owning_variant(k) == v) values[k] = val;
         child_stderr[v] = read_text(children.specs()[i].stderr_path);
     }
+    cli::throw_if_interrupted(); // the last point a signal stops the run (as run_one)
     golden_out->commit();
     for (const std::string& v : sims)
         report::move_into_place(work.path(v + "/" + v), o.out + "/" + v);
 
     nlohmann::json summary = {{"variants", report::merge_variants(objects)}};
-    summary["run"] = run_description(o, reg, *stream, frames_in, params);
+    summary["run"] = run_description(o, reg, *stream, frames_in, params, values);
     summary["golden"] = quality.to_json();
     std::string processes;
     if (!sims.empty())
@@ -787,6 +823,7 @@ int bench(const options& o) {
     const std::unique_ptr<streams::frame_stream> stream = open_input(o, p);
     double input_s = 0;
     auto next = [&](streams::frame& f) {
+        cli::throw_if_interrupted();
         const auto t = std::chrono::steady_clock::now();
         const bool more = stream->next(f);
         input_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -808,7 +845,15 @@ int bench(const options& o) {
         ro.on_frame = [&](const testbench::variant_frame& v, const frame_result&) {
             for (uint8_t b : v.mask.px) navigable += b != 0;
         };
-        const testbench::variant_run r = testbench::run_variant(o.variant, reg, p, next, ro);
+        testbench::variant_run r;
+        try {
+            const cli::simulation_interrupter stop_on_signal;
+            r = testbench::run_variant(o.variant, reg, p, next, ro);
+        } catch (...) {
+            cli::throw_if_interrupted(); // the simulation stopped for it, or `next` threw it
+            throw;
+        }
+        cli::throw_if_interrupted();
         if (!r.mismatches.empty())
             throw std::runtime_error(o.variant + " differs from golden at " + r.mismatches.front());
         frames = r.frames_in - r.dropped.size();
@@ -924,25 +969,56 @@ int sc_main(int, char**) {
     return 0;
 }
 
+namespace {
+
+int dispatch(const options& o) {
+    if (o.command == "run") return run(o);
+    if (o.command == "bench") return bench(o);
+    if (o.command == "params") return params(o);
+    if (o.command == "compare") return compare(o);
+    if (o.command == "map") return map(o);
+    std::fputs(usage().c_str(), stdout);
+    return 0;
+}
+
+// The one line SIGINT or SIGTERM ends with, and the exit code (128 + the signal). A run says
+// whether it wrote its outputs: a signal before the last check leaves DIR as it was; one
+// after it comes while the outputs are moved into place, which completes.
+int interrupted_exit(int sig, const std::string& command, const std::string& out, bool done) {
+    std::string what;
+    if (command == "run") what = done ? " after " + out + " was written" : "; nothing written";
+    std::fflush(stdout);
+    std::fprintf(stderr, "lnt-sim: interrupted (%s)%s\n", cli::signal_name(sig).c_str(),
+                 what.c_str());
+    return 128 + sig;
+}
+
+} // namespace
+
 int main(int argc, char** argv) {
     setenv("SC_COPYRIGHT_MESSAGE", "DISABLE", 1); // keep stdout to results (bench: one JSON line)
     cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT); // our errors say it
+    std::string command, out;
+    int code = 0;
     try {
+        cli::install_interrupt_handlers();
         const options o = parse(argc, argv);
-        if (o.command == "run") return run(o);
-        if (o.command == "bench") return bench(o);
-        if (o.command == "params") return params(o);
-        if (o.command == "compare") return compare(o);
-        if (o.command == "map") return map(o);
-        std::fputs(usage().c_str(), stdout);
-        return 0;
+        command = o.command;
+        out = o.out;
+        code = dispatch(o);
     } catch (const usage_error& e) {
         std::fprintf(stderr, "lnt-sim: %s\n%s", e.what(), usage().c_str());
         return 2;
     } catch (const std::exception& e) {
+        // Whatever an interrupted run threw (`interrupted`, or a simulation that sc_stop
+        // ended early) is the signal's doing.
+        if (const int sig = cli::interrupt_signal())
+            return interrupted_exit(sig, command, out, false);
         std::string msg = e.what();
         std::replace(msg.begin(), msg.end(), '\n', ' '); // SystemC reports span lines
         std::fprintf(stderr, "lnt-sim: error: %s\n", msg.c_str());
         return 1;
     }
+    if (const int sig = cli::interrupt_signal()) return interrupted_exit(sig, command, out, true);
+    return code;
 }

@@ -8,15 +8,23 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -391,6 +399,24 @@ TEST(ParamErrors, EachBadParameterIsNamed) {
     EXPECT_FALSE(fs::exists(d / "roi"));
 }
 
+// Values as the README's Parameters section says they are read.
+TEST(ParamErrors, NumbersAndBooleansAsDocumented) {
+    expect_error(lnt_sim({"params", "--set", "lnt.k=99999999999999999999"}),
+                 {"'lnt.k' = '99999999999999999999'", "out of range [2, 16]"});
+    expect_error(lnt_sim({"params", "--set", "lnt.k=3.5"}),
+                 {"'lnt.k' = '3.5'", "not an integer (decimal, or hexadecimal after 0x)"});
+    result r = lnt_sim({"params", "--set", "lnt.k=0x4", "--set", "lnt.shift=02"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_TRUE(mentions_all(r.out, {"\nlnt.k = 4  (", "\nlnt.shift = 2  ("}));
+    r = lnt_sim({"params", "--variant", "v1", "--set", "v1.pu0.use_div=yes", "--set",
+                 "v1.pu1.use_div=1", "--set", "v1.pu2.use_div=on"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    for (const char* pu : {"pu0", "pu1", "pu2"})
+        EXPECT_TRUE(mentions_all(r.out, {std::string("\nv1.") + pu + ".use_div = true  ("}));
+    expect_error(lnt_sim({"params", "--variant", "v1", "--set", "v1.pu0.use_div=maybe"}),
+                 {"'v1.pu0.use_div' = 'maybe'", "true|false, 1|0, on|off or yes|no"});
+}
+
 TEST(ParamErrors, ConfigFileErrorsNameFileAndLine) {
     temp_dir d;
     write_file(d / "bad.cfg", "lnt.k = 3\n# fine\nthis line has no equals sign\n");
@@ -399,7 +425,8 @@ TEST(ParamErrors, ConfigFileErrorsNameFileAndLine) {
     write_file(d / "range.cfg", "\nlnt.shift = 9\n");
     expect_error(lnt_sim({"params", "--config", d / "range.cfg"}),
                  {"lnt.shift", d / "range.cfg" + ":2"});
-    expect_error(lnt_sim({"params", "--config", d / "none.cfg"}), {d / "none.cfg"});
+    expect_error(lnt_sim({"params", "--config", d / "none.cfg"}),
+                 {d / "none.cfg", "(No such file or directory)"});
 }
 
 // --- usage errors ------------------------------------------------------------------------
@@ -427,8 +454,18 @@ TEST(IoErrors, BadInputOrOutputIsNamed) {
     // An output directory under a regular file cannot be created.
     write_file(d / "file.txt", "x");
     expect_error(lnt_sim({"run", "--frames", "1", "--out", d / "file.txt/out"}),
-                 {d / "file.txt/out", "cannot create"});
+                 {d / "file.txt/out", "cannot create", "(Not a directory)"});
+    expect_error(lnt_sim({"run", "--frames", "1", "--out", d / "file.txt"}),
+                 {d / "file.txt", "cannot create", "(it exists and is not a directory)"});
     EXPECT_EQ(read_file(d / "file.txt"), "x");
+    // An empty file or directory name is the option's error, named.
+    expect_usage_error(lnt_sim({"run", "--input", "", "--out", d / "out"}),
+                       {"--input ''", "expected a directory of images, a video"});
+    for (const char* option : {"--config", "--roi-valid", "--truth", "--out"})
+        expect_usage_error(lnt_sim({"run", option, "", "--out", d / "out"}),
+                           {std::string(option) + " '': expected a"});
+    expect_usage_error(lnt_sim({"bench", "--input", ""}), {"--input ''"});
+    EXPECT_FALSE(fs::exists(d / "out"));
 }
 
 // OpenCV's videoio logs its backends' failures (GStreamer, CAP_IMAGES: about ten lines) unless
@@ -438,6 +475,10 @@ TEST(IoErrors, UnopenableVideoErrorIsOneLine) {
     write_file(d / "bogus.avi", "not a video");
     expect_error(lnt_sim({"bench", "--input", d / "bogus.avi"}),
                  {d / "bogus.avi", "cannot be opened as a video"});
+    // FFmpeg's own log ("moov atom not found") is off too.
+    write_file(d / "fake.mp4", "not a video");
+    expect_error(lnt_sim({"bench", "--input", d / "fake.mp4"}),
+                 {d / "fake.mp4", "cannot be opened as a video"});
 }
 
 // Frames 0 and 1 are good, frame 2 is `bad`; the run must fail naming it and leave nothing.
@@ -446,15 +487,8 @@ void expect_mid_stream_failure_leaves_nothing(const std::string& bad) {
     write_frames(d / "in", 3);
     write_file(d / "in/2.png", bad);
     const result r = lnt_sim({"run", "--input", d / "in", "--overlay", "--out", d / "out"});
-    EXPECT_EQ(r.code, 1) << describe(r);
-    EXPECT_EQ(r.out, "");
-    const auto lines = lines_of(r.err);
-    ASSERT_FALSE(lines.empty()) << describe(r);
-    EXPECT_EQ(lines.back().rfind("lnt-sim: error: ", 0), 0u) << describe(r);
-    EXPECT_TRUE(mentions_all(lines.back(), {d / "in/2.png", "not an image"}));
-    // libpng prints "libpng error: ..." itself before OpenCV gives up; nothing else may.
-    for (std::size_t i = 0; i + 1 < lines.size(); ++i)
-        EXPECT_EQ(lines[i].rfind("libpng error", 0), 0u) << "unexpected stderr line: " << lines[i];
+    // One line, lnt-sim's: libpng's own "libpng error: ..." is in it, not before it.
+    expect_error(r, {d / "in/2.png", "not an image"});
     // Whatever the run created is gone (staging directory included); the directory itself
     // may remain, empty.
     expect_no_output(d / "out");
@@ -474,6 +508,53 @@ TEST(IoErrors, CorruptThirdImageLeavesNoOutput) {
         expect_mid_stream_failure_leaves_nothing(
             std::string(png.begin(), png.begin() + png.size() / 2));
     }
+}
+
+// RGBA frames are taken as RGB, their alpha ignored, and a decoder's warning on a frame it
+// decoded is lnt-sim's line: each said once a run, naming the first frame it concerns.
+TEST(IoErrors, AlphaAndDecoderWarningsAreSaidOnce) {
+    temp_dir d;
+    write_frames(d / "rgb", 4);
+    fs::copy(d / "rgb", d / "in");
+    for (int i : {1, 2}) {
+        cv::Mat bgr = cv::imread(d / ("in/" + std::to_string(i) + ".png")), bgra;
+        cv::cvtColor(bgr, bgra, cv::COLOR_BGR2BGRA);
+        ASSERT_TRUE(cv::imwrite(d / ("in/" + std::to_string(i) + ".png"), bgra));
+    }
+    const result r = lnt_sim({"run", "--input", d / "in", "--out", d / "out"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "lnt-sim: warning: " + d / "in/1.png" +
+                         ": RGBA image: its alpha channel is ignored (said for the first such "
+                         "frame only)\n");
+    // The alpha is dropped, nothing else: the masks are the RGB frames'.
+    ASSERT_EQ(lnt_sim({"run", "--input", d / "rgb", "--out", d / "rgb-out"}).code, 0);
+    EXPECT_EQ(read_file(d / "out/golden/frames.jsonl"),
+              read_file(d / "rgb-out/golden/frames.jsonl"));
+    for (const char* m : {"0000.png", "0001.png", "0002.png", "0003.png"})
+        EXPECT_EQ(read_file(d / (std::string("out/golden/masks/") + m)),
+                  read_file(d / (std::string("rgb-out/golden/masks/") + m)))
+            << m;
+    // A JPEG libjpeg decodes with a warning ("Corrupt JPEG data: 1 extraneous bytes before
+    // marker 0xd9": a stray byte after its last block), twice.
+    fs::create_directories(d / "jpeg");
+    std::vector<uchar> jpeg;
+    ASSERT_TRUE(cv::imencode(".jpg", solid(640, 480, 150, 120, 90), jpeg));
+    jpeg.insert(jpeg.end() - 2, {0x00, 0x00});
+    for (const char* name : {"a.jpg", "b.jpg"})
+        write_file(d / (std::string("jpeg/") + name), std::string(jpeg.begin(), jpeg.end()));
+    const result j = lnt_sim({"bench", "--input", d / "jpeg"});
+    ASSERT_EQ(j.code, 0) << describe(j);
+    EXPECT_EQ(lines_of(j.out).size(), 1u) << j.out;
+    ASSERT_EQ(lines_of(j.err).size(), 1u) << j.err;
+    EXPECT_TRUE(mentions_all(
+        j.err, {"lnt-sim: warning: " + d / "jpeg/a.jpg" + ": the decoder warns: Corrupt JPEG data",
+                "(said for the first such frame only)"}));
+    // --variant all: the children read the same frames and say nothing; the run says it once.
+    const result all = lnt_sim(
+        {"run", "--variant", "all", "--input", d / "in", "--frames", "2", "--out", d / "all"});
+    ASSERT_EQ(all.code, 0) << describe(all);
+    EXPECT_EQ(lines_of(all.err).size(), 1u) << all.err;
+    EXPECT_TRUE(mentions_all(all.err, {d / "in/1.png", "alpha channel is ignored"}));
 }
 
 TEST(IoErrors, FailedRunKeepsThePreviousOutput) {
@@ -552,6 +633,52 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     EXPECT_EQ(lnt_sim({"compare", d / "a/summary.json", d / "c", "--tolerance", "1000"}).code, 0);
     expect_error(lnt_sim({"compare", d / "a", d / "nowhere"}), {d / "nowhere"});
     expect_usage_error(lnt_sim({"compare", d / "a"}), {"compare needs two runs"});
+}
+
+// compare notes a parameter one run set and the other did not with the value in force in
+// each (summary.json's run.parameter_values), not "its default": 64 is V1's own burst length.
+TEST(Variants, CompareNotesTheEffectiveValueOfAParameter) {
+    temp_dir d;
+    const auto run = [&](const std::string& dir, const std::vector<std::string>& extra) {
+        std::vector<std::string> args = {"run", "--variant", "v1", "--frames", "1"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        args.insert(args.end(), {"--out", d / dir});
+        const result r = lnt_sim(args);
+        ASSERT_EQ(r.code, 0) << describe(r);
+    };
+    run("plain", {});
+    run("b16", {"--set", "v1.cdma.burst_beats=16"});
+    run("b64", {"--set", "v1.cdma.burst_beats=64"});
+    const nlohmann::json values =
+        nlohmann::json::parse(read_file(d / "plain/summary.json"))["run"]["parameter_values"];
+    EXPECT_EQ(values["v1.cdma.burst_beats"], "64");
+    EXPECT_EQ(values["lnt.k"], "3");
+    EXPECT_GT(values.size(), 200u) << "every parameter, defaults included";
+    result c = lnt_sim({"compare", d / "b16", d / "plain"});
+    EXPECT_TRUE(mentions_all(c.out, {"note: parameter v1.cdma.burst_beats = 16 vs 64 (not set)\n"}))
+        << c.out;
+    c = lnt_sim({"compare", d / "plain", d / "b64"});
+    EXPECT_EQ(c.code, 0) << describe(c);
+    EXPECT_TRUE(mentions_all(
+        c.out, {"note: parameter v1.cdma.burst_beats = 64 (not set) vs 64: the same value\n"}))
+        << c.out;
+    // An all run's values are its children's: V1's from V1's process.
+    ASSERT_EQ(lnt_sim({"run", "--variant", "all", "--frames", "1", "--out", d / "all"}).code, 0);
+    const nlohmann::json all = nlohmann::json::parse(read_file(d / "all/summary.json"));
+    EXPECT_EQ(all["run"]["parameter_values"]["v1.cdma.burst_beats"], "64");
+    c = lnt_sim({"compare", d / "b16", d / "all"});
+    EXPECT_TRUE(mentions_all(c.out, {"note: parameter v1.cdma.burst_beats = 16 vs 64 (not set)\n"}))
+        << c.out;
+    // Summaries from before parameter_values: the note can only say "its default".
+    for (const char* dir : {"b16", "plain"}) {
+        nlohmann::json old =
+            nlohmann::json::parse(read_file(d / (std::string(dir) + "/summary.json")));
+        old["run"].erase("parameter_values");
+        write_file(d / (std::string(dir) + "-old.json"), old.dump());
+    }
+    c = lnt_sim({"compare", d / "b16-old.json", d / "plain-old.json"});
+    EXPECT_TRUE(mentions_all(c.out, {"note: parameter v1.cdma.burst_beats = 16 vs its default\n"}))
+        << c.out;
 }
 
 TEST(Variants, DropPolicyWritesOnlyTheProcessedFrames) {
@@ -992,4 +1119,229 @@ TEST(VariantAll, ParamsListsEveryVariantsParametersOnce) {
     }
     EXPECT_EQ(std::set<std::string>(listed.begin(), listed.end()), expected);
     EXPECT_TRUE(mentions_all(all.out, {"\nv1.pu0.pipeline = 3  (", "from --set", "\nlnt.k = 3"}));
+}
+
+// --- signals -----------------------------------------------------------------------------
+// SIGINT and SIGTERM mid-run: exit 128 + the signal, one line, no staging directory left, a
+// previous output untouched, every child process killed and reaped.
+
+namespace {
+
+// lnt-sim started as a shell starts a foreground job: a process group of its own (which a
+// terminal's Ctrl-C signals whole), SIGINT and SIGTERM at their defaults (a background job of
+// a non-interactive shell, ctest's included, may inherit them ignored).
+class started_run {
+  public:
+    explicit started_run(const std::vector<std::string>& args) {
+        std::vector<std::string> argv = {LNT_SIM_BINARY};
+        argv.insert(argv.end(), args.begin(), args.end());
+        std::vector<char*> cargv;
+        for (std::string& a : argv) cargv.push_back(a.data());
+        cargv.push_back(nullptr);
+        const std::string out = io_ / "out", err = io_ / "err";
+        pid_ = fork();
+        if (pid_ == 0) {
+            setpgid(0, 0);
+            std::signal(SIGINT, SIG_DFL);
+            std::signal(SIGTERM, SIG_DFL);
+            sigset_t none;
+            sigemptyset(&none);
+            sigprocmask(SIG_SETMASK, &none, nullptr);
+            if (!std::freopen("/dev/null", "r", stdin) || !std::freopen(out.c_str(), "w", stdout) ||
+                !std::freopen(err.c_str(), "w", stderr))
+                _exit(126);
+            execv(cargv[0], cargv.data());
+            _exit(127);
+        }
+        if (pid_ > 0) setpgid(pid_, pid_); // either side may set it first
+    }
+    ~started_run() {
+        if (pid_ > 0 && !reaped_) {
+            kill(-pid_, SIGKILL);
+            waitpid(pid_, nullptr, 0);
+        }
+    }
+    started_run(const started_run&) = delete;
+    started_run& operator=(const started_run&) = delete;
+
+    pid_t pid() const { return pid_; }
+
+    // Waits (up to a minute) until `ready` holds; false if it never did or lnt-sim ended first.
+    bool wait_until(const std::function<bool()>& ready) {
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(1);
+        while (std::chrono::steady_clock::now() < deadline) {
+            if (ready()) return true;
+            int status = 0;
+            if (waitpid(pid_, &status, WNOHANG) == pid_) {
+                reaped_ = true;
+                ended_early_ = status;
+                return false;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        return false;
+    }
+
+    result finish() {
+        int status = ended_early_;
+        if (!reaped_) waitpid(pid_, &status, 0);
+        reaped_ = true;
+        result r;
+        r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        r.out = read_file(io_ / "out");
+        r.err = read_file(io_ / "err");
+        return r;
+    }
+
+  private:
+    temp_dir io_;
+    pid_t pid_ = -1;
+    bool reaped_ = false;
+    int ended_early_ = 0;
+};
+
+// Every `.NAME.partial-PID` staging directory under `dir` (at any depth): their PIDs by path.
+std::map<std::string, long> staging_dirs(const std::string& dir) {
+    std::map<std::string, long> found;
+    std::error_code ec;
+    // The run creates and removes directories meanwhile: skip what vanished.
+    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        const auto at = name.find(".partial-");
+        if (name.empty() || name[0] != '.' || at == std::string::npos) continue;
+        found[it->path().string()] = std::strtol(name.c_str() + at + 9, nullptr, 10);
+    }
+    return found;
+}
+
+// A staging directory of `name` (golden, v1, ...) under `dir` with its first mask written:
+// that process is simulating (or running golden) frame 1 or later.
+bool first_mask_staged(const std::string& dir, const std::string& name) {
+    std::error_code ec;
+    for (const auto& [path, pid] : staging_dirs(dir))
+        if (fs::path(path).filename().string().rfind("." + name + ".partial-", 0) == 0 &&
+            fs::exists(fs::path(path) / "masks/0000.png", ec))
+            return true;
+    return false;
+}
+
+// Every file under `dir` with its contents, for "left as it was".
+std::map<std::string, std::string> snapshot(const std::string& dir) {
+    std::map<std::string, std::string> files;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        files[fs::relative(e.path(), dir).string()] =
+            e.is_regular_file() ? read_file(e.path().string()) : std::string("(directory)");
+    return files;
+}
+
+// CPU seconds `pid` has used (utime + stime from /proc/PID/stat).
+double cpu_seconds(pid_t pid) {
+    const std::string stat = read_file("/proc/" + std::to_string(pid) + "/stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) return 0;
+    std::istringstream in(stat.substr(close + 2)); // state is field 3, utime 14, stime 15
+    std::string field;
+    unsigned long long utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && in >> field; ++i) {
+        if (i == 14) utime = std::stoull(field);
+        if (i == 15) stime = std::stoull(field);
+    }
+    return double(utime + stime) / double(sysconf(_SC_CLK_TCK));
+}
+
+// No process is left in the run's process group: the children lnt-sim started were killed
+// and reaped before it exited (an unreaped one would linger there, a zombie).
+void expect_no_process_left(pid_t group, const std::vector<long>& children) {
+    errno = 0;
+    EXPECT_EQ(kill(-group, 0), -1) << "a process of the run is still there";
+    EXPECT_EQ(errno, ESRCH);
+    for (long c : children) {
+        errno = 0;
+        EXPECT_EQ(kill(pid_t(c), 0), -1) << "child " << c << " is still there";
+        EXPECT_EQ(errno, ESRCH) << c;
+    }
+}
+
+void expect_interrupted(const result& r, int sig, const std::string& line) {
+    EXPECT_EQ(r.code, 128 + sig) << describe(r);
+    EXPECT_EQ(r.out, "") << describe(r);
+    EXPECT_EQ(r.err, line + "\n") << describe(r);
+}
+
+} // namespace
+
+TEST(Signals, RunStopsMidSimulationLeavingNothing) {
+    temp_dir d;
+    {
+        SCOPED_TRACE("SIGINT, a new output directory");
+        started_run run({"run", "--variant", "v1", "--frames", "30", "--out", d / "new"});
+        ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "new", "v1"); }))
+            << describe(run.finish());
+        ASSERT_EQ(kill(run.pid(), SIGINT), 0);
+        expect_interrupted(run.finish(), SIGINT, "lnt-sim: interrupted (SIGINT); nothing written");
+        EXPECT_FALSE(fs::exists(d / "new")) << "the run created it: it removes it";
+        expect_no_process_left(run.pid(), {});
+    }
+    {
+        SCOPED_TRACE("SIGTERM, a previous output in the directory");
+        ASSERT_EQ(lnt_sim({"run", "--frames", "2", "--out", d / "prev"}).code, 0);
+        const auto before = snapshot(d / "prev");
+        started_run run(
+            {"run", "--variant", "v1", "--frames", "30", "--overlay", "--out", d / "prev"});
+        ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "prev", "v1"); }))
+            << describe(run.finish());
+        ASSERT_EQ(kill(run.pid(), SIGTERM), 0);
+        expect_interrupted(run.finish(), SIGTERM,
+                           "lnt-sim: interrupted (SIGTERM); nothing written");
+        EXPECT_EQ(snapshot(d / "prev"), before) << "no staging left, the previous output whole";
+    }
+    {
+        SCOPED_TRACE("SIGINT to the process group, golden only");
+        started_run run({"run", "--frames", "100000", "--out", d / "golden"});
+        ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "golden", "golden"); }))
+            << describe(run.finish());
+        ASSERT_EQ(kill(-run.pid(), SIGINT), 0);
+        expect_interrupted(run.finish(), SIGINT, "lnt-sim: interrupted (SIGINT); nothing written");
+        EXPECT_FALSE(fs::exists(d / "golden"));
+    }
+}
+
+// --variant all: golden here, each variant in a child process. A signal to lnt-sim alone (kill
+// PID) or to its whole process group (a terminal's Ctrl-C, which reaches the children too).
+TEST(Signals, VariantAllKillsAndReapsItsChildren) {
+    const std::vector<std::string> sims = registered_variants();
+    for (const bool group : {false, true}) {
+        SCOPED_TRACE(group ? "SIGINT to the process group" : "SIGTERM to lnt-sim");
+        temp_dir d;
+        ASSERT_EQ(lnt_sim({"run", "--frames", "1", "--out", d / "o"}).code, 0);
+        const auto before = snapshot(d / "o");
+        started_run run({"run", "--variant", "all", "--frames", "30", "-j",
+                         std::to_string(sims.size()), "--out", d / "o"});
+        // Every child has its staging directory and V1 has written its first frame.
+        std::vector<long> children;
+        ASSERT_TRUE(run.wait_until([&] {
+            if (!first_mask_staged(d / "o", "v1")) return false;
+            children.clear();
+            for (const auto& [path, pid] : staging_dirs(d / "o"))
+                if (pid != run.pid()) children.push_back(pid);
+            return children.size() >= sims.size();
+        })) << describe(run.finish());
+        const int sig = group ? SIGINT : SIGTERM;
+        ASSERT_EQ(kill(group ? -run.pid() : run.pid(), sig), 0);
+        expect_interrupted(run.finish(), sig,
+                           std::string("lnt-sim: interrupted (") + (group ? "SIGINT" : "SIGTERM") +
+                               "); nothing written");
+        EXPECT_EQ(snapshot(d / "o"), before);
+        expect_no_process_left(run.pid(), children);
+    }
+}
+
+TEST(Signals, BenchStopsWithoutItsLine) {
+    started_run run({"bench", "--variant", "v1", "--frames", "30"});
+    // bench writes nothing to watch: half a CPU second in, it is simulating (elaborating V1
+    // takes a fraction of that, the 30 frames a few seconds).
+    ASSERT_TRUE(run.wait_until([&] { return cpu_seconds(run.pid()) > 0.5; }))
+        << describe(run.finish());
+    ASSERT_EQ(kill(run.pid(), SIGTERM), 0);
+    expect_interrupted(run.finish(), SIGTERM, "lnt-sim: interrupted (SIGTERM)");
 }
