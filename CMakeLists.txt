@@ -13,6 +13,18 @@ set(CMAKE_CXX_FLAGS_ASAN "-O1 -g -fno-omit-frame-pointer -fsanitize=address,unde
 set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
 set(CMAKE_SHARED_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
 
+# LNT_FUZZ: the libFuzzer harnesses of testbenches/fuzz (clang only), every library instrumented
+# for them and built with AddressSanitizer and UndefinedBehaviorSanitizer; the tests are left out.
+option(LNT_FUZZ "Build the libFuzzer harnesses (testbenches/fuzz) instead of the tests" OFF)
+if(LNT_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+        message(FATAL_ERROR "LNT_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++): libFuzzer is clang's")
+    endif()
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                        -fno-omit-frame-pointer -g)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(cmake/dependencies.cmake)
 include(cmake/testing.cmake)
 

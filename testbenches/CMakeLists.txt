@@ -5,4 +5,8 @@ target_link_libraries(lnt_testbench PUBLIC lnt_variants lnt_streams lnt_core nlo
 
 add_library(lnt_sc_test_main STATIC tests/support/sc_test_main.cpp)
 target_link_libraries(lnt_sc_test_main PUBLIC GTest::gtest lnt_systemc)
-add_subdirectory(tests)
+if(NOT LNT_FUZZ)
+    add_subdirectory(tests)
+endif()
+# The fuzz harnesses: libFuzzer executables with LNT_FUZZ, else corpus replays in the suite.
+add_subdirectory(fuzz)
