@@ -30,3 +30,10 @@ lnt_fuzz_harness(inject LIBS lnt_testbench)
 lnt_fuzz_harness(compare_summary LIBS lnt_report)
 lnt_fuzz_harness(truth_mask LIBS lnt_streams lnt_opencv)
 lnt_fuzz_harness(image_frame LIBS lnt_streams lnt_opencv)
+
+# Each finding by name, with the error it gives now (the normal build's tests only). faults.cpp
+# brings the component library, hence SystemC's test main.
+if(NOT LNT_FUZZ)
+    lnt_add_gtest(fuzz_regressions LABEL fuzz SYSTEMC SOURCES regressions.cpp
+        LIBS lnt_config lnt_report lnt_testbench)
+endif()

@@ -14,6 +14,10 @@ namespace {
 
 const char* syntax =
     "flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or fsl:LINK[:BIT]@N";
+// std::regex matches recursively, a stack frame or more a character: a spec of some 10^5
+// characters (a command-line argument may have 131,071) overflowed the stack. Names and numbers
+// of real specs are far shorter.
+constexpr std::size_t max_spec_length = 256;
 
 uint64_t number(const std::string& s, const std::string& spec, uint64_t max) {
     char* end = nullptr;
@@ -49,6 +53,9 @@ fault_spec parse_fault(const std::string& text) {
     static const std::regex mailbox(R"(mailbox:([^:@]+)@(.+))");
     static const std::regex fsl(R"(fsl:([^:@]+)(?::([^:@]+))?@(.+))");
     const uint64_t any = ~uint64_t{0};
+    if (text.size() > max_spec_length)
+        throw config::error("--inject " + text.substr(0, 32) + "...: longer than " +
+                            std::to_string(max_spec_length) + " characters; expected " + syntax);
     std::smatch m;
     fault_spec f;
     f.text = text;
