@@ -46,6 +46,11 @@ void registry::load_file(const std::string& path) {
     int number = 0;
     while (std::getline(in, line)) {
         ++number;
+        // A NUL byte would end every message that quotes the line before it names the file
+        // (a UTF-16 file has one in every other byte).
+        if (line.find('\0') != std::string::npos)
+            throw error("config file " + path + ":" + std::to_string(number) +
+                        ": a NUL byte; a config file is text (ASCII or UTF-8)");
         const auto hash = line.find('#');
         if (hash != std::string::npos) line.erase(hash);
         line = trim(line);

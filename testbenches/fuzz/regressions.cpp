@@ -52,3 +52,12 @@ TEST(inject, a_60000_character_spec_is_an_error_not_a_stack_overflow) {
     expect_in(msg, "longer than 256 characters");
     EXPECT_LT(msg.size(), 300u); // the spec is not echoed whole
 }
+
+// A NUL byte in a key (or a UTF-16 file, one in every other byte) cut the message at the key:
+// "lnt-sim: error: parameter key 'icy", naming neither the file nor the line.
+TEST(config_file, a_nul_byte_is_an_error_naming_file_and_line) {
+    const std::string path = corpus_file("config_file", "regression-nul-byte-in-a-key.cfg");
+    lnt::config::registry reg;
+    const std::string msg = error_of<lnt::config::error>([&] { reg.load_file(path); });
+    expect_in(msg, path + ":1: a NUL byte");
+}
