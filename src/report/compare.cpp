@@ -17,6 +17,51 @@ const nlohmann::json* find_variant(const nlohmann::json& run, const std::string&
     return nullptr;
 }
 
+// A timing statistic compare reads: an object with a numeric mean_cycles.
+void check_stat(const nlohmann::json& stat, const std::string& what) {
+    if (!stat.is_object() || !stat.contains("mean_cycles") || !stat["mean_cycles"].is_number())
+        throw std::runtime_error(what + " without a numeric mean_cycles");
+}
+
+// Everything compare_summaries reads has the type it reads it as, so that a summary edited or
+// written by another tool is an error naming the file, not a JSON library exception.
+void check_summary(const nlohmann::json& j) {
+    // A list (a single run's) or an object keyed by variant (a --variant all run's).
+    if (!j.is_object() || !j.contains("variants") ||
+        !(j["variants"].is_array() || j["variants"].is_object()))
+        throw std::runtime_error("no \"variants\" list or object");
+    if (j.contains("run")) {
+        const nlohmann::json& run = j["run"];
+        if (!run.is_object()) throw std::runtime_error("\"run\" is not an object");
+        if (run.contains("input") && !run["input"].is_string())
+            throw std::runtime_error("run.input is not a string");
+        if (run.contains("frames") && !run["frames"].is_number())
+            throw std::runtime_error("run.frames is not a number");
+        if (run.contains("parameters")) {
+            if (!run["parameters"].is_object())
+                throw std::runtime_error("run.parameters is not an object");
+            for (const auto& [key, value] : run["parameters"].items())
+                if (!value.is_string())
+                    throw std::runtime_error("parameter " + key + " is not a string");
+        }
+    }
+    for (const nlohmann::json* v : summary_variants(j)) {
+        if (!v->is_object() || !v->contains("variant") || !v->contains("stages") ||
+            !v->contains("frame_latency"))
+            throw std::runtime_error("a variant without its name, stages or frame latency");
+        if (!(*v)["variant"].is_string())
+            throw std::runtime_error("a variant whose name is not a string");
+        const std::string name = (*v)["variant"];
+        if (!(*v)["stages"].is_object())
+            throw std::runtime_error("variant " + name + ": \"stages\" is not an object");
+        for (const auto& [stage, stat] : (*v)["stages"].items())
+            check_stat(stat, "variant " + name + ": stage " + stage);
+        check_stat((*v)["frame_latency"], "variant " + name + ": frame_latency");
+        if (v->contains("processing_latency"))
+            check_stat((*v)["processing_latency"], "variant " + name + ": processing_latency");
+    }
+}
+
 } // namespace
 
 nlohmann::json read_summary(const std::string& path) {
@@ -30,13 +75,7 @@ nlohmann::json read_summary(const std::string& path) {
                                  ": cannot be read (expected a run directory or summary.json)");
     try {
         nlohmann::json j = nlohmann::json::parse(in);
-        // A list (a single run's) or an object keyed by variant (a --variant all run's).
-        if (!j.contains("variants") || !(j["variants"].is_array() || j["variants"].is_object()))
-            throw std::runtime_error("no \"variants\" list or object");
-        for (const nlohmann::json* v : summary_variants(j))
-            if (!v->is_object() || !v->contains("variant") || !v->contains("stages") ||
-                !v->contains("frame_latency"))
-                throw std::runtime_error("a variant without its name, stages or frame latency");
+        check_summary(j);
         return j;
     } catch (const std::exception& e) {
         throw std::runtime_error(file + ": not an lnt-sim summary (" + e.what() + ")");

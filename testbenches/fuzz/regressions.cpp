@@ -61,3 +61,34 @@ TEST(config_file, a_nul_byte_is_an_error_naming_file_and_line) {
     const std::string msg = error_of<lnt::config::error>([&] { reg.load_file(path); });
     expect_in(msg, path + ":1: a NUL byte");
 }
+
+// A summary.json whose fields compare reads had other types was accepted by read_summary, then
+// compare threw the JSON library's exception: "lnt-sim: error: [json.exception.type_error.302]
+// type must be string, but is number", naming no file.
+TEST(compare_summary, a_variant_name_that_is_a_number_is_an_error_naming_the_file) {
+    const std::string path =
+        corpus_file("compare_summary", "regression-variant-name-a-number.json");
+    const std::string msg = error_of<std::runtime_error>([&] { lnt::report::read_summary(path); });
+    expect_in(msg, path + ": not an lnt-sim summary (a variant whose name is not a string)");
+}
+
+TEST(compare_summary, a_stage_without_mean_cycles_is_an_error_naming_the_file) {
+    const std::string path =
+        corpus_file("compare_summary", "regression-stage-without-mean-cycles.json");
+    const std::string msg = error_of<std::runtime_error>([&] { lnt::report::read_summary(path); });
+    expect_in(msg, path + ": not an lnt-sim summary (variant v1: stage S1 without a numeric "
+                          "mean_cycles)");
+}
+
+TEST(compare_summary, a_parameter_that_is_not_a_string_is_an_error_naming_the_file) {
+    const std::string path =
+        corpus_file("compare_summary", "regression-parameter-not-a-string.json");
+    const std::string msg = error_of<std::runtime_error>([&] { lnt::report::read_summary(path); });
+    expect_in(msg, path + ": not an lnt-sim summary (parameter lnt.k is not a string)");
+}
+
+TEST(compare_summary, a_run_that_is_not_an_object_is_an_error_naming_the_file) {
+    const std::string path = corpus_file("compare_summary", "regression-run-not-an-object.json");
+    const std::string msg = error_of<std::runtime_error>([&] { lnt::report::read_summary(path); });
+    expect_in(msg, path + ": not an lnt-sim summary (\"run\" is not an object)");
+}
