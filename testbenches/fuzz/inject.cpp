@@ -15,6 +15,7 @@ int sc_main(int, char**) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string spec = fuzz::as_string(data, size);
+    if (spec.find('\0') != std::string::npos) return 0; // a command-line argument cannot hold one
     testbench::fault_spec f;
     // Errors name the spec (its first 32 characters at least: a long one is cut).
     if (!fuzz::expect_only<config::error>([&] { f = testbench::parse_fault(spec); },
