@@ -92,6 +92,44 @@ bool jpeg_is_truncated(std::ifstream& in) {
     return true;
 }
 
+// A JPEG's frame size (from its SOF marker), read before decoding; none when the file is not a
+// JPEG or has no SOF before its first scan (the decoder then judges it).
+struct jpeg_size {
+    uint32_t width = 0, height = 0;
+};
+std::optional<jpeg_size> jpeg_frame_size(std::ifstream& in) {
+    in.clear();
+    in.seekg(0);
+    auto byte = [&in]() -> int { return in.get(); }; // EOF: -1
+    if (byte() != 0xFF || byte() != 0xD8) return std::nullopt;
+    for (;;) {
+        int b = byte();
+        while (b >= 0 && b != 0xFF) b = byte(); // stray bytes, which libjpeg skips too
+        while (b == 0xFF) b = byte();           // fill bytes
+        if (b < 0 || b == 0xD9 || b == 0xDA) return std::nullopt; // EOI or a scan first
+        if (b == 0x01 || (b >= 0xD0 && b <= 0xD8)) continue;      // markers without a length
+        const int hi = byte(), lo = byte();
+        if (hi < 0 || lo < 0) return std::nullopt;
+        const int length = hi << 8 | lo;
+        if (length < 2) return std::nullopt;
+        const bool sof = b >= 0xC0 && b <= 0xCF && b != 0xC4 && b != 0xC8 && b != 0xCC;
+        if (sof) {
+            int v[5];
+            for (int& x : v) x = byte(); // precision, height (2), width (2)
+            if (v[4] < 0) return std::nullopt;
+            return jpeg_size{uint32_t(v[3] << 8 | v[4]), uint32_t(v[1] << 8 | v[2])};
+        }
+        in.seekg(length - 2, std::ios::cur);
+        if (!in) return std::nullopt;
+    }
+}
+
+// libjpeg decodes whatever data is missing as grey, so 281 bytes declaring a 42560 x 23472 frame
+// (found by the fuzzer) took 3 GB and half a minute before the frame-size check refused it. A
+// uniform colour, the most compressible frame, comes to about 60 pixels a byte (170 progressive):
+// far more than that is a truncated or crafted file.
+constexpr uint64_t max_jpeg_pixels_per_byte = 4096;
+
 cv::Mat read_image(const std::string& path) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw stream_error(path + ": no such file");
@@ -100,6 +138,13 @@ cv::Mat read_image(const std::string& path) {
     if (!probe) throw stream_error(path + ": cannot be read");
     if (jpeg_is_truncated(probe))
         throw stream_error(path + ": truncated JPEG (no end-of-image marker)");
+    if (const std::optional<jpeg_size> jpeg = jpeg_frame_size(probe)) {
+        const uint64_t bytes = fs::file_size(path, ec);
+        if (!ec && uint64_t(jpeg->width) * jpeg->height > max_jpeg_pixels_per_byte * bytes)
+            throw stream_error(path + ": truncated JPEG (a " + std::to_string(jpeg->width) + "x" +
+                               std::to_string(jpeg->height) + " frame in " + std::to_string(bytes) +
+                               " bytes)");
+    }
     cv::Mat img;
     try {
         img = cv::imread(path, cv::IMREAD_UNCHANGED);

@@ -35,5 +35,5 @@ lnt_fuzz_harness(image_frame LIBS lnt_streams lnt_opencv)
 # brings the component library, hence SystemC's test main.
 if(NOT LNT_FUZZ)
     lnt_add_gtest(fuzz_regressions LABEL fuzz SYSTEMC SOURCES regressions.cpp
-        LIBS lnt_config lnt_report lnt_testbench)
+        LIBS lnt_config lnt_report lnt_streams lnt_testbench)
 endif()

@@ -2,6 +2,7 @@
 // error it gives now. The corpus replay (fuzz.<harness>) runs the same inputs through the harness.
 #include "config/params.hpp"
 #include "report/compare.hpp"
+#include "streams/streams.hpp"
 #include "testbench/faults.hpp"
 
 #include <gtest/gtest.h>
@@ -91,4 +92,16 @@ TEST(compare_summary, a_run_that_is_not_an_object_is_an_error_naming_the_file) {
     const std::string path = corpus_file("compare_summary", "regression-run-not-an-object.json");
     const std::string msg = error_of<std::runtime_error>([&] { lnt::report::read_summary(path); });
     expect_in(msg, path + ": not an lnt-sim summary (\"run\" is not an object)");
+}
+
+// libjpeg decodes missing data as grey: 281 bytes declaring a 42560x23472 frame took 3 GB and 36 s
+// before the frame-size check (with --resize, longer). Now refused before decoding.
+TEST(image_frame, a_gigapixel_jpeg_in_281_bytes_is_refused_before_decoding) {
+    const std::string path =
+        corpus_file("image_frame", "regression-a-gigapixel-jpeg-in-281-bytes.jpg");
+    lnt::streams::stream_options opts;
+    opts.resize = true;
+    const std::string msg =
+        error_of<lnt::streams::stream_error>([&] { lnt::streams::load_frame_file(path, opts); });
+    expect_in(msg, path + ": truncated JPEG (a 42560x23472 frame in 281 bytes)");
 }
