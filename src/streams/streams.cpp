@@ -103,9 +103,12 @@ std::optional<jpeg_size> jpeg_frame_size(std::ifstream& in) {
     auto byte = [&in]() -> int { return in.get(); }; // EOF: -1
     if (byte() != 0xFF || byte() != 0xD8) return std::nullopt;
     for (;;) {
-        int b = byte();
-        while (b >= 0 && b != 0xFF) b = byte(); // stray bytes, which libjpeg skips too
-        while (b == 0xFF) b = byte();           // fill bytes
+        int b = 0;
+        do { // to the next marker as libjpeg finds it
+            b = byte();
+            while (b >= 0 && b != 0xFF) b = byte(); // stray bytes
+            while (b == 0xFF) b = byte();           // fill bytes
+        } while (b == 0x00);                        // FF 00 is a stuffed zero, not a marker
         if (b < 0 || b == 0xD9 || b == 0xDA) return std::nullopt; // EOI or a scan first
         if (b == 0x01 || (b >= 0xD0 && b <= 0xD8)) continue;      // markers without a length
         const int hi = byte(), lo = byte();

@@ -11,6 +11,7 @@
 #include <functional>
 #include <iterator>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -95,13 +96,18 @@ TEST(compare_summary, a_run_that_is_not_an_object_is_an_error_naming_the_file) {
 }
 
 // libjpeg decodes missing data as grey: 281 bytes declaring a 42560x23472 frame took 3 GB and 36 s
-// before the frame-size check (with --resize, longer). Now refused before decoding.
-TEST(image_frame, a_gigapixel_jpeg_in_281_bytes_is_refused_before_decoding) {
-    const std::string path =
-        corpus_file("image_frame", "regression-a-gigapixel-jpeg-in-281-bytes.jpg");
-    lnt::streams::stream_options opts;
-    opts.resize = true;
-    const std::string msg =
-        error_of<lnt::streams::stream_error>([&] { lnt::streams::load_frame_file(path, opts); });
-    expect_in(msg, path + ": truncated JPEG (a 42560x23472 frame in 281 bytes)");
+// before the frame-size check (with --resize, longer). Now refused before decoding; the second
+// hides its frame size behind a stuffed zero (FF 00), which libjpeg skips as stray data.
+TEST(image_frame, a_gigapixel_jpeg_of_a_few_hundred_bytes_is_refused_before_decoding) {
+    for (const auto& [name, bytes] :
+         {std::pair<std::string, std::string>{"regression-a-gigapixel-jpeg-in-281-bytes.jpg",
+                                              "281"},
+          {"regression-a-gigapixel-jpeg-behind-a-stuffed-zero.jpg", "295"}}) {
+        const std::string path = corpus_file("image_frame", name);
+        lnt::streams::stream_options opts;
+        opts.resize = true;
+        const std::string msg = error_of<lnt::streams::stream_error>(
+            [&] { lnt::streams::load_frame_file(path, opts); });
+        expect_in(msg, path + ": truncated JPEG (a 42560x23472 frame in " + bytes + " bytes)");
+    }
 }
