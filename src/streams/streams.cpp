@@ -92,8 +92,10 @@ bool jpeg_is_truncated(std::ifstream& in) {
     return true;
 }
 
-// A JPEG's frame size (from its SOF marker), read before decoding; none when the file is not a
-// JPEG or has no SOF before its first scan (the decoder then judges it).
+// A JPEG's frame size from its SOF marker, found before decoding the way libjpeg reads markers
+// (stray bytes and stuffed zeros between segments skipped, a length under 2 taken as an empty
+// segment: each a way the fuzzer hid a frame size from a stricter reading). None when the file
+// is not a JPEG or has no SOF before its first scan (the decoder then judges it).
 struct jpeg_size {
     uint32_t width = 0, height = 0;
 };
@@ -114,7 +116,6 @@ std::optional<jpeg_size> jpeg_frame_size(std::ifstream& in) {
         const int hi = byte(), lo = byte();
         if (hi < 0 || lo < 0) return std::nullopt;
         const int length = hi << 8 | lo;
-        if (length < 2) return std::nullopt;
         const bool sof = b >= 0xC0 && b <= 0xCF && b != 0xC4 && b != 0xC8 && b != 0xCC;
         if (sof) {
             int v[5];
@@ -122,7 +123,7 @@ std::optional<jpeg_size> jpeg_frame_size(std::ifstream& in) {
             if (v[4] < 0) return std::nullopt;
             return jpeg_size{uint32_t(v[3] << 8 | v[4]), uint32_t(v[1] << 8 | v[2])};
         }
-        in.seekg(length - 2, std::ios::cur);
+        if (length > 2) in.seekg(length - 2, std::ios::cur);
         if (!in) return std::nullopt;
     }
 }

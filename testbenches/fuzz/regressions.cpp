@@ -111,3 +111,13 @@ TEST(image_frame, a_gigapixel_jpeg_of_a_few_hundred_bytes_is_refused_before_deco
         expect_in(msg, path + ": truncated JPEG (a 42560x23472 frame in " + bytes + " bytes)");
     }
 }
+
+// The same through --truth: an APP0 segment with a length of 1, which libjpeg reads as empty and
+// the probe took as the end, hid a 27285x22950 mask (626 MB, 4 s) in 120 bytes.
+TEST(truth_mask, a_gigapixel_jpeg_behind_a_short_segment_is_refused_before_decoding) {
+    const std::string path =
+        corpus_file("truth_mask", "regression-a-gigapixel-jpeg-with-a-short-app0-length.jpg");
+    const std::string msg = error_of<lnt::streams::stream_error>(
+        [&] { lnt::streams::load_truth_file(path, 640, 480, true); });
+    expect_in(msg, path + ": truncated JPEG (a 27285x22950 frame in 120 bytes)");
+}
