@@ -10,6 +10,7 @@ packages=(
     libgtest-dev libbenchmark-dev
     nlohmann-json3-dev
     yosys verilator
+    clang libclang-rt-dev # the fuzz build (-DLNT_FUZZ=ON): clang and its libFuzzer runtime
 )
 missing=()
 for p in "${packages[@]}"; do
