@@ -2,6 +2,7 @@
 // error it gives now. The corpus replay (fuzz.<harness>) runs the same inputs through the harness.
 #include "config/params.hpp"
 #include "report/compare.hpp"
+#include "streams/streams.hpp"
 #include "testbench/faults.hpp"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <functional>
 #include <iterator>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -91,4 +93,31 @@ TEST(compare_summary, a_run_that_is_not_an_object_is_an_error_naming_the_file) {
     const std::string path = corpus_file("compare_summary", "regression-run-not-an-object.json");
     const std::string msg = error_of<std::runtime_error>([&] { lnt::report::read_summary(path); });
     expect_in(msg, path + ": not an lnt-sim summary (\"run\" is not an object)");
+}
+
+// libjpeg decodes missing data as grey: 281 bytes declaring a 42560x23472 frame took 3 GB and 36 s
+// before the frame-size check (with --resize, longer). Now refused before decoding; the second
+// hides its frame size behind a stuffed zero (FF 00), which libjpeg skips as stray data.
+TEST(image_frame, a_gigapixel_jpeg_of_a_few_hundred_bytes_is_refused_before_decoding) {
+    for (const auto& [name, bytes] :
+         {std::pair<std::string, std::string>{"regression-a-gigapixel-jpeg-in-281-bytes.jpg",
+                                              "281"},
+          {"regression-a-gigapixel-jpeg-behind-a-stuffed-zero.jpg", "295"}}) {
+        const std::string path = corpus_file("image_frame", name);
+        lnt::streams::stream_options opts;
+        opts.resize = true;
+        const std::string msg = error_of<lnt::streams::stream_error>(
+            [&] { lnt::streams::load_frame_file(path, opts); });
+        expect_in(msg, path + ": truncated JPEG (a 42560x23472 frame in " + bytes + " bytes)");
+    }
+}
+
+// The same through --truth: an APP0 segment with a length of 1, which libjpeg reads as empty and
+// the probe took as the end, hid a 27285x22950 mask (626 MB, 4 s) in 120 bytes.
+TEST(truth_mask, a_gigapixel_jpeg_behind_a_short_segment_is_refused_before_decoding) {
+    const std::string path =
+        corpus_file("truth_mask", "regression-a-gigapixel-jpeg-with-a-short-app0-length.jpg");
+    const std::string msg = error_of<lnt::streams::stream_error>(
+        [&] { lnt::streams::load_truth_file(path, 640, 480, true); });
+    expect_in(msg, path + ": truncated JPEG (a 27285x22950 frame in 120 bytes)");
 }
