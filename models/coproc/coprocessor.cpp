@@ -13,29 +13,12 @@ coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scop
       idle_cycles_(counter("idle_cycles")), out_stall_(counter("fsl_out_stall_cycles")) {
     in_ = std::make_unique<fsl_link>("fsl_in", params.sub("fsl_in"));
     out_ = std::make_unique<fsl_link>("fsl_out", params.sub("fsl_out"));
-    // The pipeline registers every slice of this co-processor shares; MREG only where a slice
-    // multiplies (without the multiplier it must be 0).
-    const config::scope dsp = params.sub("dsp");
-    const auto reg = [&](const char* key, const char* what) {
-        return static_cast<unsigned>(dsp.get_int(
-            key, 1, 0, 1,
-            std::string(what) + " pipeline register of the slices (UG369; timing-facts.md "
-                                "DSP48E1 \"latency from registers\")"));
-    };
-    const unsigned areg = reg("areg", "AREG/BREG: A and B input");
-    const unsigned creg = reg("creg", "CREG: C input");
-    const unsigned mreg = reg("mreg", "MREG: multiplier output (slices that multiply)");
-    const unsigned preg = reg("preg", "PREG: P output (1 is needed wherever P feeds back)");
+    const dsp48e1::pipeline_registers regs(params.sub("dsp"));
+    slices_.reserve(slices.size());
     for (std::size_t i = 0; i < slices.size(); ++i) {
-        dsp48e1::attributes a = slices[i];
-        a.areg = a.breg = a.acascreg = a.bcascreg = areg;
-        a.creg = creg;
-        a.mreg = a.multiplier() ? mreg : 0;
-        a.preg = preg;
-        a.validate();
         const std::string dsp_name = "dsp" + std::to_string(i);
-        slices_.push_back({dsp48e1::slice(a), a.latency(), 0, &counter(dsp_name + ".ops"),
-                           &counter(dsp_name + ".utilisation_permille")});
+        slices_.emplace_back(regs.apply(slices[i]), counter(dsp_name + ".ops"));
+        utilisation_.push_back(&counter(dsp_name + ".utilisation_permille"));
     }
     in_->attach_reader([this] { take(); });
 }
@@ -64,12 +47,7 @@ void coprocessor::busy_until(uint64_t c) {
 
 dsp48e1::outputs coprocessor::issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at,
                                     uint64_t& ready) {
-    slice_unit& u = slices_.at(s);
-    const uint64_t start = std::max(at, u.free);
-    u.free = start + 1;
-    ++*u.ops;
-    ready = start + u.latency;
-    return u.core.eval(op);
+    return slices_.at(s).issue(op, at, ready);
 }
 
 void coprocessor::send(uint32_t data, bool end, uint64_t at) {
@@ -83,7 +61,8 @@ void coprocessor::send(uint32_t data, bool end, uint64_t at) {
     const uint64_t busy = out_free_ - call_start_;
     add_busy_cycles(busy);
     busy_total_ += busy;
-    for (slice_unit& u : slices_) *u.utilisation = *u.ops * 1000 / busy_total_;
+    for (std::size_t i = 0; i < slices_.size(); ++i)
+        *utilisation_[i] = slices_[i].ops() * 1000 / busy_total_;
     count_transaction();
     ++calls_;
     if (trace::enabled())

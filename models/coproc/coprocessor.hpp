@@ -23,6 +23,7 @@
 #include "config/params.hpp"
 #include "models/common/component.hpp"
 #include "models/dsp48e1/dsp48e1.hpp"
+#include "models/dsp48e1/timed_slice.hpp"
 #include "models/fsl/fsl_link.hpp"
 
 #include <cstdint>
@@ -63,8 +64,8 @@ class coprocessor : public component {
     fsl_link& to_pu() { return *out_; }
 
     std::size_t slice_count() const { return slices_.size(); }
-    unsigned latency(std::size_t s) const { return slices_.at(s).latency; }
-    uint64_t slice_ops(std::size_t s) const { return *slices_.at(s).ops; }
+    unsigned latency(std::size_t s) const { return slices_.at(s).latency(); }
+    uint64_t slice_ops(std::size_t s) const { return slices_.at(s).ops(); }
     // The FSM's cycle: when it is next free to latch a word.
     uint64_t cycle() const { return cycle_; }
     // Statistics (components.csv): transactions = calls, busy_cycles (command latched to end
@@ -92,9 +93,9 @@ class coprocessor : public component {
     // Operations the hardware issues on slice `s` that the simulator did not evaluate, because
     // it remembered their result (a verdict cached per colour): counted, not computed. The
     // caller keeps their schedule itself.
-    void count_ops(std::size_t s, uint64_t n) { *slices_.at(s).ops += n; }
+    void count_ops(std::size_t s, uint64_t n) { slices_.at(s).count(n); }
     // A slice's P register, as the last operation left it (the `preg` input of the muxes).
-    uint64_t p_of(std::size_t s) const { return slices_.at(s).core.p_reg().p; }
+    uint64_t p_of(std::size_t s) const { return slices_.at(s).p(); }
     // data_out, with the end signal on the call's last word, sent at cycle `at`, or later when
     // data_out still holds the previous word or the output FIFO has no slot. The output path
     // is its own: the FSM goes on latching input words meanwhile.
@@ -105,17 +106,11 @@ class coprocessor : public component {
     [[noreturn]] void reject(const fsl_word& w, const std::string& state) const;
 
   private:
-    struct slice_unit {
-        dsp48e1::slice core;
-        unsigned latency;
-        uint64_t free = 0; // first cycle it can issue
-        uint64_t* ops;
-        uint64_t* utilisation; // operations per 1000 busy cycles of the co-processor
-    };
     void take();
 
     std::unique_ptr<fsl_link> in_, out_;
-    std::vector<slice_unit> slices_;
+    std::vector<dsp48e1::timed_slice> slices_;
+    std::vector<uint64_t*> utilisation_; // per slice: operations per 1000 busy cycles
     uint64_t cycle_ = 0;
     uint64_t time_cycle_ = 0; // the cycle cycle_time_ is the start of
     sc_core::sc_time cycle_time_;

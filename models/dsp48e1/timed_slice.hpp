@@ -1,0 +1,61 @@
+// A DSP48E1 slice as a scheduled resource of a datapath (a V2 co-processor, a V3 processing
+// element): one operation issued a cycle (initiation interval 1), its result usable `latency`
+// cycles after issue, the slice's pipeline registers. The arithmetic is the bit-accurate
+// model's (`slice::eval`, every input meeting at P as the pipeline's alignment gives).
+#pragma once
+
+#include "config/params.hpp"
+#include "models/dsp48e1/dsp48e1.hpp"
+
+#include <cstdint>
+
+namespace lnt::models::dsp48e1 {
+
+// The pipeline registers a datapath's slices share: `<dsp>.areg` (AREG and BREG), `.creg`,
+// `.mreg` (only where a slice multiplies) and `.preg`, each 0 or 1 (default 1).
+struct pipeline_registers {
+    explicit pipeline_registers(const config::scope& dsp);
+    // `a` with these registers, validated (throws `illegal` naming the attribute).
+    attributes apply(attributes a) const;
+    unsigned areg = 1, creg = 1, mreg = 1, preg = 1;
+};
+
+class timed_slice {
+  public:
+    // `ops`: the owner's counter of operations issued on this slice (components.csv).
+    timed_slice(const attributes& a, uint64_t& ops) : core_(a), latency_(a.latency()), ops_(&ops) {}
+
+    // One operation at the first cycle >= `at` the slice is free; `ready` receives the cycle
+    // its result is usable.
+    outputs issue(const inputs& op, uint64_t at, uint64_t& ready) {
+        const uint64_t start = at > free_ ? at : free_;
+        free_ = start + 1;
+        ++*ops_;
+        ready = start + latency_;
+        return core_.eval(op);
+    }
+    // The issue cycle `issue` would take, without issuing.
+    uint64_t next_issue(uint64_t at) const { return at > free_ ? at : free_; }
+    // Operations the hardware issues that the simulator did not evaluate (a remembered
+    // result): counted, not computed; the caller keeps their schedule.
+    void count(uint64_t n) { *ops_ += n; }
+    // Marks the slice busy through cycle `last` (operations the caller scheduled itself).
+    void occupy_until(uint64_t last) {
+        if (last + 1 > free_) free_ = last + 1;
+    }
+
+    unsigned latency() const { return latency_; }
+    uint64_t ops() const { return *ops_; }
+    uint64_t free_cycle() const { return free_; }
+    // P as the last operation left it (the `preg` input of a datapath's multiplexers).
+    uint64_t p() const { return core_.p_reg().p; }
+    const slice& core() const { return core_; }
+
+  private:
+    slice core_;
+    unsigned latency_;
+    uint64_t free_ = 0;
+    uint64_t* ops_;
+};
+
+} // namespace lnt::models::dsp48e1
