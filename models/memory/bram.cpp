@@ -74,4 +74,8 @@ uint64_t dual_port_bram::dmi_cycles(unsigned p, tlm::tlm_command) const {
     return p == 0 ? timing_[0].latency_cycles : 0;
 }
 
+unit_bram::unit_bram(const sc_core::sc_module_name& name, const config::scope& params,
+                     uint64_t default_size, const std::string& what)
+    : memory(name, params, default_size, what, {"socket"}) {}
+
 } // namespace lnt::models

@@ -1,7 +1,8 @@
 // On-chip block RAM in its three uses (architecture.md, Components):
 //  - lmb_bram: a MicroBlaze's local memory behind the LMB BRAM controller, one access a clock;
 //  - axi_bram: a buffer behind an AXI BRAM controller (PS memories M, Ma, Mb, Ba, Bb);
-//  - dual_port_bram: a true dual-port BRAM, port A on a custom unit, port B usually on AXI.
+//  - dual_port_bram: a true dual-port BRAM, port A on a custom unit, port B usually on AXI;
+//  - unit_bram: a custom unit's own memory, on no bus.
 // Every word of an access takes one clock after the first word's latency.
 #pragma once
 
@@ -69,6 +70,20 @@ class dual_port_bram : public memory {
 
   private:
     bram_port_timing timing_[2];
+};
+
+// A BRAM inside a custom unit (a V3 processing element's histogram, LUT or row sums): on no
+// bus, reached only through the unit's timed ports (`bram_port`); its socket serves the
+// testbench's debug reads. A memory like any other for fault injection.
+class unit_bram : public memory {
+  public:
+    // Parameters: size_bytes (`default_size`, described by `what`).
+    unit_bram(const sc_core::sc_module_name& name, const config::scope& params,
+              uint64_t default_size, const std::string& what);
+
+  protected:
+    uint64_t access_cycles(unsigned, tlm::tlm_command, uint64_t, unsigned) override { return 1; }
+    uint64_t dmi_cycles(unsigned, tlm::tlm_command) const override { return 0; }
 };
 
 } // namespace lnt::models
