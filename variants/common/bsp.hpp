@@ -4,6 +4,7 @@
 // A PU's firmware sees only its board: never the platform, never another unit.
 #pragma once
 
+#include "lnt/lut_words.hpp"
 #include "lnt/params.hpp"
 #include "lnt/types.hpp"
 #include "models/intc/axi_intc.hpp"
@@ -150,10 +151,5 @@ struct local_layout {
     void check_and_report(models::microblaze& pu, const std::string& size_key) const;
 };
 
-// The LUT as the firmware stores and sends it, one slot: used, mu[3], w (2 words), acms[6]
-// (2 words each), dcms (4 words), cms[6] (2 words each).
-inline constexpr unsigned lut_slot_words = 1 + 3 + 2 + 12 + 4 + 12;
-std::vector<uint32_t> serialize_lut(const std::vector<learned_model>& lut);
-std::vector<learned_model> deserialize_lut(const std::vector<uint32_t>& words, int slots);
 
 } // namespace lnt::variants
