@@ -1,3 +1,4 @@
+#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/cpe/processing_element.hpp"
 
 #include "models/common/trace.hpp"
@@ -8,7 +9,32 @@ namespace lnt::models::cpe {
 
 processing_element::processing_element(const sc_core::sc_module_name& name,
                                        const config::scope& params)
-    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")) {}
+    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")) {
+    sc_core::sc_spawn_options opts;
+    sc_core::sc_spawn([this] { thread(); }, "control", &opts);
+}
+
+void processing_element::run(std::function<void()> fsm) {
+    if (fsm_) throw std::logic_error(std::string(name()) + ": control FSM already given");
+    fsm_ = std::move(fsm);
+    start_.notify(sc_core::SC_ZERO_TIME);
+}
+
+void processing_element::thread() {
+    if (!fsm_) sc_core::wait(start_);
+    fsm_();
+}
+
+mailbox_link& processing_element::add_mailbox(const std::string& name, mailbox& box,
+                                              unsigned side) {
+    links_.emplace_back(name, *this, box, side, &waiting_);
+    return links_.back();
+}
+
+void processing_element::wait_until(uint64_t c) {
+    const sc_core::sc_time t = cycles(c);
+    if (t > sc_core::sc_time_stamp()) sc_core::wait(t - sc_core::sc_time_stamp());
+}
 
 std::size_t processing_element::add_slice(const dsp48e1::attributes& a) {
     const std::string n = "dsp" + std::to_string(slices_.size());
@@ -62,7 +88,9 @@ void processing_element::end_job(const std::string& what, uint64_t end) {
         *port_delayed_[i] = ports_[i].delayed_cycles();
         *port_utilisation_[i] = ports_[i].accesses() * 1000 / busy;
     }
-    if (trace::enabled()) trace::global().add(name(), what, cycles(job_start_), cycles(end));
+    if (trace::enabled())
+        trace::global().add(name(), frame_ < 0 ? what : what + " f" + std::to_string(frame_),
+                            cycles(job_start_), cycles(end));
 }
 
 void processing_element::module_span(const std::string& module, const std::string& what,

@@ -19,11 +19,14 @@
 
 #include "config/params.hpp"
 #include "models/common/component.hpp"
+#include "models/cpe/mailbox_link.hpp"
 #include "models/dsp48e1/timed_slice.hpp"
 #include "models/memory/bram_port.hpp"
 
 #include <cstdint>
 #include <deque>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -42,6 +45,19 @@ class processing_element : public component {
     uint64_t jobs() const { return jobs_; }
     // Cycle the last job ended.
     uint64_t last_end() const { return last_end_; }
+
+    // The control FSM: `fsm` runs as this element's thread from the start of the simulation
+    // (the variant's protocol: it talks through mailbox links and calls the jobs).
+    void run(std::function<void()> fsm);
+    // A control link to side `side` of `box`, named `<element>.<name>`.
+    mailbox_link& add_mailbox(const std::string& name, mailbox& box, unsigned side);
+    // What the control FSM waits for (null while it runs), for a blocked run's report.
+    const std::string* const* waiting_slot() const { return &waiting_; }
+    // This element's current cycle, and waiting (in the FSM's thread) until cycle `c`.
+    uint64_t now() const { return cycles_in(sc_core::sc_time_stamp()); }
+    void wait_until(uint64_t c);
+    // Frame the next jobs belong to: their spans are named "<job> f<frame>".
+    void set_frame(int frame) { frame_ = frame; }
 
   protected:
     // A slice with `a`'s attributes and this element's pipeline registers; returns its index.
@@ -65,7 +81,14 @@ class processing_element : public component {
                      uint64_t end) const;
 
   private:
+    void thread();
+
     dsp48e1::pipeline_registers regs_;
+    std::function<void()> fsm_;
+    sc_core::sc_event start_;
+    std::deque<mailbox_link> links_;
+    const std::string* waiting_ = nullptr;
+    int frame_ = -1;
     std::deque<dsp48e1::timed_slice> slices_; // deque: references stay valid as slices are added
     std::deque<bram_port> ports_;
     std::vector<uint64_t*> slice_utilisation_, port_accesses_, port_delayed_, port_utilisation_;

@@ -76,6 +76,9 @@ class mailbox : public component {
     unsigned depth() const { return depth_; }
     // Words waiting for side `i` to read.
     size_t pending(unsigned i) const { return fifo_[1 - i].size(); }
+    // Words side `i` can still write before its FIFO is full (the FULL flag a hardware
+    // master watches).
+    size_t room(unsigned i) const { return depth_ - fifo_[i].size(); }
 
     // Fault injection: word `n` (from 0, counting both directions in the order written)
     // arrives incremented by one.

@@ -76,6 +76,6 @@ uint64_t dual_port_bram::dmi_cycles(unsigned p, tlm::tlm_command) const {
 
 unit_bram::unit_bram(const sc_core::sc_module_name& name, const config::scope& params,
                      uint64_t default_size, const std::string& what)
-    : memory(name, params, default_size, what, {"socket"}) {}
+    : memory(name, params, default_size, what, {}) {}
 
 } // namespace lnt::models

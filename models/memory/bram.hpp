@@ -73,8 +73,8 @@ class dual_port_bram : public memory {
 };
 
 // A BRAM inside a custom unit (a V3 processing element's histogram, LUT or row sums): on no
-// bus, reached only through the unit's timed ports (`bram_port`); its socket serves the
-// testbench's debug reads. A memory like any other for fault injection.
+// bus and without sockets, reached only through the unit's timed ports (`bram_port`); the
+// testbench reads it with peek. A memory like any other for fault injection.
 class unit_bram : public memory {
   public:
     // Parameters: size_bytes (`default_size`, described by `what`).

@@ -1,5 +1,7 @@
 #include "variants/common/mb_processing.hpp"
 
+#include "variants/common/processing_wiring.hpp"
+
 #include <algorithm>
 
 namespace lnt::variants {
@@ -19,6 +21,8 @@ inline constexpr uint32_t ps_row_sums = 0x0000; // H/2 x uint32 (both halves on 
 inline constexpr uint32_t ps_horizon = 0x0400;  // the frame's h
 inline constexpr uint32_t ps_lut = 0x0800;      // N x lut_slot_words x uint32
 
+constexpr const char* ps_units_what = "sub-image PUs of the processing system";
+
 std::string unit_name(int unit) {
     return "pu" + std::to_string(unit);
 }
@@ -28,19 +32,7 @@ std::string unit_name(int unit) {
 mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& bus) : dist_(dist) {
     const config::scope& s = dist.scope();
     const lnt_params& p = dist.algorithm();
-    const int n = int(s.get_int("ps_units", 2, 1, 8,
-                                "sub-image PUs of the processing system "
-                                "(paper: 2)"));
-    auto fail = [&](const std::string& what) { throw config::error(s.prefix() + ": " + what); };
-    if (p.dec_height() % (subimage_rows * n))
-        fail(s.key("ps_units") + " = " + std::to_string(n) + ": the " +
-             std::to_string(p.dec_height()) + " decimated rows do not divide into " +
-             std::to_string(n) + " parts of " + std::to_string(subimage_rows) + "-row sub-images");
-    if (p.width % (strip_cols * n))
-        fail(s.key("ps_units") + " = " + std::to_string(n) + ": the " + std::to_string(p.width) +
-             " columns do not divide into " + std::to_string(n) + " parts of " +
-             std::to_string(strip_cols) + "-column strips");
-
+    const int n = scoring_units(s, p, ps_units_what);
     // Each PU with its interrupt controller on its Interrupt input.
     // Mailbox lines: PU1 has one to PU0 and one to each scoring PU; PS0 to PU0, PU1 and every
     // other scoring PU; the others to PU0, PU1 and PS0.
@@ -58,22 +50,9 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
         ps_.push_back(add_unit(unit_name(2 + i), {9, 10}, i == 0 ? unsigned(n + 1) : 3u));
 
     // Mailboxes: PU0-PU1, then for every scoring PU: PU0-PS, PU1-PS, and PS0-PSi for i > 0.
-    std::vector<std::pair<int, int>> pairs{{0, 1}};
-    for (int i = 0; i < n; ++i) {
-        pairs.push_back({0, 2 + i});
-        pairs.push_back({1, 2 + i});
-        if (i > 0) pairs.push_back({2, 2 + i});
-    }
-    for (const auto& [a, b] : pairs) {
+    for (const auto& [a, b] : mailbox_pairs(n)) {
         mailbox_pair mp{a, b, nullptr, "mb_" + unit_name(a) + "_" + unit_name(b)};
-        mp.box = std::make_unique<models::mailbox>(mp.name.c_str(), s.sub(mp.name));
-        // Both ends of a double-buffered exchange post a message before reading the other's:
-        // with one word each way, both directions fill and both ends wait to send.
-        if (mp.box->depth() < 2)
-            throw config::error(s.sub(mp.name).key("depth") + " = " +
-                                std::to_string(mp.box->depth()) +
-                                ": the firmware's double buffering needs at least 2 words each "
-                                "way (with 1 both ends wait to send)");
+        mp.box = make_mailbox(s, mp.name);
         for (unsigned side = 0; side < 2; ++side) {
             const region& r =
                 bus.add_slave(mp.name + ".s" + std::to_string(side),
@@ -86,21 +65,17 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
         mailboxes_.push_back(std::move(mp));
     }
 
-    // architecture.md: M, Ma, Mb 32 KB; K holds one mask strip.
-    const uint64_t drow = uint64_t(p.dec_width()) * 3;
-    m_ = dist.make_buffer(bus, "m", 32768, uint64_t(p.roi_pixels()) * 3);
-    const uint64_t ps_bytes =
-        std::max<uint64_t>(subimage_rows * drow, uint64_t(p.height) * strip_cols * 3);
-    for (int i = 0; i < n; ++i) {
-        const std::string u = unit_name(2 + i);
-        ma_.push_back(dist.make_buffer(bus, u + "_ma", 32768, ps_bytes));
-        mb_.push_back(dist.make_buffer(bus, u + "_mb", 32768, ps_bytes));
-        k_.push_back(dist.make_buffer(bus, u + "_k", 16384, uint64_t(p.height) * strip_cols));
-    }
+    std::vector<std::string> names;
+    for (int i = 0; i < n; ++i) names.push_back(unit_name(2 + i));
+    processing_buffers buffers = make_processing_buffers(dist, bus, names);
+    m_ = std::move(buffers.m);
+    ma_ = std::move(buffers.ma);
+    mb_ = std::move(buffers.mb);
+    k_ = std::move(buffers.k);
 }
 
 int mb_processing_system::units(const config::scope& s) {
-    return int(s.get_int("ps_units", 2, 1, 8, "sub-image PUs of the processing system (paper: 2)"));
+    return int(s.get_int("ps_units", 2, 1, 8, std::string(ps_units_what) + " (paper: 2)"));
 }
 
 unsigned mb_processing_system::pu0_irqs(const config::scope& s) {
@@ -214,14 +189,9 @@ pu_board mb_processing_system::ps_board(int i) {
 }
 
 processing_targets mb_processing_system::targets() const {
-    processing_targets t;
-    t.roi = "m";
-    t.roi_unit = 1;
-    for (int i = 0; i < int(ps_.size()); ++i) {
-        const std::string u = unit_name(2 + i);
-        t.scoring.push_back({2 + i, {u + "_ma", u + "_mb"}, u + "_k"});
-    }
-    return t;
+    std::vector<std::string> names;
+    for (int i = 0; i < int(ps_.size()); ++i) names.push_back(unit_name(2 + i));
+    return make_targets(names);
 }
 
 void mb_processing_system::run(pu1_compute& pu1, const std::function<ps_compute&(int)>& ps) {

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -76,9 +77,27 @@ inline std::string unit_of(int u) {
     return "pu" + std::to_string(u);
 }
 
-// Every frame has S1 and S10 on PU0, S9 and S10 on every PS unit, S2..S8 on PU1 exactly when
-// its ROI is valid, and nothing else; each record has start <= end; a unit's records never
-// overlap; and the stages follow the data: S1 -> S2 .. S8 (PU1), S1 and S3 -> S9 (the ROI
+// The processing system's units as the records name them (a MicroBlaze PU "pu1", a V3 element
+// "cpe1"): the ROI unit is the one that ran S2, the scoring units those that ran S9, in name
+// order (PU0 runs S1 and T_S and is "pu0" in every variant).
+struct processing_units {
+    std::string roi = "pu1";
+    std::vector<std::string> scoring;
+};
+inline processing_units units_of(const variant_run& run) {
+    processing_units u;
+    std::set<std::string> scoring;
+    for (const stage_record& r : run.stages) {
+        if (r.stage == "S2") u.roi = r.unit;
+        if (r.stage == "S9") scoring.insert(r.unit);
+    }
+    u.scoring.assign(scoring.begin(), scoring.end());
+    return u;
+}
+
+// Every frame has S1 and S10 on PU0, S9 and S10 on every PS unit, S2..S8 on the ROI unit exactly
+// when its ROI is valid, and nothing else; each record has start <= end; a unit's records never
+// overlap; and the stages follow the data: S1 -> S2 .. S8 (ROI unit), S1 and S3 -> S9 (the ROI
 // statistics), S9 -> S10 and S8 -> S10 (the LUT) on each PS unit, PS S10 -> PU0 S10 (T_S), and
 // the camera's frame-ready -> S1, the mask in DDR = end of PU0's S10.
 inline void check_stage_records(const variant_run& run, const std::vector<streams::frame>& frames,
@@ -102,6 +121,8 @@ inline void check_stage_records(const variant_run& run, const std::vector<stream
                 << " overlaps " << records[i].stage << " f" << records[i].frame;
     }
 
+    const processing_units units = units_of(run);
+    EXPECT_EQ(int(units.scoring.size()), ps_units) << "units that ran S9";
     std::size_t expected = 0;
     for (const streams::frame& f : frames) {
         const int n = f.index;
@@ -123,21 +144,20 @@ inline void check_stage_records(const variant_run& run, const std::vector<stream
         static const char* pu1_stages[] = {"S2", "S3", "S4", "S5", "S6", "S7", "S8"};
         const stage_record* prev = s1;
         for (const char* st : pu1_stages) {
-            const stage_record* r = get(st, "pu1");
+            const stage_record* r = get(st, units.roi);
             if (!f.roi_valid) {
                 EXPECT_EQ(r, nullptr) << st << " ran for ROI-invalid frame " << n;
                 continue;
             }
-            ASSERT_NE(r, nullptr) << "frame " << n << " lacks " << st << " on pu1";
+            ASSERT_NE(r, nullptr) << "frame " << n << " lacks " << st << " on " << units.roi;
             ++expected;
             EXPECT_LE(prev->end_cycle, r->start_cycle)
                 << "frame " << n << ": " << st << " starts before " << prev->stage << " ends";
             prev = r;
         }
-        const stage_record* s3 = f.roi_valid ? get("S3", "pu1") : nullptr;
-        const stage_record* s8 = f.roi_valid ? get("S8", "pu1") : nullptr;
-        for (int i = 0; i < ps_units; ++i) {
-            const std::string u = unit_of(2 + i);
+        const stage_record* s3 = f.roi_valid ? get("S3", units.roi) : nullptr;
+        const stage_record* s8 = f.roi_valid ? get("S8", units.roi) : nullptr;
+        for (const std::string& u : units.scoring) {
             const stage_record* s9 = get("S9", u);
             const stage_record* s10 = get("S10", u);
             ASSERT_TRUE(s9 && s10) << "frame " << n << " lacks S9 or S10 on " << u;

@@ -1,0 +1,35 @@
+#include "variants/v3/v3.hpp"
+
+namespace lnt::variants::v3 {
+
+platform::platform(const sc_core::sc_module_name& name, config::registry& reg, const lnt_params& p)
+    : sc_module(name),
+      dist(config::scope(reg, "v3"), p, bus, cpe_processing_system::pu0_irqs({reg, "v3"})),
+      ps(dist, bus) {
+    const config::scope v3(reg, "v3");
+    static const char* const channel[3] = {"r", "g", "b"};
+    for (unsigned c = 0; c < 3; ++c) {
+        const std::string n = std::string("rgbfil_") + channel[c];
+        rgbfil.push_back(
+            std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(), v3.sub("pu0").sub(n)));
+        dist.pu0.connect_fsl_master(v2::pu0_rgbfil_compute::port[c], rgbfil.back()->from_pu());
+        dist.pu0.connect_fsl_slave(v2::pu0_rgbfil_compute::port[c], rgbfil.back()->to_pu());
+    }
+    dist.connect(bus);
+    dist.check_elaborated({});
+    ps.check_elaborated(dist.pu0);
+    dist.pu0.run([this](models::microblaze&) {
+        pu_board b = dist.pu0_board();
+        ps.add_pu0_mailboxes(b);
+        pu0_firmware(b, pu0_compute_, ps.targets());
+    });
+    ps.run();
+}
+
+frame_observation platform::observe(int frame) {
+    frame_observation o = dist.observe(frame);
+    ps.observe(o, dist.log.frame(frame).hist_depth);
+    return o;
+}
+
+} // namespace lnt::variants::v3
