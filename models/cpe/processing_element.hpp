@@ -49,7 +49,8 @@ class processing_element : public component {
     // The control FSM: `fsm` runs as this element's thread from the start of the simulation
     // (the variant's protocol: it talks through mailbox links and calls the jobs).
     void run(std::function<void()> fsm);
-    // A control link to side `side` of `box`, named `<element>.<name>`.
+    // A control link to side `side` of `box`. Call during elaboration, inside a module's
+    // constructor: the link's socket `name` is that module's child.
     mailbox_link& add_mailbox(const std::string& name, mailbox& box, unsigned side);
     // What the control FSM waits for (null while it runs), for a blocked run's report.
     const std::string* const* waiting_slot() const { return &waiting_; }
