@@ -9,7 +9,7 @@ namespace lnt::models::cpe {
 
 processing_element::processing_element(const sc_core::sc_module_name& name,
                                        const config::scope& params)
-    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")) {
+    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")), jobs_(&counter("jobs")) {
     sc_core::sc_spawn_options opts;
     sc_core::sc_spawn([this] { thread(); }, "control", &opts);
 }
@@ -76,8 +76,7 @@ void processing_element::end_job(const std::string& what, uint64_t end) {
     if (end < job_start_) end = job_start_;
     in_job_ = false;
     last_end_ = end;
-    ++jobs_;
-    count_transaction();
+    ++*jobs_;
     add_busy_cycles(end - job_start_);
     busy_total_ += end - job_start_;
     const uint64_t busy = busy_total_ ? busy_total_ : 1;

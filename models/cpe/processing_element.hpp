@@ -9,12 +9,13 @@
 // what the schedule made of pipeline fill, initiation interval, drain and port conflicts gives.
 // The controller then waits until that cycle.
 //
-// Statistics (components.csv): transactions = jobs, busy_cycles (job start to end, summed),
+// Statistics (components.csv): jobs, busy_cycles (job start to end, summed),
 // stall_cycles (cycles the datapath waited for a BRAM port, as the datapath counts them),
 // idle_cycles (between jobs), per slice dsp<i>.ops and dsp<i>.utilisation_permille
 // (operations per 1000 busy cycles), per port port.<name>.accesses, .delayed_cycles (summed
-// over accesses) and .utilisation_permille (accesses per 1000 busy cycles). Trace: a span per
-// job on the element's track, and spans on `<element>.<module>` tracks for its modules.
+// over accesses) and .utilisation_permille (accesses per 1000 busy cycles); transactions are
+// the control FSM's mailbox accesses. Trace: a span per job on the element's track, and spans
+// on `<element>.<module>` tracks for its modules.
 #pragma once
 
 #include "config/params.hpp"
@@ -42,7 +43,7 @@ class processing_element : public component {
     const dsp48e1::timed_slice& slice(std::size_t i) const { return slices_.at(i); }
     std::size_t port_count() const { return ports_.size(); }
     const bram_port& port(std::size_t i) const { return ports_.at(i); }
-    uint64_t jobs() const { return jobs_; }
+    uint64_t jobs() const { return *jobs_; }
     // Cycle the last job ended.
     uint64_t last_end() const { return last_end_; }
 
@@ -94,7 +95,7 @@ class processing_element : public component {
     std::deque<bram_port> ports_;
     std::vector<uint64_t*> slice_utilisation_, port_accesses_, port_delayed_, port_utilisation_;
     uint64_t& idle_cycles_;
-    uint64_t jobs_ = 0;
+    uint64_t* jobs_;
     uint64_t job_start_ = 0;
     uint64_t last_end_ = 0;
     uint64_t busy_total_ = 0;

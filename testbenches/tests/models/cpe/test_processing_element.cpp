@@ -137,7 +137,7 @@ TEST(processing_element, jobs_give_busy_idle_and_utilisation) {
     EXPECT_EQ(sum, 3 * 7 - 4 * 8 - 5 * 9 + 100000 * 2);
     EXPECT_EQ(e.stat("busy_cycles"), 6u);
     EXPECT_EQ(e.stat("idle_cycles"), 100u);
-    EXPECT_EQ(e.stat("transactions"), 1u);
+    EXPECT_EQ(e.stat("jobs"), 1u);
     EXPECT_EQ(e.stat("dsp0.ops"), 4u);
     EXPECT_EQ(e.stat("dsp0.utilisation_permille"), 4u * 1000 / 6);
     // A second job reading 8 bytes (two words) from cycle 110 to 112.
