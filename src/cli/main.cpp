@@ -38,8 +38,9 @@ using namespace lnt;
 
 const char* usage_text = R"(usage:
   lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
-                [--overlay] [--trace] [--truth DIR] [--roi-valid FILE] [--inject FAULT]...
-                [--config FILE] [--set KEY=VALUE]... [-j N] --out DIR
+                [--overlay] [--trace] [--truth DIR [--truth-name PATTERN] [--truth-invert]]
+                [--roi-valid FILE] [--inject FAULT]... [--config FILE] [--set KEY=VALUE]...
+                [-j N] --out DIR
   lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
@@ -57,6 +58,9 @@ the run hung.
 --variant all: golden runs in this process, each simulated variant in a process of its own,
 N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
 3 over 0); any variant's error fails the run, naming it, and leaves no output.
+PATTERN: [IMAGE=]MASK, a mask's name from its image's (without extensions), each side with
+one * for the part they share (img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a); a
+mask named like its image is taken too. --truth-invert: the masks mark obstacles.
 OLD, NEW: run directories (their summary.json) or summary.json files.
 )";
 
@@ -191,6 +195,10 @@ options parse(int argc, char** argv) {
             o.trace = true;
         else if (o.command == "run" && a == "--truth")
             o.stream.truth_dir = path_value(i, "a directory of ground-truth masks");
+        else if (o.command == "run" && a == "--truth-name")
+            o.stream.truth_name = value(i);
+        else if (o.command == "run" && a == "--truth-invert")
+            o.stream.truth_invert = true;
         else if (o.command == "run" && a == "--out") {
             o.out = path_value(i, "an output directory");
             pass_on = false;

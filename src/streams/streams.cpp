@@ -231,6 +231,39 @@ rgb_image load_frame(const std::string& path, const stream_options& opts, const 
                       opts.resize, path));
 }
 
+// The mask name `pattern` ([IMAGE=]MASK, checked by open_stream) gives for an image named
+// `stem`, or empty when the image does not match the pattern's image side.
+std::string truth_file_name(const std::string& pattern, const std::string& stem) {
+    const std::size_t eq = pattern.find('=');
+    const std::string image = eq == std::string::npos ? "*" : pattern.substr(0, eq);
+    const std::string mask = eq == std::string::npos ? pattern : pattern.substr(eq + 1);
+    const std::size_t star = image.find('*');
+    const std::string before = image.substr(0, star), after = image.substr(star + 1);
+    if (stem.size() < before.size() + after.size() || stem.compare(0, before.size(), before) ||
+        stem.compare(stem.size() - after.size(), after.size(), after))
+        return {};
+    const std::string part = stem.substr(before.size(), stem.size() - before.size() - after.size());
+    const std::size_t at = mask.find('*');
+    return mask.substr(0, at) + part + mask.substr(at + 1);
+}
+
+// Why `pattern` is not a valid --truth-name, or empty.
+std::string truth_name_error(const std::string& pattern) {
+    const std::size_t eq = pattern.find('=');
+    if (eq != std::string::npos && pattern.find('=', eq + 1) != std::string::npos)
+        return "one '=' at most";
+    for (const std::string& side :
+         {eq == std::string::npos ? std::string("*") : pattern.substr(0, eq),
+          eq == std::string::npos ? pattern : pattern.substr(eq + 1)}) {
+        const std::size_t star = side.find('*');
+        if (star == std::string::npos || side.find('*', star + 1) != std::string::npos)
+            return "each side needs one * (the part of the name they share)";
+        if (side.find_first_of("/\\") != std::string::npos)
+            return "names in the --truth directory, not paths";
+    }
+    return {};
+}
+
 class image_list_stream : public frame_stream {
   public:
     image_list_stream(std::string description, std::vector<fs::path> files, const stream_options& o,
@@ -251,11 +284,17 @@ class image_list_stream : public frame_stream {
 
   private:
     mask_image load_truth_for(const fs::path& image) const {
-        for (const auto& entry : fs::directory_iterator(truth_dir_))
-            if (entry.path().stem() == image.stem() && is_image_name(entry.path()))
-                return load_truth_file(entry.path().string(), opts_.width, opts_.height,
-                                       opts_.resize);
-        throw stream_error(truth_dir_ + ": no ground-truth mask for " + image.filename().string());
+        const std::string stem = image.stem().string();
+        const std::string named = truth_file_name(opts_.truth_name, stem);
+        // The pattern's name first, then the image's own.
+        for (const std::string& want : {named, stem})
+            for (const auto& entry : fs::directory_iterator(truth_dir_))
+                if (!want.empty() && entry.path().stem() == want && is_image_name(entry.path()))
+                    return load_truth_file(entry.path().string(), opts_.width, opts_.height,
+                                           opts_.resize, opts_.truth_invert);
+        const std::string tried = named.empty() || named == stem ? stem : named + " or " + stem;
+        throw stream_error(truth_dir_ + ": no ground-truth mask named " + tried + " for " +
+                           image.filename().string());
     }
 
     std::vector<fs::path> files_;
@@ -368,7 +407,8 @@ rgb_image load_frame_file(const std::string& path, const stream_options& opts) {
     });
 }
 
-mask_image load_truth_file(const std::string& path, int width, int height, bool resize) {
+mask_image load_truth_file(const std::string& path, int width, int height, bool resize,
+                           bool invert) {
     cv::Mat img = read_image(path);
     if (img.depth() != CV_8U) throw stream_error(path + ": ground-truth mask must be 8-bit");
     if (img.channels() == 3 || img.channels() == 4) {
@@ -380,7 +420,7 @@ mask_image load_truth_file(const std::string& path, int width, int height, bool 
     mask_image m(width, height);
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x)
-            m.px[std::size_t(y) * width + x] = img.at<uint8_t>(y, x) >= 128 ? 255 : 0;
+            m.px[std::size_t(y) * width + x] = (img.at<uint8_t>(y, x) >= 128) != invert ? 255 : 0;
     return m;
 }
 
@@ -411,9 +451,12 @@ std::vector<bool> read_roi_validity(const std::string& path) {
 std::unique_ptr<frame_stream> open_stream(const std::string& source, const stream_options& opts) {
     std::unique_ptr<frame_stream> s;
     std::error_code ec;
+    if (const std::string why = truth_name_error(opts.truth_name); !why.empty())
+        throw stream_error("--truth-name '" + opts.truth_name + "': " + why +
+                           " (e.g. img_*=mask_* or mask_*)");
     if (source == "synthetic" || source.rfind("synthetic:", 0) == 0) {
         const uint32_t seed = source == "synthetic" ? synthetic_default_seed : parse_seed(source);
-        if (!opts.truth_dir.empty())
+        if (!opts.truth_dir.empty() || opts.truth_name != "*" || opts.truth_invert)
             throw stream_error("--truth: the synthetic stream brings its own ground truth");
         s = std::make_unique<synthetic_stream>(seed, opts);
     } else if (fs::is_directory(source, ec)) {
@@ -433,15 +476,21 @@ std::unique_ptr<frame_stream> open_stream(const std::string& source, const strea
             truth = (base.parent_path() / "truth").string();
         if (!truth.empty() && !fs::is_directory(truth, ec))
             throw stream_error(truth + ": ground-truth directory does not exist");
+        if (truth.empty() && (opts.truth_name != "*" || opts.truth_invert))
+            throw stream_error(std::string(opts.truth_invert ? "--truth-invert" : "--truth-name") +
+                               ": no ground truth to read (give --truth DIR)");
         s = std::make_unique<image_list_stream>("directory " + source, std::move(files), opts,
                                                 truth);
     } else if (is_video_name(source)) {
-        if (!opts.truth_dir.empty()) throw stream_error("--truth: only directory streams take it");
+        if (!opts.truth_dir.empty() || opts.truth_name != "*" || opts.truth_invert)
+            throw stream_error("--truth: only directory and image streams take it");
         s = std::make_unique<video_stream>(source, opts);
     } else {
         read_image(source); // fail early, naming the file
-        std::string truth;
-        if (!opts.truth_dir.empty()) truth = opts.truth_dir;
+        const std::string truth = opts.truth_dir;
+        if (truth.empty() && (opts.truth_name != "*" || opts.truth_invert))
+            throw stream_error(std::string(opts.truth_invert ? "--truth-invert" : "--truth-name") +
+                               ": no ground truth to read (give --truth DIR)");
         s = std::make_unique<image_list_stream>(
             "image " + source, std::vector<fs::path>{fs::path(source)}, opts, truth);
     }

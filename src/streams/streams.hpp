@@ -38,7 +38,12 @@ struct stream_options {
     int height = 480;
     bool resize = false;
     int max_frames = -1;        // -1: the source's own length (synthetic: 30)
-    std::string truth_dir;      // masks named like the images (any image extension)
+    std::string truth_dir;      // ground-truth masks, one per image (any image extension)
+    // A mask's file name from its image's, names without extension: `[IMAGE=]MASK`, each with
+    // one `*` (e.g. "img_*=mask_*": img_332 -> mask_332; "mask_*": a -> mask_a). A mask named
+    // like its image is taken too.
+    std::string truth_name = "*";
+    bool truth_invert = false; // the masks mark obstacles (nonzero = not navigable)
     std::string roi_valid_file; // one verdict a frame: 1/0, valid/invalid; '#' comments
     // Told what is taken but worth a word, one line naming the file: an RGBA image's alpha
     // channel is ignored; the decoder warned about an image it decoded. A stream says each
@@ -70,8 +75,10 @@ std::unique_ptr<frame_stream> open_stream(const std::string& source, const strea
 
 // Loads one image file as a W x H frame (checks: exists, decodes, 8-bit, colour, size).
 rgb_image load_frame_file(const std::string& path, const stream_options& opts);
-// Loads a ground-truth mask (8-bit single channel or colour; nonzero = navigable).
-mask_image load_truth_file(const std::string& path, int width, int height, bool resize);
+// Loads a ground-truth mask (8-bit single channel or colour; nonzero = navigable, or with
+// `invert` nonzero = obstacle).
+mask_image load_truth_file(const std::string& path, int width, int height, bool resize,
+                           bool invert = false);
 
 // Parses a ROI-validity file; errors name the file and line.
 std::vector<bool> read_roi_validity(const std::string& path);

@@ -109,8 +109,9 @@ void expect_error(const result& r, const std::vector<std::string>& needles) {
 const std::string& usage_text() {
     static const std::string text = R"(usage:
   lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
-                [--overlay] [--trace] [--truth DIR] [--roi-valid FILE] [--inject FAULT]...
-                [--config FILE] [--set KEY=VALUE]... [-j N] --out DIR
+                [--overlay] [--trace] [--truth DIR [--truth-name PATTERN] [--truth-invert]]
+                [--roi-valid FILE] [--inject FAULT]... [--config FILE] [--set KEY=VALUE]...
+                [-j N] --out DIR
   lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
@@ -128,10 +129,14 @@ the run hung.
 --variant all: golden runs in this process, each simulated variant in a process of its own,
 N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
 3 over 0); any variant's error fails the run, naming it, and leaves no output.
+PATTERN: [IMAGE=]MASK, a mask's name from its image's (without extensions), each side with
+one * for the part they share (img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a); a
+mask named like its image is taken too. --truth-invert: the masks mark obstacles.
 OLD, NEW: run directories (their summary.json) or summary.json files.
 Variants:
   v1: MicroBlaze PUs, AXI crossbar, CDMA and mailboxes; every stage in software
   v2: V1 plus FSL co-processors built from DSP48E1 slices (S1-S3, S5, S6, S9, S10)
+  v3: custom processing elements on BRAM ports (CPE1: S2-S8; CPE2, CPE3: S9, S10), PU0 with V2's RGBfil
 )";
     return text;
 }
@@ -300,6 +305,48 @@ TEST(Run, GroundTruthBesideInputIsScored) {
     ASSERT_EQ(records.size(), 2u);
     EXPECT_EQ(records[0]["source"], "0.png");
     EXPECT_TRUE(records[1]["quality"].contains("iou")) << records[1]["quality"];
+}
+
+TEST(Run, GroundTruthByNamePatternAndInverted) {
+    // The same ground truth twice: named like the images and marking navigable ground, and
+    // named mask_<image> marking obstacles (as the marsdata_rocks masks do). Both score alike.
+    temp_dir d;
+    write_frames(d / "data/input", 2);
+    fs::create_directories(d / "ground");
+    fs::create_directories(d / "obstacles");
+    for (const char* n : {"0", "1"}) {
+        cv::Mat t(480, 640, CV_8UC1, cv::Scalar(0));
+        t.rowRange(150, 480).setTo(255);
+        ASSERT_TRUE(cv::imwrite(d / ("ground/" + std::string(n) + ".png"), t));
+        ASSERT_TRUE(cv::imwrite(d / ("obstacles/mask_" + std::string(n) + ".png"), 255 - t));
+    }
+    const result a =
+        lnt_sim({"run", "--input", d / "data/input", "--truth", d / "ground", "--out", d / "a"});
+    ASSERT_EQ(a.code, 0) << describe(a);
+    const result b = lnt_sim({"run", "--input", d / "data/input", "--truth", d / "obstacles",
+                              "--truth-name", "mask_*", "--truth-invert", "--out", d / "b"});
+    ASSERT_EQ(b.code, 0) << describe(b);
+    const auto iou = [](const std::string& out) {
+        const auto at = out.find("IoU vs ground truth");
+        return at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at);
+    };
+    EXPECT_FALSE(iou(a.out).empty()) << a.out;
+    EXPECT_EQ(iou(a.out), iou(b.out));
+    // Without the pattern, the obstacle masks are not found: the error names what it looked for.
+    const result c =
+        lnt_sim({"run", "--input", d / "data/input", "--truth", d / "obstacles", "--out", d / "c"});
+    EXPECT_EQ(c.code, 1) << describe(c);
+    EXPECT_TRUE(mentions_all(c.err, {"obstacles", "no ground-truth mask named 0", "0.png"}))
+        << c.err;
+    EXPECT_FALSE(fs::exists(d / "c"));
+    // A pattern without {name}, and the options where there is no ground truth to read.
+    const result e = lnt_sim({"run", "--input", d / "data/input", "--truth", d / "obstacles",
+                              "--truth-name", "mask", "--out", d / "e"});
+    EXPECT_EQ(e.code, 1) << describe(e);
+    EXPECT_TRUE(mentions_all(e.err, {"--truth-name 'mask'", "one *"})) << e.err;
+    const result f = lnt_sim({"run", "--truth-invert", "--out", d / "f"});
+    EXPECT_EQ(f.code, 1) << describe(f);
+    EXPECT_TRUE(mentions_all(f.err, {"synthetic stream brings its own ground truth"})) << f.err;
 }
 
 TEST(Run, RealImagesWithResize) {
