@@ -97,6 +97,15 @@ roi_cpe::roi_cpe(const sc_core::sc_module_name& name, const config::scope& param
                                        "the LUT, lnt::serialize_lut's words, N slots");
     stats_ = std::make_unique<unit_bram>("stats", params.sub("stats"), stats_words * 4,
                                          "statistics: valid, mu', sigma'^2, mu, sigma^2");
+    const std::pair<unit_bram*, uint64_t> needs[] = {{keys_.get(), entries * 2},
+                                                     {counts_.get(), entries * 2},
+                                                     {lut_.get(), uint64_t(p.n) * slot_bytes},
+                                                     {stats_.get(), stats_words * 4}};
+    for (const auto& [mem, bytes] : needs)
+        if (mem->size() < bytes)
+            throw config::error(params.sub(mem->basename()).key("size_bytes") + " = " +
+                                std::to_string(mem->size()) + ": " + std::string(mem->name()) +
+                                " needs " + std::to_string(bytes) + " bytes");
     const std::string bram_latency = "estimate: the RAMB36 output register, as dual_port_bram "
                                      "port A";
     m_port_ = &add_port("m", m, 4, 1, "estimate: the RAMB36's 32-bit port; " + bram_latency);

@@ -300,7 +300,8 @@ constexpr uint64_t lat = 1, add_lat = 2, mul_lat = 3, rate = 2, div_cycles = 8, 
 // search unit is free; `groups` = found ? e / rate + 1 : ceil(depth / rate) reads, one a cycle,
 // decided `lat` after the last; a found count is read then and written `lat` later; a new key
 // and count are written at the decision.
-uint64_t s2_schedule(const roi_bytes& roi, int shift) {
+uint64_t s2_schedule(const roi_bytes& roi, int shift, uint64_t keys_a_cycle = rate,
+                     uint64_t lk = lat) {
     const uint64_t n = roi.size() / 3;
     std::vector<uint32_t> keys;
     uint64_t words_read = 0, word_ready = 0, request = 0, search_free = 0, end = 0;
@@ -319,10 +320,11 @@ uint64_t s2_schedule(const roi_bytes& roi, int shift) {
         const uint64_t depth = keys.size();
         const bool found = it != keys.end();
         const uint64_t e = uint64_t(it - keys.begin());
-        const uint64_t groups = found ? e / rate + 1 : (depth + rate - 1) / rate;
-        const uint64_t decided = groups ? s + groups - 1 + lat : s;
+        const uint64_t groups =
+            found ? e / keys_a_cycle + 1 : (depth + keys_a_cycle - 1) / keys_a_cycle;
+        const uint64_t decided = groups ? s + groups - 1 + lk : s;
         if (found) {
-            end = std::max(end, decided + lat + 1);
+            end = std::max(end, decided + lk + 1);
         } else {
             end = std::max(end, decided + 1);
             keys.push_back(key);
@@ -350,6 +352,28 @@ TEST(RoiCpeSchedule, MeanAndHistogram) {
             EXPECT_EQ(end - start, 2 * uint64_t(b.p.roi_pixels()) + 1);
         }
     }
+}
+
+// Other compare rates and histogram port latencies: the same schedule with their values.
+TEST(RoiCpeSchedule, HistogramRateAndLatency) {
+    std::mt19937 rng(10);
+    const roi_bytes roi = clustered_roi(small_roi(), rng, 4, 6.0);
+    uint64_t cycles[3] = {};
+    const char* rates[3] = {"1", "2", "4"};
+    for (int i = 0; i < 3; ++i) {
+        bench b(small_roi(), {{"v3.cpe1.hist.compare_rate", rates[i]},
+                              {"v3.cpe1.port.keys.width_bytes", "8"},
+                              {"v3.cpe1.port.keys.latency_cycles", "2"},
+                              {"v3.cpe1.port.counts.latency_cycles", "2"}});
+        b.m->poke(0, roi.data(), roi.size());
+        rgb3 mu;
+        uint32_t depth = 0;
+        uint64_t probes = 0;
+        cycles[i] = b.cpe->mean_and_histogram(0, mu, depth, probes);
+        EXPECT_EQ(cycles[i], s2_schedule(roi, b.p.shift, uint64_t(1) << i, 2)) << rates[i];
+    }
+    EXPECT_GT(cycles[0], cycles[1]);
+    EXPECT_GT(cycles[1], cycles[2]);
 }
 
 TEST(RoiCpeSchedule, VarianceAndCentroids) {
@@ -504,6 +528,7 @@ TEST(RoiCpeParameters, BadValuesNameTheKey) {
     lnt::lnt_params shallow = p;
     shallow.shift = 2;
     expect_error({}, shallow, "lnt.shift");
+    expect_error({{"v3.cpe1.lut.size_bytes", "100"}}, p, "v3.cpe1.lut.size_bytes");
     // A wider keys port allows 4 keys a cycle.
     bench b(p, {{"v3.cpe1.hist.compare_rate", "4"}, {"v3.cpe1.port.keys.width_bytes", "8"}});
     EXPECT_EQ(b.cpe->compare_rate(), 4u);
