@@ -417,11 +417,13 @@ uint64_t roi_cpe::covariance_sums(uint64_t start, const kmeans_result& km,
     return end;
 }
 
-i128 roi_cpe::wide_multiply(wide_level& lv, i128 a, unsigned a_limbs, i128 b, unsigned b_limbs) {
+i128 roi_cpe::wide_multiply(wide_level& lv, i128 a, unsigned a_limbs, i128 b, unsigned b_limbs,
+                            bool* fits) {
     const bool negative = (a < 0) != (b < 0);
     const u128 ua = a < 0 ? u128(0) - u128(a) : u128(a);
     const u128 ub = b < 0 ? u128(0) - u128(b) : u128(b);
-    u128 sum = 0;
+    // The adder tree's sum of the partials, 256 bits wide: low and high halves.
+    u128 lo = 0, hi = 0;
     for (unsigned i = 0; i < a_limbs; ++i)
         for (unsigned j = 0; j < b_limbs; ++j) {
             const unsigned sa = 24 * i, sb = 17 * j, at = sa + sb;
@@ -431,11 +433,20 @@ i128 roi_cpe::wide_multiply(wide_level& lv, i128 a, unsigned a_limbs, i128 b, un
             op.opmode = mult_first;
             op.alumode = dsp::alumode::add;
             uint64_t ready = 0;
-            const uint64_t pp = slice(wide_[lv.next++ % wide_.size()]).issue(op, lv.at, ready).p;
+            const u128 pp = slice(wide_[lv.next++ % wide_.size()]).issue(op, lv.at, ready).p;
             lv.ready = std::max(lv.ready, ready + 1); // the partials' adder tree
-            if (at < 128) sum += u128(pp) << at;
+            if (at >= 128) {
+                hi += pp << (at - 128);
+                continue;
+            }
+            const u128 low_part = pp << at;
+            if (at > 0) hi += pp >> (128 - at);
+            lo += low_part;
+            if (lo < low_part) ++hi;
         }
-    return i128(negative ? u128(0) - sum : sum);
+    constexpr u128 top = u128(1) << 127;
+    if (fits) *fits = hi == 0 && (negative ? lo <= top : lo < top);
+    return i128(negative ? u128(0) - lo : lo);
 }
 
 uint64_t roi_cpe::adjugate_and_determinant(uint64_t at, const sym3& m, sym3& adj, i128& det) {
@@ -495,10 +506,12 @@ bool roi_cpe::match_test(uint64_t at, const learned_model& l, const training_mod
     wide_level l4{l3.ready, l3.ready};
     const i128 q = md(l4, r0, d0) + md(l4, r1, d1) + md(l4, r2, d2);
     const i128 ww = wide_multiply(l4, l.w, 3, t.w, 4);
+    bool fits = false; // th * det in 127 bits (else the comparison holds when det > 0)
+    const i128 scaled = wide_multiply(l4, det, 6, p_.th_match, 4, &fits);
     wide_level l5{l4.ready, l4.ready};
     const i128 lhs = wide_multiply(l5, ww, 6, q, 8);
-    ready = l5.ready + 1; // the comparison against th * det (a constant factor, the fabric)
-    return le_scaled(lhs, p_.th_match, det);
+    ready = l5.ready + 1; // the comparator
+    return fits ? lhs <= scaled : det > 0;
 }
 
 uint64_t roi_cpe::update_lut(uint64_t start, const std::vector<training_model>& training,

@@ -81,7 +81,10 @@ class roi_cpe : public processing_element {
         uint64_t ready = 0;
         std::size_t next = 0;
     };
-    i128 wide_multiply(wide_level& lv, i128 a, unsigned a_limbs, i128 b, unsigned b_limbs);
+    // The product mod 2^128; `fits` (when given) says whether the exact product fits in
+    // a signed 128-bit value.
+    i128 wide_multiply(wide_level& lv, i128 a, unsigned a_limbs, i128 b, unsigned b_limbs,
+                       bool* fits = nullptr);
     // S7's datapath on one matrix: adjugate, then determinant; returns the cycle both are ready.
     uint64_t adjugate_and_determinant(uint64_t at, const sym3& m, sym3& adj, i128& det);
     // S8's match test (eq. 13) of learned `l` against `t` through the wide multiplier.

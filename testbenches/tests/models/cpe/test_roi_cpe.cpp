@@ -289,6 +289,26 @@ TEST(RoiCpe, FrameSequenceEvolvesTheLut) {
     EXPECT_GT(total.discards, 0);
 }
 
+// The match threshold at its extremes: th * det overflowing 127 bits (the test then holds for
+// det > 0, as lnt::le_scaled says) and th = 0.
+TEST(RoiCpe, MatchThresholdExtremes) {
+    for (const int64_t th : {int64_t(0), int64_t(1) << 40, INT64_MAX}) {
+        lnt::lnt_params p = small_roi();
+        p.th_match = th;
+        bench b(p);
+        std::mt19937 rng(12);
+        std::vector<learned_model> lut(std::size_t(p.n));
+        for (int frame = 0; frame < 4; ++frame) {
+            const roi_bytes roi = clustered_roi(p, rng, 3, 8.0);
+            const golden_frame g = golden(p, roi, lut);
+            const cpe_frame f = run(b, roi, b.cpe->last_end());
+            SCOPED_TRACE(frame);
+            expect_same(g, f, b);
+            lut = g.lut;
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Schedules (models/README.md "CPE1"), default parameters: ports 4 bytes wide with a 1-cycle
 // read latency, compare rate 2, slice latencies 2 without the multiplier (AREG/BREG or CREG +
@@ -434,7 +454,7 @@ TEST(RoiCpeSchedule, InvertAndFirstLutFrame) {
     // (a used word each), the priority encoder, then writes its 34 words.
     ASSERT_EQ(f.r.actions.additions, int(models));
     const uint64_t match = level(6 * 2 * 12) + level(12 * 12) + level(3 * 24 + 9 * 12) +
-                           level(3 * 12 + 12) + level(48) + 1;
+                           level(3 * 12 + 12 + 24) + level(48) + 1;
     uint64_t expected = 0;
     for (uint64_t i = 0; i < models; ++i)
         expected += i * (lat + 17 + match) + (uint64_t(b.p.n) - i) * lat + 1 + 34;
