@@ -369,8 +369,16 @@ TEST(RoiCpeSchedule, MeanAndHistogram) {
         const uint64_t end = b.cpe->mean_and_histogram(start, mu, depth, probes);
         EXPECT_EQ(end - start, s2_schedule(roi, b.p.shift)) << trial;
         if (trial == 0) { // uniform: a group and lat a pixel, the first fetch, the last write
-            EXPECT_EQ(end - start, 2 * uint64_t(b.p.roi_pixels()) + 1);
+            const uint64_t n = uint64_t(b.p.roi_pixels());
+            EXPECT_EQ(end - start, 2 * n + 1);
+            // Ports m, keys, counts: each M word once; a key read a pixel after the first and
+            // the first key's write; the first count's write, a read and a write a pixel after.
+            EXPECT_EQ(b.cpe->port(0).accesses(), 3 * n / 4);
+            EXPECT_EQ(b.cpe->port(1).accesses(), (n - 1) + 1);
+            EXPECT_EQ(b.cpe->port(2).accesses(), 1 + 2 * (n - 1));
         }
+        for (std::size_t i = 0; i < b.cpe->port_count(); ++i)
+            EXPECT_EQ(b.cpe->port(i).delayed_cycles(), 0u) << b.cpe->port(i).name();
     }
 }
 
@@ -404,6 +412,9 @@ TEST(RoiCpeSchedule, VarianceAndCentroids) {
     const uint64_t n = uint64_t(b.p.roi_pixels());
     // A pixel a cycle from lat, the subtract and a MACC, then the 13 statistics words.
     EXPECT_EQ(f.cycles[1], lat + (n - 1) + add_lat + mul_lat + roi_cpe::stats_words);
+    // S2 and S3 each read M's 3n/4 words once; S3 writes 13 statistics words, S4 reads 3.
+    EXPECT_EQ(b.cpe->port(0).accesses(), 2 * (3 * n / 4));
+    EXPECT_EQ(b.cpe->port(4).accesses(), roi_cpe::stats_words + 3);
     // mu' (3 words), the distance units, the comparator tree of K = 3 (2 levels).
     EXPECT_EQ(f.cycles[2], 3 - 1 + lat + 1 + 2);
 }
