@@ -8,7 +8,7 @@
 // Each method is one stage's job: called by the controller with the cycle the job starts, it
 // computes through the ports and slices and returns the cycle it ends (processing_element).
 // Results are bit-exact with the golden kernels (src/lnt/kernels.hpp) on every input the spec
-// allows.
+// allows. The datapaths, their schedules and parameters: models/README.md, "CPE1".
 #pragma once
 
 #include "lnt/kernels.hpp"
@@ -66,11 +66,6 @@ class roi_cpe : public processing_element {
     // Slices of the wide multiplier (S7, S8) and the cycles of one division (S5, S8).
     unsigned wide_slices() const { return unsigned(wide_.size()); }
     unsigned divide_cycles() const { return divide_cycles_; }
-    // Partial products (24 x 17 bits, one slice operation each) of one wide product whose
-    // operands have `a_limbs` 24-bit and `b_limbs` 17-bit limbs.
-    static constexpr unsigned partials(unsigned a_limbs, unsigned b_limbs) {
-        return a_limbs * b_limbs;
-    }
 
   private:
     // One level of the wide multiplier: products whose operands are ready at `at`, their
