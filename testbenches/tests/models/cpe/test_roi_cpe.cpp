@@ -472,6 +472,25 @@ TEST(RoiCpeSchedule, InvertAndFirstLutFrame) {
     EXPECT_EQ(f.cycles[6], expected);
 }
 
+// A uniform ROI twice: one model, added, then matched in slot 0 and updated (weight 2n, no
+// halving below w_cap): the used word, the fields, the match test, six 2 x 4-limb products,
+// three divisions, S7's two levels, the 33 words from mu on written back.
+TEST(RoiCpeSchedule, LutUpdate) {
+    bench b;
+    const roi_bytes roi(std::size_t(b.p.roi_pixels()) * 3, 120);
+    const cpe_frame first = run(b, roi);
+    ASSERT_EQ(first.r.training.size(), 1u);
+    ASSERT_EQ(first.r.actions.additions, 1);
+    EXPECT_EQ(first.cycles[6], uint64_t(b.p.n) * lat + 1 + 34);
+    const cpe_frame second = run(b, roi, b.cpe->last_end());
+    ASSERT_EQ(second.r.actions.updates, 1);
+    ASSERT_LE(2 * b.p.roi_pixels(), b.p.w_cap);
+    const uint64_t match = level(6 * 2 * 12) + level(12 * 12) + level(3 * 24 + 9 * 12) +
+                           level(3 * 12 + 12 + 24) + level(48) + 1;
+    EXPECT_EQ(second.cycles[6], lat + 17 + match + level(6 * 8) + 3 * div_cycles + level(12 * 12) +
+                                    level(3 * 12) + 33);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Faults between stages.
 TEST(RoiCpeFaults, HistogramCountChangesKmeans) {
