@@ -491,6 +491,39 @@ TEST(RoiCpeSchedule, LutUpdate) {
                                     level(3 * 12) + 33);
 }
 
+// A full LUT of tight black models that match nothing: the uniform ROI's model scans every
+// slot, is set aside, then replaces the lightest slot (weights 100) or is discarded (weights
+// above its own): after the scan and the encoder, the slots' weights (2 words each) into the
+// comparator, then a replacement's 34 words.
+TEST(RoiCpeSchedule, LutReplacementAndDiscard) {
+    for (const int64_t slot_w : {int64_t(100), int64_t(1) << 20}) {
+        bench b;
+        std::vector<learned_model> lut(std::size_t(b.p.n));
+        for (std::size_t s = 0; s < lut.size(); ++s) {
+            learned_model& l = lut[s];
+            l.used = true;
+            l.mu = {int32_t(s), 0, 0};
+            l.w = slot_w + int64_t(s);
+            l.cms.e = {l.w, 0, 0, l.w, 0, l.w};
+            l.acms = lnt::adjugate(l.cms);
+            l.dcms = lnt::determinant(l.cms, l.acms);
+        }
+        const std::vector<uint32_t> words = lnt::serialize_lut(lut);
+        b.cpe->lut().poke(0, words.data(), words.size() * 4);
+        const roi_bytes roi(std::size_t(b.p.roi_pixels()) * 3, 200);
+        const golden_frame g = golden(b.p, roi, lut);
+        const cpe_frame f = run(b, roi);
+        expect_same(g, f, b);
+        const bool replaced = slot_w < b.p.roi_pixels();
+        EXPECT_EQ(f.r.actions.replacements, replaced ? 1 : 0);
+        EXPECT_EQ(f.r.actions.discards, replaced ? 0 : 1);
+        const uint64_t match = level(6 * 2 * 12) + level(12 * 12) + level(3 * 24 + 9 * 12) +
+                               level(3 * 12 + 12 + 24) + level(48) + 1;
+        const auto n = uint64_t(b.p.n);
+        EXPECT_EQ(f.cycles[6], n * (lat + 17 + match) + 1 + 2 * n + lat + (replaced ? 34 : 0));
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Faults between stages.
 TEST(RoiCpeFaults, HistogramCountChangesKmeans) {
