@@ -9,20 +9,16 @@ namespace lnt::models::cpe {
 
 processing_element::processing_element(const sc_core::sc_module_name& name,
                                        const config::scope& params)
-    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")), jobs_(&counter("jobs")) {
-    sc_core::sc_spawn_options opts;
-    sc_core::sc_spawn([this] { thread(); }, "control", &opts);
-}
+    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")), jobs_(&counter("jobs")) {}
 
 void processing_element::run(std::function<void()> fsm) {
     if (fsm_) throw std::logic_error(std::string(name()) + ": control FSM already given");
     fsm_ = std::move(fsm);
-    start_.notify(sc_core::SC_ZERO_TIME);
-}
-
-void processing_element::thread() {
-    if (!fsm_) sc_core::wait(start_);
-    fsm_();
+    // Spawned here, not in the constructor: an element without a control FSM (a unit test's)
+    // leaves no process behind. Called during elaboration, the process is a child of the
+    // module being built, hence the element's name in its own.
+    sc_core::sc_spawn_options opts;
+    sc_core::sc_spawn([this] { fsm_(); }, (std::string(basename()) + "_control").c_str(), &opts);
 }
 
 mailbox_link& processing_element::add_mailbox(const std::string& name, mailbox& box,

@@ -48,7 +48,8 @@ class processing_element : public component {
     uint64_t last_end() const { return last_end_; }
 
     // The control FSM: `fsm` runs as this element's thread from the start of the simulation
-    // (the variant's protocol: it talks through mailbox links and calls the jobs).
+    // (the variant's protocol: it talks through mailbox links and calls the jobs). Call during
+    // elaboration.
     void run(std::function<void()> fsm);
     // A control link to side `side` of `box`. Call during elaboration, inside a module's
     // constructor: the link's socket `name` is that module's child.
@@ -83,11 +84,8 @@ class processing_element : public component {
                      uint64_t end) const;
 
   private:
-    void thread();
-
     dsp48e1::pipeline_registers regs_;
     std::function<void()> fsm_;
-    sc_core::sc_event start_;
     std::deque<mailbox_link> links_;
     const std::string* waiting_ = nullptr;
     int frame_ = -1;
