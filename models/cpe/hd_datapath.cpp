@@ -26,8 +26,8 @@ dsp48e1::attributes hd_slices::q_attributes() {
 
 hd_registers hd_registers::load(const rgb3& mu_s, const rgb3& var_s) {
     hd_registers r;
-    r.mu_lanes = uint32_t(lanes(uint32_t(mu_s[0]) & 0xff, uint32_t(mu_s[1]) & 0xff,
-                                uint32_t(mu_s[2]) & 0xff));
+    r.mu_lanes = uint32_t(
+        lanes(uint32_t(mu_s[0]) & 0xff, uint32_t(mu_s[1]) & 0xff, uint32_t(mu_s[2]) & 0xff));
     for (std::size_t k = 0; k < 3; ++k) r.var[k] = var_s[k];
     return r;
 }

@@ -46,8 +46,8 @@ i128 score_registers::bound(int64_t th, i128 dcms, int64_t w) {
 
 score_registers score_registers::load(const score_model& m, int64_t th) {
     score_registers r;
-    r.mu_lanes = uint32_t(pixel_lanes(uint32_t(m.mu[0]) & 0xff, uint32_t(m.mu[1]) & 0xff,
-                                      uint32_t(m.mu[2]) & 0xff));
+    r.mu_lanes = uint32_t(
+        pixel_lanes(uint32_t(m.mu[0]) & 0xff, uint32_t(m.mu[1]) & 0xff, uint32_t(m.mu[2]) & 0xff));
     for (std::size_t i = 0; i < 6; ++i) {
         const int64_t a = m.acms.e[i];
         r.lo[i] = uint32_t(a) & 0xffffff;
