@@ -360,14 +360,15 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
     // edge its current pixel's last slot starts; the word register frees when its last pixel
     // is taken, and the next word is asked for so that it arrives then.
     struct module_state {
-        uint64_t last_start = 0, next_slot = 0;
+        uint64_t last_start = 0, next_slot = 0, first = 0, last_final = 0;
         bool busy = false;
     };
     std::vector<module_state> st(static_cast<std::size_t>(score_modules_));
     for (auto& s : st) s.next_slot = start;
-    std::vector<uint64_t> final_at(pixels);
+    final_at_.resize(std::max<std::size_t>(final_at_.size(), pixels));
     unsigned char* mask = kp.bytes(uint64_t(y0) * strip_cols, pixels);
     uint64_t pos = 0, ask = start, pixel = 0;
+    std::size_t col = 0, module = 0; // of the next pixel
     uint32_t carry = 0;
     unsigned carried = 0;
     while (pos < pixels * 3) {
@@ -379,10 +380,15 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
         for (uint64_t k = 0; k < word_end - pos; ++k) {
             carry |= uint32_t(bytes[k]) << (8 * carried);
             if (++carried < 3) continue;
-            const std::size_t j = std::size_t((pixel % strip_cols) % uint64_t(score_modules_));
+            const std::size_t j = module;
+            if (++col == strip_cols)
+                col = module = 0;
+            else if (++module == std::size_t(score_modules_))
+                module = 0;
             module_state& s = st[j];
             const uint64_t take = s.busy ? std::max(ready, s.last_start) : ready;
             const uint64_t first = std::max(take, s.next_slot);
+            if (!s.busy) s.first = first;
             s.last_start = first + (slots - 1) * slot;
             s.next_slot = s.last_start + slot;
             s.busy = true;
@@ -390,7 +396,7 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
             const bool navigable =
                 models && verdict_cached(j, carry & 0xff, (carry >> 8) & 0xff, carry >> 16, first);
             mask[pixel] = navigable ? 255 : 0;
-            final_at[pixel] = models ? s.last_start + verdict : first;
+            final_at_[pixel] = s.last_final = models ? s.last_start + verdict : first;
             ++pixel;
             carry = 0;
             carried = 0;
@@ -398,16 +404,21 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
         pos = word_end;
         ask = std::max(issue + 1, last_take >= latency ? last_take - latency : 0);
     }
+    if (trace::enabled())
+        for (std::size_t j = 0; j < st.size(); ++j)
+            if (st[j].busy)
+                module_span("score" + std::to_string(j), "strip from row " + std::to_string(y0),
+                            st[j].first, st[j].last_final + 1);
     slots_ += pixels * models;
     model_tests_ += pixels * models;
     scored_pixels_ += pixels;
 
     // K: each port word of a scored row is written the cycle after its pixels' flags are
     // final; the rows above y0 are cleared in the cycles the port has no such write.
-    struct k_write {
-        uint64_t at;
-    };
-    std::vector<k_write> writes;
+    // Writes in the order their words are final (nearly the order they are made: sorted
+    // only when not).
+    std::vector<uint64_t>& writes = k_writes_;
+    writes.clear();
     const uint64_t kwidth = kp.width_bytes();
     for (uint64_t y = 0; y < rows; ++y) {
         const uint64_t row = (uint64_t(y0) + y) * strip_cols;
@@ -415,12 +426,11 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
             const uint64_t e = std::min(row + strip_cols, (b / kwidth + 1) * kwidth);
             uint64_t at = 0;
             for (uint64_t x = b; x < e; ++x)
-                at = std::max(at, final_at[x - uint64_t(y0) * strip_cols]);
-            writes.push_back({at + 1});
+                at = std::max(at, final_at_[x - uint64_t(y0) * strip_cols]);
+            writes.push_back(at + 1);
         }
     }
-    std::stable_sort(writes.begin(), writes.end(),
-                     [](const k_write& a, const k_write& b) { return a.at < b.at; });
+    if (!std::is_sorted(writes.begin(), writes.end())) std::sort(writes.begin(), writes.end());
     const uint64_t clear_bytes = uint64_t(y0) * strip_cols;
     std::memset(kp.bytes(0, clear_bytes), 0, clear_bytes);
     uint64_t clears = kp.words(0, clear_bytes), end = start;
@@ -430,9 +440,9 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
             --clears;
         }
     };
-    for (const k_write& w : writes) {
-        clear_before(w.at);
-        end = std::max(end, kp.access(w.at) + 1);
+    for (const uint64_t at : writes) {
+        clear_before(at);
+        end = std::max(end, kp.access(at) + 1);
     }
     clear_before(UINT64_MAX);
     note_stall(delays.waited());

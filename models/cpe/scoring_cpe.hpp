@@ -98,6 +98,8 @@ class scoring_cpe : public processing_element {
     // The simulator's caches, per shifted colour: generation << 1 | result.
     std::vector<uint32_t> ground_cache_, verdict_cache_;
     uint32_t ground_generation_ = 0, verdict_generation_ = 0;
+    // score_strip's scratch: each pixel's final cycle, the K writes' cycles.
+    std::vector<uint64_t> final_at_, k_writes_;
 
     uint64_t &hd_pixels_, &scored_pixels_, &model_tests_, &slots_, &invalid_models_;
 };

@@ -514,23 +514,29 @@ TEST(scoring_cpe, default_frame_per_element) {
     const int h = 100, y0 = 2 * h;
     for (int i = 0; i < 16; ++i) strips.push_back(strip_near(lut, b.p.height - y0, rng));
     uint64_t hd = 0, load = 0, score = 0, frames = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    // The element's calls only (not the test's pokes standing in for the CDMA).
+    std::chrono::steady_clock::duration spent{};
+    const auto timed = [&](auto&& call) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const uint64_t s = b.cpe->last_end();
+        const uint64_t e = call(s);
+        spent += std::chrono::steady_clock::now() - t0;
+        return e - s;
+    };
     for (int f = 0; f < 20; ++f, ++frames) {
         for (int i = 0; i < 4; ++i) {
             b.buffer(i % 2).poke(0, subs[std::size_t(i)].data(), sub_bytes);
-            const uint64_t s = b.cpe->last_end();
-            hd += b.cpe->row_sums(s, i % 2, 2 * i, {16, 15, 17}, {60, 40, 80}) - s;
+            hd += timed([&](uint64_t s) {
+                return b.cpe->row_sums(s, i % 2, 2 * i, {16, 15, 17}, {60, 40, 80});
+            });
         }
-        uint64_t s = b.cpe->last_end();
-        load += b.cpe->load_models(s) - s;
+        load += timed([&](uint64_t s) { return b.cpe->load_models(s); });
         for (int i = 0; i < 16; ++i) {
             b.buffer(i % 2).poke(0, strips[std::size_t(i)].data(), strips[std::size_t(i)].size());
-            s = b.cpe->last_end();
-            score += b.cpe->score_strip(s, i % 2, y0) - s;
+            score += timed([&](uint64_t s) { return b.cpe->score_strip(s, i % 2, y0); });
         }
     }
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms = std::chrono::duration<double, std::milli>(spent).count();
     EXPECT_EQ(k_contents(b), golden_mask(strips[15], y0, b.p.height, lut, b.p));
     EXPECT_EQ(
         stored_sums(*b.cpe, 6 * sub_rows, sub_rows),
