@@ -41,7 +41,7 @@ scoring_cpe::scoring_cpe(const sc_core::sc_module_name& name, const config::scop
                          const lnt_params& p, memory& ma, memory& mb, memory& k)
     : processing_element(name, params), p_(p), hd_pixels_(counter("hd_pixels")),
       scored_pixels_(counter("scored_pixels")), model_tests_(counter("model_tests")),
-      slots_(counter("slots")), invalid_models_(counter("invalid_models")) {
+      invalid_models_(counter("invalid_models")) {
     hd_modules_ = int(params.get_int(
         "hd_modules", 5, 1, sub_rows,
         "HD row modules, each on a row of the sub-image at once (paper 5.3, Fig. 20(b): five)"));
@@ -409,7 +409,6 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
             if (st[j].busy)
                 module_span("score" + std::to_string(j), "strip from row " + std::to_string(y0),
                             st[j].first, st[j].last_final + 1);
-    slots_ += pixels * models;
     model_tests_ += pixels * models;
     scored_pixels_ += pixels;
 

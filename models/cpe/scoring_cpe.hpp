@@ -101,7 +101,7 @@ class scoring_cpe : public processing_element {
     // score_strip's scratch: each pixel's final cycle, the K writes' cycles.
     std::vector<uint64_t> final_at_, k_writes_;
 
-    uint64_t &hd_pixels_, &scored_pixels_, &model_tests_, &slots_, &invalid_models_;
+    uint64_t &hd_pixels_, &scored_pixels_, &model_tests_, &invalid_models_;
 };
 
 } // namespace lnt::models::cpe

@@ -98,7 +98,7 @@ TEST_P(hd_modules, row_sums_equal_golden_on_random_uniform_and_extreme_sub_image
 // 320-pixel row 240 words, D's latency lD, the squares' lQ:
 //  - one module: it asks a word so that it arrives as its last pixel issues, so its D issues
 //    a pixel a cycle from s + L: pixel i at s + L + i, the last at s + L + 30 * 320 - 1;
-//  - several modules (5, 7): the port is the limit, busy every cycle from s: the last of the
+//  - two or more modules: the port is the limit, busy every cycle from s: the last of the
 //    7200 words issues at s + 7199; it completes the row's last two pixels (bytes 956..959),
 //    whose D issue at s + 7199 + L and one later.
 // Either way the row's sum is written at last D + lD + lQ + 1 and the job ends the cycle after.
@@ -121,7 +121,7 @@ TEST_P(hd_modules, cycles_follow_the_schedule) {
         EXPECT_GT(b.cpe->port(0).delayed_cycles(), 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(counts, hd_modules, ::testing::Values("1", "5", "7"));
+INSTANTIATE_TEST_SUITE_P(counts, hd_modules, ::testing::Values("1", "2", "5", "7", "30"));
 
 TEST(scoring_cpe, hd_on_a_wider_port_halves_the_reads) {
     bench b({{"cpe.port.ma.width_bytes", "8"}});
@@ -374,10 +374,12 @@ TEST_P(score_modules, cycles_follow_the_schedule) {
                 const uint64_t count = (20 - j + m - 1) / m * R;
                 last_final = std::max(last_final, s + first_arrival(j) + (count * c - 1) * 7 + V);
             }
-            uint64_t end = last_final + 2;
-            // Clearing y0 rows (5 words each) in the K port's free cycles from s ends by then
-            // whenever 5 y0 is below the gap it has: true for these cases, as the model's
-            // K-port count confirms below.
+            // Unless the modules need a row in fewer cycles than the port's 15 words: then
+            // the port is the limit and the last pixel starts as its word arrives.
+            const bool port_bound = (20 + m - 1) / m * c * 7 < 15;
+            const uint64_t end = port_bound ? s + 15 * R - 1 + L + V + 2 : last_final + 2;
+            // Clearing y0 = 300 rows (1500 words) in the K port's free cycles ends before the
+            // last mask write: the job is at least 15 R = 2700 cycles with 5 R = 900 writes.
             EXPECT_EQ(b.cpe->score_strip(s, 0, y0), end) << "models " << used << " y0 " << y0;
         }
     }
@@ -395,7 +397,7 @@ TEST_P(score_modules, cycles_follow_the_schedule) {
     EXPECT_EQ(b.cpe->score_strip(s, 0, 400), s + 5 * 400 + 5 * 80);
 }
 
-INSTANTIATE_TEST_SUITE_P(counts, score_modules, ::testing::Values("1", "5", "7"));
+INSTANTIATE_TEST_SUITE_P(counts, score_modules, ::testing::Values("1", "2", "5", "7", "20"));
 
 // load_models: a slot's `used` word, and when it is set the 21 words after it (mu, W, ACMS,
 // DCMS) in a burst; the next slot's `used` word is read when the previous burst is done, or
