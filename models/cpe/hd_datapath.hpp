@@ -18,7 +18,6 @@ namespace lnt::models::cpe {
 struct hd_slices {
     dsp48e1::timed_slice* d;
     std::array<dsp48e1::timed_slice*, 3> q;
-    static constexpr unsigned count = 4;
     // D's attributes, then Q's (all three alike).
     static dsp48e1::attributes d_attributes();
     static dsp48e1::attributes q_attributes();

@@ -23,7 +23,6 @@ namespace lnt::models::cpe {
 
 struct score_slices {
     dsp48e1::timed_slice *d, *e, *l, *h;
-    static constexpr unsigned count = 4;
     static constexpr unsigned ii = 7; // cycles a model's slot
     // Operations a model's slot issues on D, E, L and H.
     static constexpr std::array<unsigned, 4> ops{1, 6, 6, 7};

@@ -70,6 +70,18 @@ scoring_cpe::scoring_cpe(const sc_core::sc_module_name& name, const config::scop
                             std::to_string(lut_->size()) + ": the LUT needs " +
                             std::to_string(lut_bytes) + " bytes");
 
+    // The buffers hold a sub-image or a strip, K a mask strip (checked here, not mid-job).
+    const uint64_t sub_bytes = uint64_t(sub_rows) * uint64_t(p.dec_width()) * 3;
+    const uint64_t strip_bytes = uint64_t(p.height) * strip_cols * 3;
+    const auto check_size = [&](const memory& mem, uint64_t need, const char* what) {
+        if (mem.size() < need)
+            throw config::error(mem.params().key("size_bytes") + " = " +
+                                std::to_string(mem.size()) + ": " + std::string(this->name()) +
+                                " needs " + std::to_string(need) + " bytes for " + what);
+    };
+    check_size(ma, std::max(sub_bytes, strip_bytes), "a sub-image or a strip");
+    check_size(mb, std::max(sub_bytes, strip_bytes), "a sub-image or a strip");
+    check_size(k, uint64_t(p.height) * strip_cols, "a mask strip");
     buffer_ports_[0] = &add_port("ma", ma, 4, 1, port_why);
     buffer_ports_[1] = &add_port("mb", mb, 4, 1, port_why);
     k_port_ = &add_port("k", k, 4, 1, port_why);

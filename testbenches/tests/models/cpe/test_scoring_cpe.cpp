@@ -501,6 +501,8 @@ TEST(scoring_cpe, bad_parameters_are_errors_naming_the_key) {
     expect_config_error({{"cpe.lut.size_bytes", "64"}}, "cpe.lut.size_bytes");
     expect_config_error({{"cpe.row_sums.size_bytes", "100"}}, "cpe.row_sums.size_bytes");
     expect_config_error({{"cpe.dsp.preg", "0"}}, "cpe.dsp.preg");
+    expect_config_error({{"k.size_bytes", "4096"}}, "k.size_bytes");
+    expect_config_error({{"mb.size_bytes", "16384"}}, "mb.size_bytes");
 }
 
 // The default configuration (640 x 480, two elements): each element's frame is 4 sub-images
