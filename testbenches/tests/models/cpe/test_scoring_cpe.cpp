@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cstring>
+#include <ctime>
 #include <random>
 #include <utility>
 
@@ -518,13 +518,14 @@ TEST(scoring_cpe, default_frame_per_element) {
     const int h = 100, y0 = 2 * h;
     for (int i = 0; i < 16; ++i) strips.push_back(strip_near(lut, b.p.height - y0, rng));
     uint64_t hd = 0, load = 0, score = 0, frames = 0;
-    // The element's calls only (not the test's pokes standing in for the CDMA).
-    std::chrono::steady_clock::duration spent{};
+    // The element's calls only (not the test's pokes standing in for the CDMA), in CPU time
+    // (the machine is shared).
+    std::clock_t spent = 0;
     const auto timed = [&](auto&& call) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t t0 = std::clock();
         const uint64_t s = b.cpe->last_end();
         const uint64_t e = call(s);
-        spent += std::chrono::steady_clock::now() - t0;
+        spent += std::clock() - t0;
         return e - s;
     };
     for (int f = 0; f < 20; ++f, ++frames) {
@@ -540,7 +541,7 @@ TEST(scoring_cpe, default_frame_per_element) {
             score += timed([&](uint64_t s) { return b.cpe->score_strip(s, i % 2, y0); });
         }
     }
-    const double ms = std::chrono::duration<double, std::milli>(spent).count();
+    const double ms = 1000.0 * double(spent) / CLOCKS_PER_SEC;
     EXPECT_EQ(k_contents(b), golden_mask(strips[15], y0, b.p.height, lut, b.p));
     EXPECT_EQ(
         stored_sums(*b.cpe, 6 * sub_rows, sub_rows),
