@@ -38,6 +38,8 @@ class scoring_cpe : public processing_element {
     // (p.height rows of 20 bytes). Parameters under `params` (e.g. `v3.cpe2.*`): hd_modules,
     // score_modules and the datapaths' own. Own memories `<name>.row_sums` (p.dec_height()
     // words: this element's rows, and on the consolidating element every row) and `<name>.lut`.
+    // Ports (`port.<name>.*`): ma, mb, k, and row_sums, lut (the datapath's) and row_sums_io,
+    // lut_io (the controller's). Too small a memory is a config::error naming its size key.
     scoring_cpe(const sc_core::sc_module_name& name, const config::scope& params,
                 const lnt_params& p, memory& ma, memory& mb, memory& k);
 
