@@ -112,13 +112,21 @@ TEST_P(hd_modules, cycles_follow_the_schedule) {
     EXPECT_EQ(b.cpe->row_sums(s, 0, 0, {16, 16, 16}, {9, 9, 9}), last_d + lD + lQ + 2);
     EXPECT_EQ(b.cpe->port(0).accesses(), words);
     EXPECT_EQ(b.cpe->port(3).accesses(), uint64_t(sub_rows)); // one row-sum write a row
-    // Round robin: each word of a module waits while the others take theirs (m - 1 cycles
-    // after its first row's first word, less what the module's own pace absorbs); one
-    // module never waits.
-    if (m == 1)
-        EXPECT_EQ(b.cpe->port(0).delayed_cycles(), 0u);
-    else
-        EXPECT_GT(b.cpe->port(0).delayed_cycles(), 0u);
+    // Round robin: a module's word waits while the others take theirs; one module never
+    // waits.
+    if (m == 1) EXPECT_EQ(b.cpe->port(0).delayed_cycles(), 0u);
+    if (m == 5) {
+        // Exactly, for five: word w of a module issues at t = G + 5 w + j in its group and
+        // arrives at t + 1, where its pixels' D issue (t + 1, and t + 2 for a two-pixel word);
+        // the module wants its next word at the later of t + 1 (its previous access) and its
+        // last D - L = t + 1 at most: t + 1, four cycles before its turn. So every word but a
+        // job's first waits 4 (also across row groups: the next group's turn comes 5 after);
+        // the first group's first words wait j cycles (all ask at s).
+        const uint64_t words_per_module = uint64_t(sub_rows) * 240 / 5;
+        EXPECT_EQ(b.cpe->port(0).delayed_cycles(),
+                  5 * (words_per_module - 1) * 4 + (0 + 1 + 2 + 3 + 4));
+        EXPECT_EQ(b.cpe->port(3).delayed_cycles(), 0u); // the row-sum writes never collide
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(counts, hd_modules, ::testing::Values("1", "2", "5", "7", "30"));
