@@ -114,7 +114,9 @@ TEST_P(hd_modules, cycles_follow_the_schedule) {
     EXPECT_EQ(b.cpe->port(3).accesses(), uint64_t(sub_rows)); // one row-sum write a row
     // Round robin: a module's word waits while the others take theirs; one module never
     // waits.
-    if (m == 1) EXPECT_EQ(b.cpe->port(0).delayed_cycles(), 0u);
+    if (m == 1) {
+        EXPECT_EQ(b.cpe->port(0).delayed_cycles(), 0u);
+    }
     if (m == 5) {
         // Exactly, for five: word w of a module issues at t = G + 5 w + j in its group and
         // arrives at t + 1, where its pixels' D issue (t + 1, and t + 2 for a two-pixel word);
