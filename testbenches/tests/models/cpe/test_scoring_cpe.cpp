@@ -409,6 +409,34 @@ TEST_P(score_modules, cycles_follow_the_schedule) {
 
 INSTANTIATE_TEST_SUITE_P(counts, score_modules, ::testing::Values("1", "2", "5", "7", "20"));
 
+// Fewer pipeline registers shorten the slices' latencies (lD, lE, lL, lH, lQ) and so V and the
+// HD drain; the schedules above hold with them, and the results stay exact.
+TEST(scoring_cpe, fewer_pipeline_registers_keep_results_and_schedules) {
+    bench b({{"cpe.dsp.areg", "0"}, {"cpe.dsp.creg", "0"}, {"cpe.dsp.mreg", "0"}});
+    std::mt19937 rng(12);
+    const uint64_t L = 1, lD = b.lat(0), lQ = b.lat(1);
+    EXPECT_LT(lD + lQ, 5u); // shorter than the defaults' 2 + 3
+    const auto px = random_bytes(std::size_t(sub_rows) * b.p.dec_width() * 3, rng);
+    b.ma->poke(0, px.data(), px.size());
+    const uint64_t s = 10;
+    EXPECT_EQ(b.cpe->row_sums(s, 0, 0, {16, 15, 17}, {60, 40, 80}),
+              s + 7200 - 1 + L + 1 + lD + lQ + 2);
+    EXPECT_EQ(stored_sums(*b.cpe, 0, sub_rows),
+              golden_sums(px, sub_rows, b.p.dec_width(), b.p.shift, {16, 15, 17}, {60, 40, 80}));
+    const auto lut = lut_with(3, b.p, rng);
+    write_lut(b, lut);
+    b.cpe->load_models(b.cpe->last_end());
+    const std::size_t s0 = std::size_t(4 * b.cpe->hd_modules());
+    const uint64_t V = b.lat(s0) + b.lat(s0 + 1) + b.lat(s0 + 2) + b.lat(s0 + 3) + 5;
+    const auto strip = strip_near(lut, b.p.height, rng);
+    b.ma->poke(0, strip.data(), strip.size());
+    const uint64_t t = b.cpe->last_end();
+    // Five modules, three models: module 4's first pixel arrives at t + 3 + L, its 4 * 480
+    // pixels take 3 slots each.
+    EXPECT_EQ(b.cpe->score_strip(t, 0, 0), t + 3 + L + (4 * 480 * 3 - 1) * 7 + V + 2);
+    EXPECT_EQ(k_contents(b), golden_mask(strip, 0, b.p.height, lut, b.p));
+}
+
 // load_models: a slot's `used` word, and when it is set the 21 words after it (mu, W, ACMS,
 // DCMS) in a burst; the next slot's `used` word is read when the previous burst is done, or
 // L cycles after an unused `used` word (the FSM waits for its data). The divider (D cycles a
