@@ -48,6 +48,9 @@ bram_port& processing_element::add_port(const std::string& name, memory& mem, un
     const auto l = unsigned(s.get_int("latency_cycles", latency, 1, 4,
                                       "cycles from an access on " + std::string(mem.basename()) +
                                           " to its data (" + why + ")"));
+    if (w != 1 && w != 2 && w != 4 && w != 8)
+        throw config::error(s.key("width_bytes") + " = " + std::to_string(w) +
+                            ": a BRAM port is 1, 2, 4 or 8 bytes wide");
     ports_.emplace_back(mem, name, w, l);
     const std::string n = "port." + name;
     port_accesses_.push_back(&counter(n + ".accesses"));

@@ -171,7 +171,7 @@ TEST(processing_element, a_bad_port_width_names_its_key) {
         test_element e("e", config::scope(b.reg, "e"), b.mem);
         FAIL() << "a 3-byte port was accepted";
     } catch (const config::error& e) {
-        EXPECT_TRUE(contains(e.what(), "mem")) << e.what();
+        EXPECT_TRUE(contains(e.what(), "e.port.m.width_bytes = 3")) << e.what();
     }
 }
 

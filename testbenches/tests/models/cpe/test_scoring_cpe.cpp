@@ -534,7 +534,7 @@ TEST(scoring_cpe, bad_parameters_are_errors_naming_the_key) {
     expect_config_error({{"cpe.hd_modules", "31"}}, "cpe.hd_modules");
     expect_config_error({{"cpe.score_modules", "21"}}, "cpe.score_modules");
     expect_config_error({{"cpe.divider_cycles", "0"}}, "cpe.divider_cycles");
-    expect_config_error({{"cpe.port.ma.width_bytes", "3"}}, "port ma");
+    expect_config_error({{"cpe.port.ma.width_bytes", "3"}}, "cpe.port.ma.width_bytes = 3");
     expect_config_error({{"cpe.port.k.latency_cycles", "9"}}, "cpe.port.k.latency_cycles");
     expect_config_error({{"cpe.lut.size_bytes", "64"}}, "cpe.lut.size_bytes");
     expect_config_error({{"cpe.row_sums.size_bytes", "100"}}, "cpe.row_sums.size_bytes");
