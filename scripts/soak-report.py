@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""Judges and plots the runs scripts/soak.sh left in DIR (one folder a run: rss.csv,
+frames.jsonl and, for a simulated variant, frames.csv) and writes DIR/soak.md, DIR/soak-rss.png,
+DIR/soak-cycles.png and DIR/soak-weights.png.
+
+Checks, per run:
+  rss      resident memory at the end is at most 10 % above what it was once 500 frames were
+           written (the start of the steady state; a fifth of the frames for shorter runs);
+  counters every frame's cycle counts are positive and below 2^63, frames are written in order
+           (the camera's frame-ready cycles increase), each mask after its frame;
+  weights  every used LUT model's weight is in 1..w_cap (lnt.w_cap, 32768 by default);
+  drift    processing cycles a frame, fitted on what the data say drives them (histogram depth,
+           K-means iterations, horizon, LUT actions, models in the LUT and those times the rows
+           below the horizon) plus the frame number: the frame number's
+           share over the whole run is under 1 % of the mean (no drift the data do not explain).
+
+    scripts/soak-report.py DIR [--w-cap N]
+"""
+import argparse
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_run(path):
+    run = {"name": os.path.basename(path)}
+    with open(os.path.join(path, "rss.csv")) as f:
+        run["rss"] = [(int(r["frames_written"]), int(r["rss_kb"])) for r in csv.DictReader(f)]
+    with open(os.path.join(path, "frames.jsonl")) as f:
+        run["frames"] = [json.loads(line) for line in f if line.strip()]
+    cycles = os.path.join(path, "frames.csv")
+    run["csv"] = list(csv.DictReader(open(cycles))) if os.path.exists(cycles) else None
+    return run
+
+
+def check_rss(run):
+    samples = [s for s in run["rss"] if s[1] > 0]
+    if not samples:
+        return False, "no RSS sample"
+    # The steady state: once 500 frames (or a fifth of a shorter run's) are written.
+    mark = max(1, min(500, samples[-1][0] // 5))
+    steady = [s for s in samples if s[0] >= mark]
+    if len(steady) < 2:
+        return True, f"not judged: no samples past frame {mark}"
+    start, end = steady[0][1], samples[-1][1]
+    ok = end <= start * 1.10
+    return ok, f"{start / 1024:.0f} MB at frame {steady[0][0]} -> {end / 1024:.0f} MB at the end"
+
+
+def check_counters(run):
+    if run["csv"] is None:
+        return True, "golden: no cycles"
+    rows = [r for r in run["csv"] if r["status"] == "processed"]
+    bad, last_written = [], -1
+    for r in rows:
+        written, mask = int(r["written_cycle"]), int(r["mask_cycle"])
+        lat, proc = int(r["latency_cycles"]), int(r["processing_cycles"])
+        if not (0 < lat < 2**63 and 0 < proc < 2**63) or mask < written or written <= last_written:
+            bad.append(r["frame"])
+        last_written = written
+    last = int(rows[-1]["mask_cycle"]) if rows else 0
+    return not bad, (f"{len(rows)} processed frames, last mask at cycle {last:,} "
+                     f"({last / 1e8:.0f} s at 100 MHz)" + (f"; bad: {bad[:5]}" if bad else ""))
+
+
+def check_weights(run, w_cap):
+    bad = 0
+    for f in run["frames"]:
+        for m in f.get("lut") or []:
+            if m is not None and not (1 <= int(m["w"]) <= w_cap):
+                bad += 1
+    return bad == 0, f"{bad} weights outside 1..{w_cap}"
+
+
+def drift(run):
+    if run["csv"] is None:
+        return True, "golden: no cycles", None
+    rows = [r for r in run["csv"] if r["status"] == "processed" and r["roi_valid"] == "true"]
+    # Past the LUT's warm-up (its first 5 %), and only where there are frames enough for the fit
+    # to mean something.
+    rows = rows[len(rows) // 20:]
+    if len(rows) < 500:
+        return True, f"not judged: {len(rows)} frames (500 needed for the fit)", None
+    y = np.array([float(r["processing_cycles"]) for r in rows])
+    n = np.array([float(r["frame"]) for r in rows])
+    # Models in the LUT the frame scored with, by frame: S10's work is that times the rows below
+    # the horizon.
+    models = {f["frame"]: sum(1 for m in (f.get("lut") or []) if m) for f in run["frames"]}
+    cols = [np.ones_like(y)]
+    for key in ("hist_depth", "kmeans_iters", "horizon", "lut_update", "lut_addition",
+                "lut_replacement", "lut_discard"):
+        cols.append(np.array([float(r[key]) for r in rows]))
+    below = np.array([480.0 - 2 * float(r["horizon"]) for r in rows])
+    used = np.array([float(models.get(int(r["frame"]), 0)) for r in rows])
+    cols += [used, used * below]
+    cols.append(n)
+    x = np.stack(cols, axis=1)
+    coef, *_ = np.linalg.lstsq(x, y, rcond=None)
+    share = coef[-1] * (n.max() - n.min()) / y.mean()
+    return abs(share) < 0.01, f"frame-number share {100 * share:+.3f} % of the mean", (n, y)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dir")
+    ap.add_argument("--w-cap", type=int, default=32768)
+    a = ap.parse_args()
+    runs = [read_run(os.path.join(a.dir, d)) for d in sorted(os.listdir(a.dir))
+            if os.path.isfile(os.path.join(a.dir, d, "rss.csv"))]
+    if not runs:
+        sys.exit(f"soak-report: no runs in {a.dir}")
+    lines = ["# Soak", "", "| run | frames | rss | counters | weights | drift |", "|---|---|---|---|---|---|"]
+    failed = False
+    fits = {}
+    for r in runs:
+        checks = [check_rss(r), check_counters(r), check_weights(r, a.w_cap)]
+        ok_d, text_d, fit = drift(r)
+        checks.append((ok_d, text_d))
+        if fit is not None:
+            fits[r["name"]] = fit
+        failed |= not all(ok for ok, _ in checks)
+        lines.append(f"| {r['name']} | {len(r['frames'])} | " +
+                     " | ".join(("ok: " if ok else "FAIL: ") + t for ok, t in checks) + " |")
+    open(os.path.join(a.dir, "soak.md"), "w").write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for r in runs:
+        xs, ys = zip(*[(f, kb / 1024) for f, kb in r["rss"] if kb > 0])
+        ax.plot(xs, ys, label=r["name"])
+    ax.set(xlabel="frames written", ylabel="resident memory (MB)", title="Soak: memory")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.dir, "soak-rss.png"), dpi=110)
+
+    if fits:
+        fig, ax = plt.subplots(figsize=(9, 4))
+        for name, (n, y) in fits.items():
+            ax.plot(n, y / 1e5, ".", markersize=1.5, label=name)
+        ax.set(xlabel="frame", ylabel="processing (ms at 100 MHz)", title="Soak: cycles a frame")
+        ax.legend(fontsize=8, markerscale=6)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.dir, "soak-cycles.png"), dpi=110)
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for r in runs:
+        tot = [sum(int(m["w"]) for m in (f.get("lut") or []) if m) for f in r["frames"]]
+        ax.plot(range(len(tot)), tot, label=r["name"], linewidth=0.8)
+    ax.set(xlabel="frame", ylabel="sum of LUT weights", title="Soak: LUT weights")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.dir, "soak-weights.png"), dpi=110)
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
