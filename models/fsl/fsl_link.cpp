@@ -28,28 +28,28 @@ fsl_link::fsl_link(const sc_core::sc_module_name& name, const config::scope& par
           "nget_cycles", 2, 1, 16,
           "cycles of a non-blocking get, success or not (timing-facts.md: MicroBlaze nget 1-2; "
           "the upper value)"))),
-      fifo_(depth_), freed_(depth_), words_(counter("words")), full_stall_(counter("full_stall_cycles")),
-      empty_stall_(counter("empty_stall_cycles")), nput_fail_(counter("nput_failures")),
-      nget_fail_(counter("nget_failures")) {}
+      fifo_(depth_), freed_(depth_), words_(counter("words")),
+      full_stall_(counter("full_stall_cycles")), empty_stall_(counter("empty_stall_cycles")),
+      nput_fail_(counter("nput_failures")), nget_fail_(counter("nget_failures")) {}
 
 sc_core::sc_time fsl_link::slot_free() const {
     // Put number k reuses the slot that get number k - depth freed.
     return puts_ >= depth_ ? freed_.front() : sc_core::SC_ZERO_TIME;
 }
 
-void fsl_link::push(const fsl_word& w, const sc_core::sc_time& start,
-                    const sc_core::sc_time& asked) {
+void fsl_link::push(fsl_word w, const sc_core::sc_time& start, const sc_core::sc_time& asked) {
     if (puts_ >= depth_) freed_.pop_front();
-    fifo_.push_back({w, start + cycles(latency_)});
+    fifo_.push_back({pack(w), start + cycles(latency_)});
     if (!faults_.empty()) {
         const auto f = faults_.find(puts_);
         if (f != faults_.end()) {
-            fsl_word& stored = fifo_.back().word;
-            const uint32_t was = stored.data;
-            stored.data ^= uint32_t{1} << f->second.first;
+            uint64_t& stored = fifo_.back().word;
+            const uint32_t was = static_cast<uint32_t>(stored);
+            stored ^= uint64_t{1} << f->second.first;
             char buf[64];
             std::snprintf(buf, sizeof buf, "word %llu: 0x%08x -> 0x%08x",
-                          static_cast<unsigned long long>(puts_), was, stored.data);
+                          static_cast<unsigned long long>(puts_), was,
+                          static_cast<uint32_t>(stored));
             f->second.second(buf, start);
             faults_.erase(f);
         }
@@ -64,7 +64,7 @@ void fsl_link::push(const fsl_word& w, const sc_core::sc_time& start,
 }
 
 fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
-    const fsl_word w = fifo_.front().word;
+    const fsl_word w = unpack(fifo_.front().word);
     fifo_.pop_front();
     freed_.push_back(start + cycles(1)); // the read edge frees the slot
     const uint64_t stall = cycles_in(start - asked);
@@ -86,7 +86,7 @@ void fsl_link::wait_for(const sc_core::sc_event& e, timeline& t) {
     }
 }
 
-void fsl_link::put(const fsl_word& w, timeline& t) {
+void fsl_link::put(fsl_word w, timeline& t) {
     const sc_core::sc_time asked = t.now();
     while (fifo_.size() >= depth_) wait_for(read_, t);
     const sc_core::sc_time start = std::max(t.now(), slot_free());
@@ -104,7 +104,7 @@ fsl_word fsl_link::get(timeline& t) {
     return w;
 }
 
-bool fsl_link::nput(const fsl_word& w, timeline& t) {
+bool fsl_link::nput(fsl_word w, timeline& t) {
     if (fifo_.size() >= depth_) t.sync(); // let a reader behind us in time catch up
     const sc_core::sc_time now = t.now();
     const bool ok = fifo_.size() < depth_ && slot_free() <= now;
@@ -129,7 +129,7 @@ bool fsl_link::nget(fsl_word& w, timeline& t) {
     return ok;
 }
 
-sc_core::sc_time fsl_link::put_at(const fsl_word& w, const sc_core::sc_time& ready) {
+sc_core::sc_time fsl_link::put_at(fsl_word w, const sc_core::sc_time& ready) {
     if (!reader_) throw std::logic_error(std::string(name()) + ": put_at needs a reader");
     const sc_core::sc_time start = std::max(ready, slot_free());
     push(w, start, ready);
@@ -143,7 +143,7 @@ fsl_word fsl_link::take(const sc_core::sc_time& ready, sc_core::sc_time& taken) 
     return pop(taken, ready);
 }
 
-sc_core::sc_time fsl_link::offer(const fsl_word& w, const sc_core::sc_time& ready) {
+sc_core::sc_time fsl_link::offer(fsl_word w, const sc_core::sc_time& ready) {
     if (fifo_.size() >= depth_)
         throw std::logic_error(std::string(name()) + ": FIFO full (" + std::to_string(depth_) +
                                " words) with a writer that cannot wait: the reader must take "

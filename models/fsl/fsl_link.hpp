@@ -16,8 +16,8 @@
 #pragma once
 
 #include "config/params.hpp"
-#include "models/common/fault.hpp"
 #include "models/common/component.hpp"
+#include "models/common/fault.hpp"
 #include "models/common/initiator.hpp"
 
 #include <cstdint>
@@ -42,13 +42,13 @@ class fsl_link : public component {
 
     // Blocking put: stalls (local time, and SystemC time if full in simulation order) until a
     // slot is free; `t` ends after the put's cycles.
-    void put(const fsl_word& w, timeline& t);
+    void put(fsl_word w, timeline& t);
     // Blocking get: stalls until a word is readable.
     fsl_word get(timeline& t);
     // Non-blocking: false (FIFO full / no readable word at the caller's time) leaves the FIFO
     // unchanged; either way `t` advances by the instruction's cycles. This is MicroBlaze's
     // nput/nget with the carry bit (MSR[C]) set on failure.
-    bool nput(const fsl_word& w, timeline& t);
+    bool nput(fsl_word w, timeline& t);
     bool nget(fsl_word& w, timeline& t);
 
     // A reader that is not a thread (a co-processor's FSM): called after every put, in the
@@ -59,7 +59,7 @@ class fsl_link : public component {
     // With an attached reader, a put from a writer whose time is `ready` (no timeline: a
     // stream of puts advances its own); returns the put's start. The reader has the word when
     // this returns, so the FIFO cannot be full in simulation order and nothing waits.
-    sc_core::sc_time put_at(const fsl_word& w, const sc_core::sc_time& ready);
+    sc_core::sc_time put_at(fsl_word w, const sc_core::sc_time& ready);
     bool has_reader() const { return bool(reader_); }
     // For the attached reader: takes the oldest word, at the later of `ready` (when the reader
     // can take it) and the time it is readable; `taken` receives that time. The reader is
@@ -70,7 +70,7 @@ class fsl_link : public component {
     // naming the link when the FIFO is full in simulation order: the reader has not taken
     // the words, and a thread-less writer cannot wait for it (the firmware must get results
     // before it sends more work than the FIFO holds).
-    sc_core::sc_time offer(const fsl_word& w, const sc_core::sc_time& ready);
+    sc_core::sc_time offer(fsl_word w, const sc_core::sc_time& ready);
 
     // Fault injection: word number `n` (0 = the first put) has data bit `bit` flipped on its
     // way through; `report` is called when it is.
@@ -93,13 +93,19 @@ class fsl_link : public component {
     uint64_t empty_stall_cycles() const { return stat("empty_stall_cycles"); }
 
   private:
+    // The word as one 64-bit value (data, control bit at 32), stored and loaded whole: a
+    // word written as its fields and read back as one (struct copies do that) stalls the load
+    // until the stores retire, on the path every word takes. Words pass by value for the same
+    // reason.
     struct entry {
-        fsl_word word;
+        uint64_t word;
         sc_core::sc_time readable;
     };
+    static uint64_t pack(fsl_word w) { return uint64_t{w.data} | uint64_t{w.control} << 32; }
+    static fsl_word unpack(uint64_t v) { return {static_cast<uint32_t>(v), ((v >> 32) & 1) != 0}; }
     // Earliest start of the next put: the free time of the slot it takes.
     sc_core::sc_time slot_free() const;
-    void push(const fsl_word& w, const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    void push(fsl_word w, const sc_core::sc_time& start, const sc_core::sc_time& asked);
     fsl_word pop(const sc_core::sc_time& start, const sc_core::sc_time& asked);
     void wait_for(const sc_core::sc_event& e, timeline& t);
 
