@@ -45,11 +45,6 @@ void coprocessor::busy_until(uint64_t c) {
     cycle_ = std::max(cycle_, c);
 }
 
-dsp48e1::outputs coprocessor::issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at,
-                                    uint64_t& ready) {
-    return slices_.at(s).issue(op, at, ready);
-}
-
 void coprocessor::send(uint32_t data, bool end, uint64_t at) {
     const uint64_t want = std::max(at, out_free_);
     const uint64_t sent = cycles_in(out_->offer({data, end}, cycles(want)));

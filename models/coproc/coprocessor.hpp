@@ -89,7 +89,10 @@ class coprocessor : public component {
     void busy_until(uint64_t c);
     // One operation on slice `s`, issued at the first cycle >= `at` the slice is free.
     // Returns the slice's outputs; `ready` receives the cycle its result is usable.
-    dsp48e1::outputs issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at, uint64_t& ready);
+    // Inline: millions of operations a frame.
+    dsp48e1::outputs issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at, uint64_t& ready) {
+        return slices_[s].issue(op, at, ready);
+    }
     // Operations the hardware issues on slice `s` that the simulator did not evaluate, because
     // it remembered their result (a verdict cached per colour): counted, not computed. The
     // caller keeps their schedule itself.

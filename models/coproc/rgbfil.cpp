@@ -7,15 +7,22 @@ namespace lnt::models::coproc {
 namespace {
 namespace dsp = dsp48e1;
 
-// A:B from two 24-bit lanes: lane 1 in [47:24], lane 0 in [23:0].
-dsp::inputs lanes(uint32_t lane0, uint32_t lane1, uint8_t opmode) {
-    const uint64_t ab = (uint64_t{lane1} << 24) | lane0;
+// An operation's controls and C, set once: the loops below store only A and B into it. The
+// slice model reads the four control bytes as one word, which a store of one of them just
+// before cannot forward to (a stall of some 15 cycles, per operation).
+dsp::inputs operation(uint8_t opmode, uint64_t c = 0) {
     dsp::inputs op;
-    op.a = static_cast<uint32_t>(ab >> 18);
-    op.b = static_cast<uint32_t>(ab & 0x3ffff);
     op.opmode = opmode;
     op.alumode = dsp::alumode::add;
+    op.c = c;
     return op;
+}
+
+// A:B from two 24-bit lanes: lane 1 in [47:24], lane 0 in [23:0].
+void set_lanes(dsp::inputs& op, uint32_t lane0, uint32_t lane1) {
+    const uint64_t ab = (uint64_t{lane1} << 24) | lane0;
+    op.a = static_cast<uint32_t>(ab >> 18);
+    op.b = static_cast<uint32_t>(ab & 0x3ffff);
 }
 
 constexpr uint8_t first = dsp::opmode::x_ab | dsp::opmode::z_0;      // P = A:B
@@ -29,7 +36,9 @@ constexpr struct {
 } // namespace
 
 rgbfil::rgbfil(const sc_core::sc_module_name& name, const config::scope& params)
-    : coprocessor(name, params, {slice_attributes()}) {}
+    : coprocessor(name, params, {slice_attributes()}), first_(operation(first)),
+      accumulate_(operation(accumulate)), rounded_(operation(with_c, (uint64_t{128} << 24) | 128)) {
+} // C: the rounding, per lane
 
 dsp48e1::attributes rgbfil::slice_attributes() {
     dsp48e1::attributes a;
@@ -55,8 +64,9 @@ void rgbfil::on_word(const fsl_word& w) {
         width_ = int(W);
         group_ = 0;
         tap_ = 0;
-        vs_.assign(W, 0);
-        vs_ready_.assign(W, 0);
+        // No clearing: a group's vertical sums are written before any horizontal reads them.
+        vs_.resize(W);
+        vs_ready_.resize(W);
         outputs_ = 0;
         out_bytes_ = 0;
         out_word_ = 0;
@@ -92,7 +102,9 @@ void rgbfil::vertical() {
             const uint32_t lo = (word >> (16 * pair)) & 0xff;
             const uint32_t hi = (word >> (16 * pair + 8)) & 0xff;
             const unsigned s = kernel_ops[k].shift;
-            o = issue(0, lanes(lo << s, hi << s, k == 0 ? first : accumulate), at, ready);
+            dsp::inputs& op = k == 0 ? first_ : accumulate_;
+            set_lanes(op, lo << s, hi << s);
+            o = issue(0, op, at, ready);
         }
         const int x = x0 + int(2 * pair);
         vs_[std::size_t(x)] = static_cast<uint32_t>(o.segment(dsp::simd_mode::two24, 0));
@@ -116,8 +128,8 @@ void rgbfil::horizontal(int j0, bool pair) {
         const unsigned s = kernel_ops[k].shift;
         const uint32_t lo = vs_[column(2 * j0 - 2 + t)] << s;
         const uint32_t hi = pair ? vs_[column(2 * j0 + t)] << s : 0;
-        dsp::inputs op = lanes(lo, hi, k == 0 ? with_c : accumulate);
-        if (k == 0) op.c = (uint64_t{128} << 24) | 128; // the rounding, per lane
+        dsp::inputs& op = k == 0 ? rounded_ : accumulate_;
+        set_lanes(op, lo, hi);
         o = issue(0, op, at, ready);
     }
     emit(static_cast<uint8_t>(o.segment(dsp::simd_mode::two24, 0) >> 8), ready);

@@ -46,6 +46,8 @@ class rgbfil : public coprocessor {
     std::size_t column(int x) const; // reflect-101 at both ends
     void emit(uint8_t value, uint64_t ready);
 
+    // The operations' inputs: P = A:B, P = P + A:B, P = C + A:B with C the rounding.
+    dsp48e1::inputs first_, accumulate_, rounded_;
     int width_ = 0;    // W of the row in progress; 0 when idle
     int group_ = 0;    // source group being received
     unsigned tap_ = 0; // next tap word of the group
