@@ -32,46 +32,17 @@ fsl_link::fsl_link(const sc_core::sc_module_name& name, const config::scope& par
       full_stall_(counter("full_stall_cycles")), empty_stall_(counter("empty_stall_cycles")),
       nput_fail_(counter("nput_failures")), nget_fail_(counter("nget_failures")) {}
 
-sc_core::sc_time fsl_link::slot_free() const {
-    // Put number k reuses the slot that get number k - depth freed.
-    return puts_ >= depth_ ? freed_.front() : sc_core::SC_ZERO_TIME;
-}
-
-void fsl_link::push(fsl_word w, const sc_core::sc_time& start, const sc_core::sc_time& asked) {
-    if (puts_ >= depth_) freed_.pop_front();
-    fifo_.push_back({pack(w), start + cycles(latency_)});
-    if (!faults_.empty()) {
-        const auto f = faults_.find(puts_);
-        if (f != faults_.end()) {
-            uint64_t& stored = fifo_.back().word;
-            const uint32_t was = static_cast<uint32_t>(stored);
-            stored ^= uint64_t{1} << f->second.first;
-            char buf[64];
-            std::snprintf(buf, sizeof buf, "word %llu: 0x%08x -> 0x%08x",
-                          static_cast<unsigned long long>(puts_), was,
-                          static_cast<uint32_t>(stored));
-            f->second.second(buf, start);
-            faults_.erase(f);
-        }
-    }
-    ++puts_;
-    ++words_;
-    count_transaction(4);
-    const uint64_t stall = cycles_in(start - asked);
-    full_stall_ += stall;
-    add_stall_cycles(stall);
-    if (waiting_) written_.notify();
-}
-
-fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
-    const fsl_word w = unpack(fifo_.front().word);
-    fifo_.pop_front();
-    freed_.push_back(start + cycles(1)); // the read edge frees the slot
-    const uint64_t stall = cycles_in(start - asked);
-    empty_stall_ += stall;
-    add_stall_cycles(stall);
-    if (waiting_) read_.notify();
-    return w;
+void fsl_link::flip_planted(const sc_core::sc_time& start) {
+    const auto f = faults_.find(puts_);
+    if (f == faults_.end()) return;
+    uint64_t& stored = fifo_.back().word;
+    const uint32_t was = static_cast<uint32_t>(stored);
+    stored ^= uint64_t{1} << f->second.first;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "word %llu: 0x%08x -> 0x%08x",
+                  static_cast<unsigned long long>(puts_), was, static_cast<uint32_t>(stored));
+    f->second.second(buf, start);
+    faults_.erase(f);
 }
 
 void fsl_link::wait_for(const sc_core::sc_event& e, timeline& t) {
@@ -93,6 +64,14 @@ void fsl_link::put(fsl_word w, timeline& t) {
     push(w, start, asked);
     if (reader_) reader_(); // before the put's cycles may yield: the word is taken at once
     t.advance_to(start + cycles(put_cycles_));
+}
+
+void fsl_link::no_reader() const {
+    throw std::logic_error(std::string(name()) + ": put_at needs a reader");
+}
+
+void fsl_link::take_empty() const {
+    throw std::logic_error(std::string(name()) + ": take from an empty FIFO");
 }
 
 fsl_word fsl_link::get(timeline& t) {
@@ -127,20 +106,6 @@ bool fsl_link::nget(fsl_word& w, timeline& t) {
         ++nget_fail_;
     t.advance_to(now + cycles(nget_cycles_));
     return ok;
-}
-
-sc_core::sc_time fsl_link::put_at(fsl_word w, const sc_core::sc_time& ready) {
-    if (!reader_) throw std::logic_error(std::string(name()) + ": put_at needs a reader");
-    const sc_core::sc_time start = std::max(ready, slot_free());
-    push(w, start, ready);
-    reader_();
-    return start;
-}
-
-fsl_word fsl_link::take(const sc_core::sc_time& ready, sc_core::sc_time& taken) {
-    if (fifo_.empty()) throw std::logic_error(std::string(name()) + ": take from an empty FIFO");
-    taken = std::max(ready, fifo_.front().readable);
-    return pop(taken, ready);
 }
 
 sc_core::sc_time fsl_link::offer(fsl_word w, const sc_core::sc_time& ready) {

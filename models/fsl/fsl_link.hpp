@@ -20,6 +20,7 @@
 #include "models/common/fault.hpp"
 #include "models/common/initiator.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -105,8 +106,13 @@ class fsl_link : public component {
     static fsl_word unpack(uint64_t v) { return {static_cast<uint32_t>(v), ((v >> 32) & 1) != 0}; }
     // Earliest start of the next put: the free time of the slot it takes.
     sc_core::sc_time slot_free() const;
+    // The word path (push, pop, put_at, take) is inline, after the class: a co-processor's
+    // row takes hundreds of thousands of words a frame.
     void push(fsl_word w, const sc_core::sc_time& start, const sc_core::sc_time& asked);
     fsl_word pop(const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    void flip_planted(const sc_core::sc_time& start); // the fault planted for this put, if any
+    [[noreturn]] void no_reader() const;
+    [[noreturn]] void take_empty() const;
     void wait_for(const sc_core::sc_event& e, timeline& t);
 
     unsigned depth_;
@@ -147,5 +153,49 @@ class fsl_link : public component {
     uint64_t& nput_fail_;
     uint64_t& nget_fail_;
 };
+
+inline sc_core::sc_time fsl_link::slot_free() const {
+    // Put number k reuses the slot that get number k - depth freed.
+    return puts_ >= depth_ ? freed_.front() : sc_core::SC_ZERO_TIME;
+}
+
+inline void fsl_link::push(fsl_word w, const sc_core::sc_time& start,
+                           const sc_core::sc_time& asked) {
+    if (puts_ >= depth_) freed_.pop_front();
+    fifo_.push_back({pack(w), start + cycles(latency_)});
+    if (!faults_.empty()) flip_planted(start);
+    ++puts_;
+    ++words_;
+    count_transaction(4);
+    const uint64_t stall = cycles_in(start - asked);
+    full_stall_ += stall;
+    add_stall_cycles(stall);
+    if (waiting_) written_.notify();
+}
+
+inline fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
+    const fsl_word w = unpack(fifo_.front().word);
+    fifo_.pop_front();
+    freed_.push_back(start + cycles(1)); // the read edge frees the slot
+    const uint64_t stall = cycles_in(start - asked);
+    empty_stall_ += stall;
+    add_stall_cycles(stall);
+    if (waiting_) read_.notify();
+    return w;
+}
+
+inline sc_core::sc_time fsl_link::put_at(fsl_word w, const sc_core::sc_time& ready) {
+    if (!reader_) no_reader();
+    const sc_core::sc_time start = std::max(ready, slot_free());
+    push(w, start, ready);
+    reader_();
+    return start;
+}
+
+inline fsl_word fsl_link::take(const sc_core::sc_time& ready, sc_core::sc_time& taken) {
+    if (fifo_.empty()) take_empty();
+    taken = std::max(ready, fifo_.front().readable);
+    return pop(taken, ready);
+}
 
 } // namespace lnt::models
