@@ -10,7 +10,8 @@ namespace lnt::models::coproc {
 coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scope& params,
                          const std::vector<dsp48e1::attributes>& slices)
     : component(name, params), words_in_(counter("words_in")), words_out_(counter("words_out")),
-      idle_cycles_(counter("idle_cycles")), out_stall_(counter("fsl_out_stall_cycles")) {
+      idle_cycles_(counter("idle_cycles")), out_stall_(counter("fsl_out_stall_cycles")),
+      cycles_in_(clock_period()) {
     in_ = std::make_unique<fsl_link>("fsl_in", params.sub("fsl_in"));
     out_ = std::make_unique<fsl_link>("fsl_out", params.sub("fsl_out"));
     const dsp48e1::pipeline_registers regs(params.sub("dsp"));
@@ -34,7 +35,7 @@ void coprocessor::take() {
     }
     sc_core::sc_time taken;
     const fsl_word w = in_->take(cycle_time_, taken);
-    const uint64_t at = taken == cycle_time_ ? cycle_ : cycle_ + cycles_in(taken - cycle_time_);
+    const uint64_t at = cycle_ + cycles_in_(taken - cycle_time_);
     if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
     cycle_ = at + 1;                              // data_in loads on this edge
     ++words_in_;
@@ -47,7 +48,7 @@ void coprocessor::busy_until(uint64_t c) {
 
 void coprocessor::send(uint32_t data, bool end, uint64_t at) {
     const uint64_t want = std::max(at, out_free_);
-    const uint64_t sent = cycles_in(out_->offer({data, end}, cycles(want)));
+    const uint64_t sent = cycles_in_(out_->offer({data, end}, cycles(want)));
     out_stall_ += sent - want;
     out_free_ = sent + 1;
     ++words_out_;

@@ -126,6 +126,7 @@ class coprocessor : public component {
     uint64_t& words_out_;
     uint64_t& idle_cycles_;
     uint64_t& out_stall_;
+    cycle_counter cycles_in_; // cycles_in without a division, for the wait on every word
 };
 
 } // namespace lnt::models::coproc

@@ -29,6 +29,27 @@
 
 namespace lnt::models {
 
+// Whole cycles of a clock in a time, rounded up, as component::cycles_in gives them, without
+// its 64-bit division (tens of cycles): the word path converts a short wait on every word.
+class cycle_counter {
+  public:
+    explicit cycle_counter(const sc_core::sc_time& period)
+        : period_(period.value()), inverse_(1.0 / double(period_)) {}
+    uint64_t operator()(const sc_core::sc_time& t) const {
+        const uint64_t v = t.value();
+        if (v >= uint64_t{1} << 52) return (v + period_ - 1) / period_; // beyond a double
+        // The estimate is within one of the quotient; the loops make it exact.
+        uint64_t n = static_cast<uint64_t>(double(v) * inverse_);
+        while (n * period_ < v) ++n;
+        while (n > 0 && (n - 1) * period_ >= v) --n;
+        return n;
+    }
+
+  private:
+    uint64_t period_;
+    double inverse_;
+};
+
 struct fsl_word {
     uint32_t data = 0;
     bool control = false; // the FSL control bit (cput/cget)
@@ -140,6 +161,7 @@ class fsl_link : public component {
         std::vector<T> items_;
         uint64_t head_ = 0, tail_ = 0;
     };
+    cycle_counter stall_cycles_; // the link's clock
     ring<entry> fifo_;
     ring<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
@@ -167,7 +189,7 @@ inline void fsl_link::push(fsl_word w, const sc_core::sc_time& start,
     ++puts_;
     ++words_;
     count_transaction(4);
-    const uint64_t stall = cycles_in(start - asked);
+    const uint64_t stall = stall_cycles_(start - asked);
     full_stall_ += stall;
     add_stall_cycles(stall);
     if (waiting_) written_.notify();
@@ -177,7 +199,7 @@ inline fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_t
     const fsl_word w = unpack(fifo_.front().word);
     fifo_.pop_front();
     freed_.push_back(start + cycles(1)); // the read edge frees the slot
-    const uint64_t stall = cycles_in(start - asked);
+    const uint64_t stall = stall_cycles_(start - asked);
     empty_stall_ += stall;
     add_stall_cycles(stall);
     if (waiting_) read_.notify();
