@@ -96,7 +96,7 @@ class coprocessor : public component {
     // Operations the hardware issues on slice `s` that the simulator did not evaluate, because
     // it remembered their result (a verdict cached per colour): counted, not computed. The
     // caller keeps their schedule itself.
-    void count_ops(std::size_t s, uint64_t n) { slices_.at(s).count(n); }
+    void count_ops(std::size_t s, uint64_t n) { slices_[s].count(n); }
     // A slice's P register, as the last operation left it (the `preg` input of the muxes).
     uint64_t p_of(std::size_t s) const { return slices_.at(s).p(); }
     // data_out, with the end signal on the call's last word, sent at cycle `at`, or later when

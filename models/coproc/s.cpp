@@ -126,6 +126,18 @@ void scorer::load_word(uint32_t data) {
         if (loading_.size() < pending_m_) return;
     }
     models_ = loading_;
+    // The operations a remembered verdict stands for, per slice: D 1, E 6, L 6, H 7 a model
+    // on its pipe.
+    remembered_ops_.clear();
+    for (std::size_t pipe = 0; pipe < pipes(); ++pipe) {
+        uint64_t on_pipe = 0;
+        for (std::size_t k = pipe; k < models_.size(); k += pipes()) ++on_pipe;
+        if (!on_pipe) continue;
+        const std::size_t D = pipe * slices_per_pipe;
+        remembered_ops_.insert(
+            remembered_ops_.end(),
+            {{D, on_pipe}, {D + 1, 6 * on_pipe}, {D + 2, 6 * on_pipe}, {D + 3, 7 * on_pipe}});
+    }
     shift_ = pending_shift_;
     loaded_ = true;
     cache_.resize(std::size_t(1) << (3 * (8 - shift_)));
@@ -156,15 +168,8 @@ void scorer::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
         if ((entry >> 1) != generation_) {
             entry = (generation_ << 1) | (evaluate(r, g, b, first) ? 1 : 0);
         } else {
-            // A colour seen this frame: the same operations, remembered (D 1, E 6, L 6, H 7
-            // a model on its pipe).
-            for (std::size_t k = 0; k < models_.size(); ++k) {
-                const std::size_t D = (k % pipes()) * slices_per_pipe;
-                count_ops(D, 1);
-                count_ops(D + 1, 6);
-                count_ops(D + 2, 6);
-                count_ops(D + 3, 7);
-            }
+            // A colour seen this frame: the same operations, remembered.
+            for (const auto& [slice, n] : remembered_ops_) count_ops(slice, n);
         }
         navigable = (entry & 1) != 0;
     }

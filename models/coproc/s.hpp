@@ -81,6 +81,7 @@
 #include "models/coproc/coprocessor.hpp"
 
 #include <array>
+#include <utility>
 #include <vector>
 
 namespace lnt::models::coproc {
@@ -119,6 +120,8 @@ class scorer : public coprocessor {
     unsigned lD_, lE_, lL_, lH_;
     // Models: the register file, and the one being loaded.
     std::vector<model> models_, loading_;
+    // Per slice, the operations of a pixel whose verdict is remembered (count_ops).
+    std::vector<std::pair<std::size_t, uint64_t>> remembered_ops_;
     unsigned shift_ = 0, pending_shift_ = 0, pending_m_ = 0, load_got_ = 0;
     std::array<uint32_t, model_words> words_{};
     bool loaded_ = false;
