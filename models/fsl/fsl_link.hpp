@@ -31,22 +31,36 @@ namespace lnt::models {
 
 // Whole cycles of a clock in a time, rounded up, as component::cycles_in gives them, without
 // its 64-bit division (tens of cycles): the word path converts a short wait on every word.
+// Below 2^32 (4 ms) a multiply by the reciprocal is exact (Lemire, Kaser, Kurz 2019: with
+// c = ceil(2^64 / p), floor(n / p) = floor(c n / 2^64) for every 32-bit n and p); beyond,
+// an estimate in double corrected to the exact count.
 class cycle_counter {
   public:
     explicit cycle_counter(const sc_core::sc_time& period)
-        : period_(period.value()), inverse_(1.0 / double(period_)) {}
+        : period_(period.value()),
+          reciprocal_(period_ > 1 && period_ < limit_ ? ~uint64_t{0} / period_ + 1 : 0),
+          inverse_(1.0 / double(period_)) {}
     uint64_t operator()(const sc_core::sc_time& t) const {
+        const uint64_t rounded = t.value() + period_ - 1;
+        if (rounded < limit_ && reciprocal_) {
+            // The high word of reciprocal * rounded, from 32-bit halves (no overflow).
+            const uint64_t high = (reciprocal_ >> 32) * rounded,
+                           low = (reciprocal_ & 0xffffffff) * rounded;
+            return (high + (low >> 32)) >> 32;
+        }
         const uint64_t v = t.value();
-        if (v >= uint64_t{1} << 52) return (v + period_ - 1) / period_; // beyond a double
-        // The estimate is within one of the quotient; the loops make it exact.
-        uint64_t n = static_cast<uint64_t>(double(v) * inverse_);
+        if (v >= uint64_t{1} << 52) return rounded / period_; // beyond a double's precision
+        // Within one of the quotient (signed conversions: one instruction each way).
+        uint64_t n = static_cast<uint64_t>(static_cast<int64_t>(double(int64_t(v)) * inverse_));
         while (n * period_ < v) ++n;
         while (n > 0 && (n - 1) * period_ >= v) --n;
         return n;
     }
 
   private:
+    static constexpr uint64_t limit_ = uint64_t{1} << 32;
     uint64_t period_;
+    uint64_t reciprocal_; // 0: no exact reciprocal (period 1, or 2^32 ps and longer)
     double inverse_;
 };
 

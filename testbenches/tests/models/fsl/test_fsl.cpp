@@ -241,14 +241,17 @@ TEST(link, decoupled_writer_ahead_of_reader_delays_the_get) {
 TEST(cycle_counter, equals_the_rounded_up_division_it_replaces) {
     // Periods of the clocks in use (100, 150, 125 MHz in ps) and odd ones; times on, just
     // before and just after every multiple in a range, and far out (beyond a double's 52 bits).
-    for (const uint64_t period : {10000ull, 6667ull, 8000ull, 1ull, 3ull, 999983ull}) {
+    for (const uint64_t period :
+         {10000ull, 6667ull, 8000ull, 1ull, 2ull, 3ull, 999983ull, (1ull << 32) + 3}) {
         const lnt::models::cycle_counter count(sc_time::from_value(period));
         const auto expected = [&](uint64_t v) { return (v + period - 1) / period; };
         for (uint64_t k = 0; k < 3000; ++k)
             for (const uint64_t v : {k * period, k * period + 1, k * period + period - 1}) {
                 ASSERT_EQ(count(sc_time::from_value(v)), expected(v)) << period << " " << v;
             }
-        for (const uint64_t v : {(1ull << 52) - 1, 1ull << 52, (1ull << 60) + 12345})
+        for (const uint64_t v :
+             {(1ull << 32) - period, (1ull << 32) - 1, 1ull << 32, (1ull << 33) + 7,
+              (1ull << 52) - 1, 1ull << 52, (1ull << 60) + 12345})
             EXPECT_EQ(count(sc_time::from_value(v)), expected(v)) << period << " " << v;
     }
 }
