@@ -162,17 +162,19 @@ class fsl_link : public component {
             std::size_t n = 1;
             while (n < capacity) n <<= 1;
             items_.resize(n);
+            mask_ = n - 1;
         }
         std::size_t size() const { return std::size_t(tail_ - head_); }
         bool empty() const { return tail_ == head_; }
-        T& front() { return items_[head_ & (items_.size() - 1)]; }
-        const T& front() const { return items_[head_ & (items_.size() - 1)]; }
-        T& back() { return items_[(tail_ - 1) & (items_.size() - 1)]; }
-        void push_back(const T& v) { items_[tail_++ & (items_.size() - 1)] = v; }
+        T& front() { return items_[head_ & mask_]; }
+        const T& front() const { return items_[head_ & mask_]; }
+        T& back() { return items_[(tail_ - 1) & mask_]; }
+        void push_back(const T& v) { items_[tail_++ & mask_] = v; }
         void pop_front() { ++head_; }
 
       private:
         std::vector<T> items_;
+        uint64_t mask_ = 0; // size - 1, kept: no size computation on every access
         uint64_t head_ = 0, tail_ = 0;
     };
     cycle_counter stall_cycles_; // the link's clock
