@@ -89,11 +89,14 @@ class coprocessor : public component {
     void busy_until(uint64_t c);
     // One operation on slice `s`, issued at the first cycle >= `at` the slice is free.
     // Returns the slice's outputs; `ready` receives the cycle its result is usable.
-    dsp48e1::outputs issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at, uint64_t& ready);
+    // Inline: millions of operations a frame.
+    dsp48e1::outputs issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at, uint64_t& ready) {
+        return slices_[s].issue(op, at, ready);
+    }
     // Operations the hardware issues on slice `s` that the simulator did not evaluate, because
     // it remembered their result (a verdict cached per colour): counted, not computed. The
     // caller keeps their schedule itself.
-    void count_ops(std::size_t s, uint64_t n) { slices_.at(s).count(n); }
+    void count_ops(std::size_t s, uint64_t n) { slices_[s].count(n); }
     // A slice's P register, as the last operation left it (the `preg` input of the muxes).
     uint64_t p_of(std::size_t s) const { return slices_.at(s).p(); }
     // data_out, with the end signal on the call's last word, sent at cycle `at`, or later when
@@ -123,6 +126,7 @@ class coprocessor : public component {
     uint64_t& words_out_;
     uint64_t& idle_cycles_;
     uint64_t& out_stall_;
+    cycle_counter cycles_in_; // cycles_in without a division, for the wait on every word
 };
 
 } // namespace lnt::models::coproc

@@ -16,10 +16,11 @@
 #pragma once
 
 #include "config/params.hpp"
-#include "models/common/fault.hpp"
 #include "models/common/component.hpp"
+#include "models/common/fault.hpp"
 #include "models/common/initiator.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -27,6 +28,41 @@
 #include <vector>
 
 namespace lnt::models {
+
+// Whole cycles of a clock in a time, rounded up, as component::cycles_in gives them, without
+// its 64-bit division (tens of cycles): the word path converts a short wait on every word.
+// Below 2^32 (4 ms) a multiply by the reciprocal is exact (Lemire, Kaser, Kurz 2019: with
+// c = ceil(2^64 / p), floor(n / p) = floor(c n / 2^64) for every 32-bit n and p); beyond,
+// an estimate in double corrected to the exact count.
+class cycle_counter {
+  public:
+    explicit cycle_counter(const sc_core::sc_time& period)
+        : period_(period.value()),
+          reciprocal_(period_ > 1 && period_ < limit_ ? ~uint64_t{0} / period_ + 1 : 0),
+          inverse_(1.0 / double(period_)) {}
+    uint64_t operator()(const sc_core::sc_time& t) const {
+        const uint64_t rounded = t.value() + period_ - 1;
+        if (rounded < limit_ && reciprocal_) {
+            // The high word of reciprocal * rounded, from 32-bit halves (no overflow).
+            const uint64_t high = (reciprocal_ >> 32) * rounded,
+                           low = (reciprocal_ & 0xffffffff) * rounded;
+            return (high + (low >> 32)) >> 32;
+        }
+        const uint64_t v = t.value();
+        if (v >= uint64_t{1} << 52) return rounded / period_; // beyond a double's precision
+        // Within one of the quotient (signed conversions: one instruction each way).
+        uint64_t n = static_cast<uint64_t>(static_cast<int64_t>(double(int64_t(v)) * inverse_));
+        while (n * period_ < v) ++n;
+        while (n > 0 && (n - 1) * period_ >= v) --n;
+        return n;
+    }
+
+  private:
+    static constexpr uint64_t limit_ = uint64_t{1} << 32;
+    uint64_t period_;
+    uint64_t reciprocal_; // 0: no exact reciprocal (period 1, or 2^32 ps and longer)
+    double inverse_;
+};
 
 struct fsl_word {
     uint32_t data = 0;
@@ -42,13 +78,13 @@ class fsl_link : public component {
 
     // Blocking put: stalls (local time, and SystemC time if full in simulation order) until a
     // slot is free; `t` ends after the put's cycles.
-    void put(const fsl_word& w, timeline& t);
+    void put(fsl_word w, timeline& t);
     // Blocking get: stalls until a word is readable.
     fsl_word get(timeline& t);
     // Non-blocking: false (FIFO full / no readable word at the caller's time) leaves the FIFO
     // unchanged; either way `t` advances by the instruction's cycles. This is MicroBlaze's
     // nput/nget with the carry bit (MSR[C]) set on failure.
-    bool nput(const fsl_word& w, timeline& t);
+    bool nput(fsl_word w, timeline& t);
     bool nget(fsl_word& w, timeline& t);
 
     // A reader that is not a thread (a co-processor's FSM): called after every put, in the
@@ -59,7 +95,7 @@ class fsl_link : public component {
     // With an attached reader, a put from a writer whose time is `ready` (no timeline: a
     // stream of puts advances its own); returns the put's start. The reader has the word when
     // this returns, so the FIFO cannot be full in simulation order and nothing waits.
-    sc_core::sc_time put_at(const fsl_word& w, const sc_core::sc_time& ready);
+    sc_core::sc_time put_at(fsl_word w, const sc_core::sc_time& ready);
     bool has_reader() const { return bool(reader_); }
     // For the attached reader: takes the oldest word, at the later of `ready` (when the reader
     // can take it) and the time it is readable; `taken` receives that time. The reader is
@@ -70,7 +106,7 @@ class fsl_link : public component {
     // naming the link when the FIFO is full in simulation order: the reader has not taken
     // the words, and a thread-less writer cannot wait for it (the firmware must get results
     // before it sends more work than the FIFO holds).
-    sc_core::sc_time offer(const fsl_word& w, const sc_core::sc_time& ready);
+    sc_core::sc_time offer(fsl_word w, const sc_core::sc_time& ready);
 
     // Fault injection: word number `n` (0 = the first put) has data bit `bit` flipped on its
     // way through; `report` is called when it is.
@@ -93,14 +129,25 @@ class fsl_link : public component {
     uint64_t empty_stall_cycles() const { return stat("empty_stall_cycles"); }
 
   private:
+    // The word as one 64-bit value (data, control bit at 32), stored and loaded whole: a
+    // word written as its fields and read back as one (struct copies do that) stalls the load
+    // until the stores retire, on the path every word takes. Words pass by value for the same
+    // reason.
     struct entry {
-        fsl_word word;
+        uint64_t word;
         sc_core::sc_time readable;
     };
+    static uint64_t pack(fsl_word w) { return uint64_t{w.data} | uint64_t{w.control} << 32; }
+    static fsl_word unpack(uint64_t v) { return {static_cast<uint32_t>(v), ((v >> 32) & 1) != 0}; }
     // Earliest start of the next put: the free time of the slot it takes.
     sc_core::sc_time slot_free() const;
-    void push(const fsl_word& w, const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    // The word path (push, pop, put_at, take) is inline, after the class: a co-processor's
+    // row takes hundreds of thousands of words a frame.
+    void push(fsl_word w, const sc_core::sc_time& start, const sc_core::sc_time& asked);
     fsl_word pop(const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    void flip_planted(const sc_core::sc_time& start); // the fault planted for this put, if any
+    [[noreturn]] void no_reader() const;
+    [[noreturn]] void take_empty() const;
     void wait_for(const sc_core::sc_event& e, timeline& t);
 
     unsigned depth_;
@@ -115,19 +162,22 @@ class fsl_link : public component {
             std::size_t n = 1;
             while (n < capacity) n <<= 1;
             items_.resize(n);
+            mask_ = n - 1;
         }
         std::size_t size() const { return std::size_t(tail_ - head_); }
         bool empty() const { return tail_ == head_; }
-        T& front() { return items_[head_ & (items_.size() - 1)]; }
-        const T& front() const { return items_[head_ & (items_.size() - 1)]; }
-        T& back() { return items_[(tail_ - 1) & (items_.size() - 1)]; }
-        void push_back(const T& v) { items_[tail_++ & (items_.size() - 1)] = v; }
+        T& front() { return items_[head_ & mask_]; }
+        const T& front() const { return items_[head_ & mask_]; }
+        T& back() { return items_[(tail_ - 1) & mask_]; }
+        void push_back(const T& v) { items_[tail_++ & mask_] = v; }
         void pop_front() { ++head_; }
 
       private:
         std::vector<T> items_;
+        uint64_t mask_ = 0; // size - 1, kept: no size computation on every access
         uint64_t head_ = 0, tail_ = 0;
     };
+    cycle_counter stall_cycles_; // the link's clock
     ring<entry> fifo_;
     ring<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
@@ -141,5 +191,49 @@ class fsl_link : public component {
     uint64_t& nput_fail_;
     uint64_t& nget_fail_;
 };
+
+inline sc_core::sc_time fsl_link::slot_free() const {
+    // Put number k reuses the slot that get number k - depth freed.
+    return puts_ >= depth_ ? freed_.front() : sc_core::SC_ZERO_TIME;
+}
+
+inline void fsl_link::push(fsl_word w, const sc_core::sc_time& start,
+                           const sc_core::sc_time& asked) {
+    if (puts_ >= depth_) freed_.pop_front();
+    fifo_.push_back({pack(w), start + cycles(latency_)});
+    if (!faults_.empty()) flip_planted(start);
+    ++puts_;
+    ++words_;
+    count_transaction(4);
+    const uint64_t stall = stall_cycles_(start - asked);
+    full_stall_ += stall;
+    add_stall_cycles(stall);
+    if (waiting_) written_.notify();
+}
+
+inline fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
+    const fsl_word w = unpack(fifo_.front().word);
+    fifo_.pop_front();
+    freed_.push_back(start + cycles(1)); // the read edge frees the slot
+    const uint64_t stall = stall_cycles_(start - asked);
+    empty_stall_ += stall;
+    add_stall_cycles(stall);
+    if (waiting_) read_.notify();
+    return w;
+}
+
+inline sc_core::sc_time fsl_link::put_at(fsl_word w, const sc_core::sc_time& ready) {
+    if (!reader_) no_reader();
+    const sc_core::sc_time start = std::max(ready, slot_free());
+    push(w, start, ready);
+    reader_();
+    return start;
+}
+
+inline fsl_word fsl_link::take(const sc_core::sc_time& ready, sc_core::sc_time& taken) {
+    if (fifo_.empty()) take_empty();
+    taken = std::max(ready, fifo_.front().readable);
+    return pop(taken, ready);
+}
 
 } // namespace lnt::models
