@@ -7,13 +7,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
       dist(config::scope(reg, "v2"), p, bus, mb_processing_system::pu0_irqs({reg, "v2"})),
       ps(dist, bus) {
     const config::scope v2(reg, "v2");
-    static const char* const channel[3] = {"r", "g", "b"};
-    for (unsigned c = 0; c < 3; ++c) {
-        const std::string n = std::string("rgbfil_") + channel[c];
-        rgbfil.push_back(
-            std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(), v2.sub("pu0").sub(n)));
-        attach(dist.pu0, pu0_rgbfil_compute::port[c], *rgbfil.back());
-    }
+    rgbfil = make_pu0_rgbfil(v2, dist.pu0);
     const config::scope pu1 = v2.sub("pu1");
     rgbm = std::make_unique<models::coproc::rgbm>("pu1_rgbm", pu1.sub("rgbm"));
     attach(ps.pu1(), pu1_coproc_compute::rgbm_port, *rgbm);

@@ -13,9 +13,9 @@
 #include "models/coproc/rgbv.hpp"
 #include "models/coproc/s.hpp"
 #include "variants/common/mb_processing.hpp"
+#include "variants/common/pu0_rgbfil.hpp"
 #include "variants/common/variant.hpp"
 #include "variants/v2/ps_coproc.hpp"
-#include "variants/v2/pu0_rgbfil.hpp"
 #include "variants/v2/pu1_clusters.hpp"
 #include "variants/v2/pu1_stats.hpp"
 

@@ -6,15 +6,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
     : sc_module(name),
       dist(config::scope(reg, "v3"), p, bus, cpe_processing_system::pu0_irqs({reg, "v3"})),
       ps(dist, bus) {
-    const config::scope v3(reg, "v3");
-    static const char* const channel[3] = {"r", "g", "b"};
-    for (unsigned c = 0; c < 3; ++c) {
-        const std::string n = std::string("rgbfil_") + channel[c];
-        rgbfil.push_back(
-            std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(), v3.sub("pu0").sub(n)));
-        dist.pu0.connect_fsl_master(v2::pu0_rgbfil_compute::port[c], rgbfil.back()->from_pu());
-        dist.pu0.connect_fsl_slave(v2::pu0_rgbfil_compute::port[c], rgbfil.back()->to_pu());
-    }
+    rgbfil = make_pu0_rgbfil(config::scope(reg, "v3"), dist.pu0);
     dist.connect(bus);
     dist.check_elaborated({});
     ps.check_elaborated(dist.pu0);

@@ -4,9 +4,8 @@
 // CPE3 for horizon detection and scoring (S9, S10) on their halves. This file is the wiring.
 #pragma once
 
-#include "models/coproc/rgbfil.hpp"
+#include "variants/common/pu0_rgbfil.hpp"
 #include "variants/common/variant.hpp"
-#include "variants/v2/pu0_rgbfil.hpp"
 #include "variants/v3/cpe_processing.hpp"
 
 #include <memory>
@@ -29,7 +28,7 @@ class platform : public sc_core::sc_module, public variant {
     std::vector<std::unique_ptr<models::coproc::rgbfil>> rgbfil;
 
   private:
-    v2::pu0_rgbfil_compute pu0_compute_;
+    pu0_rgbfil_compute pu0_compute_;
 };
 
 } // namespace lnt::variants::v3

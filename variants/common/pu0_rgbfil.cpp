@@ -1,8 +1,6 @@
-#include "variants/v2/pu0_rgbfil.hpp"
+#include "variants/common/pu0_rgbfil.hpp"
 
-#include "models/coproc/rgbfil.hpp"
-
-namespace lnt::variants::v2 {
+namespace lnt::variants {
 
 namespace {
 // Estimates (mb-gcc -O2 as it would compile the loops below, not measured). The five row
@@ -56,4 +54,18 @@ void pu0_rgbfil_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&r
     }
 }
 
-} // namespace lnt::variants::v2
+std::vector<std::unique_ptr<models::coproc::rgbfil>> make_pu0_rgbfil(const config::scope& s,
+                                                                     models::microblaze& pu0) {
+    static const char* const channel[3] = {"r", "g", "b"};
+    std::vector<std::unique_ptr<models::coproc::rgbfil>> out;
+    for (unsigned c = 0; c < 3; ++c) {
+        const std::string n = std::string("rgbfil_") + channel[c];
+        out.push_back(
+            std::make_unique<models::coproc::rgbfil>(("pu0_" + n).c_str(), s.sub("pu0").sub(n)));
+        pu0.connect_fsl_master(pu0_rgbfil_compute::port[c], out.back()->from_pu());
+        pu0.connect_fsl_slave(pu0_rgbfil_compute::port[c], out.back()->to_pu());
+    }
+    return out;
+}
+
+} // namespace lnt::variants
