@@ -26,7 +26,9 @@ void timeline::advance(const sc_core::sc_time& t) {
 }
 
 void timeline::advance_to(const sc_core::sc_time& t) {
-    if (t > now()) keeper_.set(t - sc_core::sc_time_stamp());
+    // sc_time_stamp() is out of line in the SystemC library: read it once.
+    const sc_core::sc_time stamp = sc_core::sc_time_stamp();
+    if (t > stamp + keeper_.get_local_time()) keeper_.set(t - stamp);
     if (keeper_.need_sync()) keeper_.sync();
 }
 

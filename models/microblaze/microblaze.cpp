@@ -100,6 +100,8 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
       irq_waits_(counter("irq_waits")), wait_cycles_(counter("wait_cycles")),
       end_cycles_(counter("cycles")) {
     const bool five = cfg_.pipeline == 5;
+    load_use_milli_ = to_milli(cfg_.load_use_stall);
+    mul_use_milli_ = to_milli(cfg_.mul_use_stall);
     const auto set = [&](op o, double cycles) {
         cost_[static_cast<std::size_t>(o)] = to_milli(cycles);
     };
@@ -230,7 +232,7 @@ void microblaze::charge(const op_mix& mix, uint64_t times, const cost_table& cos
     if (cfg_.pipeline == 5) {
         const uint64_t loads = uint64_t{mix[op::load]} * times;
         const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[op::mul]} * times : 0;
-        add_hazard(loads * to_milli(cfg_.load_use_stall) + muls * to_milli(cfg_.mul_use_stall));
+        add_hazard(loads * load_use_milli_ + muls * mul_use_milli_);
     }
     spend(total);
 }
@@ -262,7 +264,7 @@ void microblaze::access_lmb(tlm::tlm_command cmd, uint32_t addr, void* data, uns
     const op o = cmd == tlm::TLM_READ_COMMAND ? op::load : op::store;
     const uint64_t m = cost_[static_cast<std::size_t>(o)] + lmb_extra_milli_;
     count(o, 1, m);
-    if (o == op::load && cfg_.pipeline == 5) add_hazard(to_milli(cfg_.load_use_stall));
+    if (o == op::load && cfg_.pipeline == 5) add_hazard(load_use_milli_);
     spend(m);
 }
 
@@ -369,8 +371,7 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
     }
     if (cfg_.pipeline == 5) {
         const uint64_t muls = cfg_.use_hw_mul ? uint64_t{per_trip[op::mul]} : 0;
-        add_hazard(n * (uint64_t{per_trip[op::load]} * to_milli(cfg_.load_use_stall) +
-                        muls * to_milli(cfg_.mul_use_stall)));
+        add_hazard(n * (uint64_t{per_trip[op::load]} * load_use_milli_ + muls * mul_use_milli_));
     }
     if (!link.has_reader()) {
         for (std::size_t k = 0; k < n; ++k) {

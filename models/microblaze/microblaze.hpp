@@ -214,6 +214,8 @@ class microblaze : public component {
     void waited(const sc_core::sc_time& from);
 
     config_values cfg_;
+    // The hazard stalls in 1/1000 cycle, converted once (charge is on every loop's path).
+    uint64_t load_use_milli_ = 0, mul_use_milli_ = 0;
     cost_table cost_{};
     std::array<cost_table, stages> stage_cost_{}; // cost_ scaled by each stage's factor
     lmb_bram lmb_;
