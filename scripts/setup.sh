@@ -9,6 +9,7 @@ packages=(
     libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
     libgtest-dev libbenchmark-dev
     nlohmann-json3-dev
+    libcli11-dev libtomlplusplus-dev # the command line (CLI11) and config files (TOML)
     yosys verilator
     clang libclang-rt-dev # the fuzz build (-DLNT_FUZZ=ON): clang and its libFuzzer runtime
 )

@@ -1,6 +1,10 @@
 # Everything under src/ is plain C++17: no SystemC here.
+# Config files are TOML (toml++, Debian's shared library); the command line is CLI11's.
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
 add_library(lnt_config STATIC config/params.cpp)
 target_include_directories(lnt_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(lnt_config PRIVATE tomlplusplus::tomlplusplus)
 
 file(GLOB LNT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lnt/*.cpp)
 if(LNT_CORE_SOURCES)
@@ -23,6 +27,7 @@ endif()
 file(GLOB LNT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 if(LNT_CLI_SOURCES)
     add_executable(lnt-sim ${LNT_CLI_SOURCES})
-    target_link_libraries(lnt-sim PRIVATE lnt_report lnt_streams lnt_core)
+    target_link_libraries(lnt-sim PRIVATE lnt_report lnt_streams lnt_core CLI11::CLI11)
+    target_compile_definitions(lnt-sim PRIVATE LNT_SIM_VERSION="${PROJECT_VERSION}")
     # lnt_testbench (testbenches/) is linked from the top-level CMakeLists, once it exists.
 endif()

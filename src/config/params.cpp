@@ -1,5 +1,7 @@
 #include "config/params.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -8,6 +10,9 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <vector>
+
+#include <toml++/toml.h>
 
 namespace lnt::config {
 namespace {
@@ -65,32 +70,119 @@ std::string format_real(double v) {
     return os.str();
 }
 
+bool is_toml_value(const std::string& text) {
+    try {
+        return !toml::parse("x = " + text).empty();
+    } catch (const toml::parse_error&) {
+        return false;
+    }
+}
+
+// A line `KEY = VALUE` of the files before TOML whose VALUE is no TOML value (a bare word such
+// as `drop` or `yes`, `010`, `-0x14`, `1.`) becomes `KEY = "VALUE"`: the registry reads the text
+// by the parameter's type, as it reads --set. Only lines without quotes or brackets qualify, so
+// a TOML string, array or table is never rewritten; line numbers stay as they were.
+std::vector<std::string> with_legacy_values_quoted(std::vector<std::string> lines) {
+    std::string in_multiline; // the delimiter of the multi-line string being read
+    for (std::string& line : lines) {
+        if (!in_multiline.empty()) {
+            if (line.find(in_multiline) != std::string::npos) in_multiline.clear();
+            continue;
+        }
+        const std::string code = line.substr(0, line.find('#'));
+        for (const char* delimiter : {"\"\"\"", "'''"}) {
+            std::size_t count = 0;
+            for (auto at = code.find(delimiter); at != std::string::npos;
+                 at = code.find(delimiter, at + 3))
+                ++count;
+            if (count % 2) in_multiline = delimiter;
+        }
+        const auto eq = code.find('=');
+        if (!in_multiline.empty() || eq == std::string::npos ||
+            code.find_first_of("\"'[]{}") != std::string::npos)
+            continue;
+        const std::string key = trim(code.substr(0, eq)), value = trim(code.substr(eq + 1));
+        if (key.empty() || value.empty()) continue; // TOML's error says what is missing
+        if (is_toml_value(value)) continue;
+        std::string escaped;
+        for (char c : value) escaped += c == '\\' ? std::string("\\\\") : std::string(1, c);
+        line = key + " = \"" + escaped + "\"";
+    }
+    return lines;
+}
+
+// A TOML value as the text the registry reads by the parameter's type. A float keeps a
+// decimal point or exponent, so that an integer parameter refuses it as it refuses "3.0".
+std::string value_text(const toml::node& node, const std::string& key, const std::string& origin) {
+    if (const auto* s = node.as_string()) return s->get();
+    if (const auto* i = node.as_integer()) return std::to_string(i->get());
+    if (const auto* b = node.as_boolean()) return b->get() ? "true" : "false";
+    if (const auto* f = node.as_floating_point()) {
+        char buf[64];
+        const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, f->get());
+        std::string t(buf, ec == std::errc() ? end : buf);
+        if (t.find_first_of(".eEni") == std::string::npos) t += ".0"; // not inf, nan
+        return t;
+    }
+    const char* what = node.is_array() ? "an array" : "a date or time";
+    throw error("parameter '" + key + "' (from " + origin + "): " + what +
+                " is not a parameter value (a number, a boolean or a string)");
+}
+
+// Every value of `table` and its sub-tables, keyed by their dotted path.
+void set_from_table(registry& reg, const toml::table& table, const std::string& prefix,
+                    const std::string& path) {
+    for (const auto& [name, node] : table) {
+        const std::string key =
+            prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
+        if (const auto* sub = node.as_table()) {
+            set_from_table(reg, *sub, key, path);
+            continue;
+        }
+        const std::string origin = path + ":" + std::to_string(node.source().begin.line);
+        const std::string text = value_text(node, key, origin);
+        // An escaped NUL ("\u0000") would end the messages that quote the key or value.
+        if ((key + text).find('\0') != std::string::npos)
+            throw error("config file " + origin + ": a NUL character in a key or value");
+        reg.set(key, text, origin);
+    }
+}
+
 } // namespace
 
 void registry::load_file(const std::string& path) {
-    std::ifstream in(path);
+    std::ifstream in(path, std::ios::binary);
     if (!in)
         throw error("config file '" + path + "': cannot be opened (" + std::strerror(errno) + ")");
-    std::string line;
-    int number = 0;
-    while (std::getline(in, line)) {
-        ++number;
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) {
         // A NUL byte would end every message that quotes the line before it names the file
         // (a UTF-16 file has one in every other byte).
         if (line.find('\0') != std::string::npos)
-            throw error("config file " + path + ":" + std::to_string(number) +
+            throw error("config file " + path + ":" + std::to_string(lines.size() + 1) +
                         ": a NUL byte; a config file is text (ASCII or UTF-8)");
-        const auto hash = line.find('#');
-        if (hash != std::string::npos) line.erase(hash);
-        line = trim(line);
-        if (line.empty()) continue;
-        const auto eq = line.find('=');
-        const std::string origin = path + ":" + std::to_string(number);
-        if (eq == std::string::npos)
-            throw error("config file " + origin + ": expected 'key = value', got '" + line + "'");
-        set(trim(line.substr(0, eq)), trim(line.substr(eq + 1)), origin);
+        lines.push_back(line);
     }
     if (in.bad()) throw error("config file '" + path + "': read error");
+    std::string text;
+    for (const std::string& line : with_legacy_values_quoted(lines)) text += line + "\n";
+    toml::table table;
+    try {
+        table = toml::parse(text, path);
+    } catch (const toml::parse_error& e) {
+        const std::size_t line = e.source().begin.line;
+        std::string description(e.description()); // "Error while parsing ...": in our sentence
+        if (!description.empty()) description[0] = char(std::tolower(description[0]));
+        std::string quoted;
+        if (line >= 1 && line <= lines.size()) {
+            const std::string l = trim(lines[line - 1]);
+            quoted = ", in '" + (l.size() > 80 ? l.substr(0, 77) + "..." : l) + "'";
+        }
+        throw error("config file " + path + ":" + std::to_string(line) + ":" +
+                    std::to_string(e.source().begin.column) + ": not TOML: " + description +
+                    quoted);
+    }
+    set_from_table(*this, table, "", path);
 }
 
 void registry::set_override(const std::string& assignment) {
@@ -210,14 +302,24 @@ std::string registry::get_string(const std::string& key, const std::string& def,
 }
 
 void registry::check_all_used() const {
+    std::vector<std::string> declared_keys;
+    for (const auto& d : declared_) declared_keys.push_back(d.key);
     std::string unused;
     for (const auto& [key, raw] : values_) {
         if (raw.used) continue;
-        unused += (unused.empty() ? "" : ", ") + ("'" + key + "' (from " + raw.origin + ")");
+        const std::string meant = nearest(key, declared_keys);
+        unused += (unused.empty() ? "" : ", ") + ("'" + key + "' (from " + raw.origin) +
+                  (meant.empty() ? ")" : "; did you mean '" + meant + "'?)");
     }
     if (!unused.empty())
         throw error("unknown or unused parameter" +
                     std::string(unused.find(", '") != std::string::npos ? "s " : " ") + unused);
+}
+
+std::vector<std::string> registry::given_keys() const {
+    std::vector<std::string> keys;
+    for (const auto& kv : values_) keys.push_back(kv.first);
+    return keys;
 }
 
 std::string registry::describe() const {
@@ -229,6 +331,39 @@ std::string registry::describe() const {
            << "\n";
     }
     return os.str();
+}
+
+std::string nearest(const std::string& word, const std::vector<std::string>& candidates) {
+    // Edit distance with adjacent swaps (optimal string alignment), over three rows.
+    const auto distance = [](const std::string& a, const std::string& b) {
+        std::vector<std::size_t> before(b.size() + 1), previous(b.size() + 1),
+            current(b.size() + 1);
+        for (std::size_t j = 0; j <= b.size(); ++j) previous[j] = j;
+        for (std::size_t i = 1; i <= a.size(); ++i) {
+            current[0] = i;
+            for (std::size_t j = 1; j <= b.size(); ++j) {
+                const std::size_t replace = previous[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+                current[j] = std::min({previous[j] + 1, current[j - 1] + 1, replace});
+                if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+                    current[j] = std::min(current[j], before[j - 2] + 1);
+            }
+            before.swap(previous);
+            previous.swap(current);
+        }
+        return previous[b.size()];
+    };
+    const std::size_t limit = std::max<std::size_t>(1, word.size() / 4);
+    std::string best;
+    std::size_t best_distance = limit + 1;
+    for (const std::string& c : candidates) {
+        // Lengths that differ by more than the limit are that many edits at least.
+        if (c == word ||
+            (c.size() > word.size() ? c.size() - word.size() : word.size() - c.size()) > limit)
+            continue;
+        const std::size_t d = distance(word, c);
+        if (d < best_distance) best = c, best_distance = d;
+    }
+    return best;
 }
 
 } // namespace lnt::config

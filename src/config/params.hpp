@@ -1,8 +1,8 @@
 // Hierarchical, self-describing parameters: `v1.pu1.pipeline = 5`.
 //
-// Values come from a config file (`key = value` lines, `#` comments) and `--set key=value`
-// overrides (later wins). Code declares each parameter where it is used, with its default,
-// range and description, and reads it through the registry; after elaboration,
+// Values come from a TOML config file (`key = value` lines, `#` comments, `[v1.pu0]` tables)
+// and `--set key=value` overrides (later wins). Code declares each parameter where it is used, with
+// its default, range and description, and reads it through the registry; after elaboration,
 // `check_all_used()` makes any key that was given but never declared an error, so a typo
 // can't silently fall back to a default.
 #pragma once
@@ -32,7 +32,9 @@ struct param_info {
 
 class registry {
   public:
-    // Reads `key = value` lines. Errors name the file and line.
+    // Reads a TOML file: `a.b = 1` and `[a]` then `b = 1` both set `a.b`. A value TOML cannot
+    // read as one (a bare word such as `drop` or `yes`, `010`, `0X1f`) is taken as the text it
+    // is, as the `key = value` files before TOML were read. Errors name the file and line.
     void load_file(const std::string& path);
     // Takes "key=value" (from --set). Errors name the argument.
     void set_override(const std::string& assignment);
@@ -48,10 +50,13 @@ class registry {
     std::string get_string(const std::string& key, const std::string& def,
                            const std::vector<std::string>& allowed, const std::string& description);
 
-    // Throws naming every key that was set but never declared.
+    // Throws naming every key that was set but never declared, and the declared key each
+    // most likely meant.
     void check_all_used() const;
 
     bool has_value(const std::string& key) const { return values_.count(key) != 0; }
+    // Every key the config file and --set gave, in order of key.
+    std::vector<std::string> given_keys() const;
     const std::vector<param_info>& declared() const { return declared_; }
     // One line per declared parameter: key, value, origin, range, description.
     std::string describe() const;
@@ -68,6 +73,11 @@ class registry {
     std::map<std::string, raw_value> values_;
     std::vector<param_info> declared_;
 };
+
+// The candidate `word` is most likely a typo of: the fewest edits (a character inserted,
+// removed, replaced, or two swapped), at most a quarter of the word's length (one at least).
+// Empty when none is that close.
+std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
 
 // A view of the registry under a key prefix: scope(reg, "v1.pu1").get_int("pipeline", ...)
 // declares `v1.pu1.pipeline`. Components take one so their parameters are named by hierarchy.

@@ -8,6 +8,8 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <tuple>
+#include <vector>
 
 using lnt::config::error;
 using lnt::config::registry;
@@ -183,4 +185,121 @@ TEST(params, describe_lists_every_declared_parameter) {
     const std::string text = reg.describe();
     EXPECT_NE(text.find("a.b = 1"), std::string::npos);
     EXPECT_NE(text.find("the c"), std::string::npos);
+}
+
+// --- TOML config files -------------------------------------------------------------------
+
+TEST(params, toml_tables_and_dotted_keys_name_the_same_parameters) {
+    const std::string path = write_temp("lnt.k = 4\n"
+                                        "[v1.pu0]\n"
+                                        "clock_mhz = 100.5  # a comment\n"
+                                        "use_div = true\n"
+                                        "\n"
+                                        "[v1]\n"
+                                        "pu1.policy = \"drop # not a comment\"\n");
+    registry reg;
+    reg.load_file(path);
+    EXPECT_EQ(reg.given_keys(), (std::vector<std::string>{"lnt.k", "v1.pu0.clock_mhz",
+                                                          "v1.pu0.use_div", "v1.pu1.policy"}));
+    EXPECT_EQ(reg.get_int("lnt.k", 3, 1, 8, "k"), 4);
+    EXPECT_EQ(scope(reg, "v1.pu0").get_real("clock_mhz", 100, 1, 500, "clock"), 100.5);
+    EXPECT_EQ(reg.declared().back().origin, path + ":3");
+    EXPECT_TRUE(reg.get_bool("v1.pu0.use_div", false, "div"));
+    EXPECT_EQ(reg.get_string("v1.pu1.policy", "x", {}, "p"), "drop # not a comment");
+    EXPECT_EQ(reg.declared().back().origin, path + ":7");
+    EXPECT_NO_THROW(reg.check_all_used());
+    std::remove(path.c_str());
+}
+
+// The files before TOML had unquoted words and numbers TOML has no literal for: they are read
+// as the text they are, by the parameter's type, as --set reads them.
+TEST(params, values_toml_cannot_read_are_taken_as_text_as_before) {
+    const std::string path = write_temp("v1.camera.policy = drop\n"
+                                        "a.flag = yes\n"
+                                        "a.octal_looking = 010\n"
+                                        "a.negative_hex = -0x14\n"
+                                        "a.upper_hex = 0X1f\n"
+                                        "[v1.pu2]\n"
+                                        "mode = on   # in a table too\n");
+    registry reg;
+    reg.load_file(path);
+    EXPECT_EQ(reg.get_string("v1.camera.policy", "block", {"block", "drop"}, "p"), "drop");
+    EXPECT_TRUE(reg.get_bool("a.flag", false, "f"));
+    EXPECT_EQ(reg.get_int("a.octal_looking", 0, 0, 100, "o"), 10);
+    EXPECT_EQ(reg.get_int("a.negative_hex", 0, -100, 100, "n"), -20);
+    EXPECT_EQ(reg.get_int("a.upper_hex", 0, 0, 100, "u"), 31);
+    EXPECT_TRUE(reg.get_bool("v1.pu2.mode", false, "m"));
+    EXPECT_EQ(reg.declared().back().origin, path + ":7");
+    std::remove(path.c_str());
+}
+
+// A TOML float is not an integer, as "3.0" is not one from --set; a TOML integer is a real.
+TEST(params, toml_numbers_are_checked_by_the_parameters_type) {
+    const std::string path = write_temp("a.k = 3.0\na.big = 1e3\na.r = 2\n");
+    registry reg;
+    reg.load_file(path);
+    const std::string msg = message_of([&] { reg.get_int("a.k", 3, 1, 8, "k"); });
+    EXPECT_NE(msg.find("'a.k' = '3.0' (from " + path + ":1): not an integer"), std::string::npos)
+        << msg;
+    EXPECT_EQ(reg.get_real("a.big", 1, 0, 1e4, "b"), 1000.0);
+    EXPECT_EQ(reg.get_real("a.r", 1, 0, 10, "r"), 2.0);
+    std::remove(path.c_str());
+}
+
+TEST(params, a_toml_syntax_error_names_file_line_and_the_line) {
+    for (const auto& [text, line, quoted] : std::vector<std::tuple<std::string, int, std::string>>{
+             {"lnt.k = 3\n[v1.pu0\nclock_mhz = 1\n", 2, "[v1.pu0"},
+             {"# fine\n\nlnt.k = \"3\n", 3, "lnt.k = \"3"},
+             {"lnt.k = 3\nlnt.k = 4\n", 2, "lnt.k = 4"}, // TOML sets a key once
+         }) {
+        const std::string path = write_temp(text);
+        registry reg;
+        const std::string msg = message_of([&] { reg.load_file(path); });
+        EXPECT_NE(msg.find("config file " + path + ":" + std::to_string(line) + ":"),
+                  std::string::npos)
+            << text << ": " << msg;
+        EXPECT_NE(msg.find("not TOML"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("in '" + quoted + "'"), std::string::npos) << msg;
+        EXPECT_TRUE(reg.given_keys().empty()) << "nothing of a broken file is taken";
+        std::remove(path.c_str());
+    }
+}
+
+TEST(params, toml_values_that_are_no_parameter_value_are_errors_naming_them) {
+    const std::string path = write_temp("a.list = [1, 2]\n");
+    registry reg;
+    const std::string msg = message_of([&] { reg.load_file(path); });
+    EXPECT_NE(msg.find("'a.list' (from " + path + ":1): an array is not a parameter value"),
+              std::string::npos)
+        << msg;
+    std::remove(path.c_str());
+}
+
+// --- did you mean ------------------------------------------------------------------------
+
+TEST(params, an_unknown_key_names_the_declared_key_it_most_likely_meant) {
+    registry reg;
+    reg.set_override("v1.pu0.clok_mhz=1");
+    reg.set_override("lnt.nothing_like_it=1");
+    reg.get_real("v1.pu0.clock_mhz", 100, 1, 500, "clock");
+    reg.get_int("lnt.k", 3, 1, 8, "k");
+    const std::string msg = message_of([&] { reg.check_all_used(); });
+    EXPECT_NE(msg.find("'v1.pu0.clok_mhz' (from --set; did you mean 'v1.pu0.clock_mhz'?)"),
+              std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("'lnt.nothing_like_it' (from --set)"), std::string::npos) << msg;
+}
+
+TEST(params, nearest_counts_edits_and_swaps_within_a_quarter_of_the_word) {
+    using lnt::config::nearest;
+    const std::vector<std::string> options = {"--frames", "--variant", "--resize", "--out"};
+    EXPECT_EQ(nearest("--fraems", options), "--frames") << "two letters swapped: one edit";
+    EXPECT_EQ(nearest("--frame", options), "--frames");
+    EXPECT_EQ(nearest("--varaint", options), "--variant");
+    EXPECT_EQ(nearest("--ot", options), "--out") << "one edit at least is allowed";
+    EXPECT_EQ(nearest("--fxxmes", options), "--frames") << "two edits in eight characters";
+    EXPECT_EQ(nearest("--fxxxes", options), "") << "three edits are too many for eight";
+    EXPECT_EQ(nearest("--bogus", options), "");
+    EXPECT_EQ(nearest("--frames", options), "") << "the word itself is no suggestion";
+    EXPECT_EQ(nearest("rnu", {"run", "bench"}), "run");
 }
