@@ -12,6 +12,7 @@
 #include "testbench/reports.hpp"
 #include "testbench/testbench.hpp"
 
+#include <CLI/CLI.hpp>
 #include <opencv2/core/utils/logger.hpp>
 
 #include <algorithm>
@@ -46,8 +47,10 @@ const char* usage_text = R"(usage:
   lnt-sim compare OLD NEW [--tolerance PERCENT]
   lnt-sim params [--variant golden|VARIANT|all] [--config FILE] [--set KEY=VALUE]...
   lnt-sim map --variant VARIANT [--config FILE] [--set KEY=VALUE]...
-  lnt-sim help
+  lnt-sim help [COMMAND]        (or lnt-sim COMMAND --help: every option described)
+  lnt-sim --version
 
+Options take their value as --opt VALUE or --opt=VALUE.
 VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
@@ -58,19 +61,27 @@ the run hung.
 --variant all: golden runs in this process, each simulated variant in a process of its own,
 N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
 3 over 0); any variant's error fails the run, naming it, and leaves no output.
+--out DIR: a new or empty directory, or a previous lnt-sim output (its summary.json says so),
+whose outputs are replaced whole (other files in DIR are left alone); another non-empty
+directory is refused.
 PATTERN: [IMAGE=]MASK, a mask's name from its image's (without extensions), each side with
 one * for the part they share (img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a); a
 mask named like its image is taken too. --truth-invert: the masks mark obstacles.
+FILE (--config): TOML, key = value lines or [tables] (lnt-sim params lists the keys).
 OLD, NEW: run directories (their summary.json) or summary.json files.
 )";
 
-// The usage text and the variants this build has.
-std::string usage() {
-    std::string s = usage_text;
-    s += "Variants:";
+// The variants this build has, one a line.
+std::string variant_list() {
+    std::string s = "Variants:";
     for (const variants::variant_entry& e : variants::registry())
         s += "\n  " + e.name + ": " + e.description;
     return s + "\n";
+}
+
+// The usage text and the variants this build has.
+std::string usage() {
+    return usage_text + variant_list();
 }
 
 struct usage_error : std::runtime_error {
@@ -81,6 +92,7 @@ struct options {
     std::string argv0;
     std::string command_line; // as typed, for the summary
     std::string command;
+    std::string help_for; // `help COMMAND`, `COMMAND --help`: print that command's help
     std::string variant = "golden";
     std::string input = "synthetic";
     std::string out;
@@ -91,11 +103,9 @@ struct options {
     bool overlay = false;
     bool trace = false;
     double tolerance = 0;
+    std::vector<std::string> inject; // as given, for a child process of --variant all
     std::vector<testbench::fault_spec> faults;
     int jobs = 0; // -j: children at once with --variant all; 0: the number of CPUs
-    // Every argument but --variant, --out and -j (and their values): what a child process of
-    // --variant all is given, with its own --variant and --out.
-    std::vector<std::string> forward;
     // --child-of-all (internal): this process runs one variant of a --variant all run. Keys
     // and fault targets under another registered variant's name are that variant's process's
     // to check and use; this one takes them and leaves them alone.
@@ -121,98 +131,247 @@ const std::vector<std::string>& known_variants() {
     return v;
 }
 
+const std::vector<std::string> commands = {"run", "bench", "compare", "params", "map"};
+
+// "; did you mean 'X'?" when `word` looks like a typo of one of `candidates`.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
+    const std::string meant = config::nearest(word, candidates);
+    return meant.empty() ? "" : "; did you mean '" + meant + "'?";
+}
+
+// One command's options, bound to `o`; its help() is `lnt-sim COMMAND --help`. CLI11 reads
+// --opt VALUE and --opt=VALUE; what it does not know is left for unknown_argument_error to
+// name (with a suggestion). The numbers are bound to nothing: `parse` checks each as typed,
+// so that its error quotes it.
+std::unique_ptr<CLI::App> command_app(const std::string& command, options& o) {
+    static const std::map<std::string, std::string> what = {
+        {"run", "Runs golden, a simulated variant or all of them on a stream and writes their "
+                "outputs into DIR."},
+        {"bench", "Times golden or a simulated variant on a stream; prints one JSON line, "
+                  "writes nothing."},
+        {"compare", "Compares the cycles of two runs per variant and stage; exits 1 beyond the "
+                    "tolerance."},
+        {"params", "Lists every parameter with its value, default, range, origin and "
+                   "description."},
+        {"map", "Prints a simulated variant's address map and what faults can name."}};
+    auto app = std::make_unique<CLI::App>(what.at(command), "lnt-sim " + command);
+    app->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast); // as before
+    app->allow_extras();
+    app->set_help_flag("-h,--help", "print this help and exit");
+    app->get_formatter()->column_width(26);
+    // One value an occurrence, every occurrence kept (in order: later --set wins).
+    const auto repeatable = [](CLI::Option* opt) {
+        opt->expected(1)->allow_extra_args(false)->multi_option_policy(
+            CLI::MultiOptionPolicy::TakeAll);
+    };
+    const bool streams = command == "run" || command == "bench";
+    std::string footer;
+    if (command == "compare") {
+        app->add_option("runs", o.positional,
+                        "OLD NEW: two run directories (their summary.json) or summary.json files")
+            ->type_name("OLD NEW");
+        app->add_option("--tolerance",
+                        "a stage (or the frame latency) differing by more than this percentage "
+                        "fails the comparison (default 0)")
+            ->type_name("PERCENT");
+        app->footer("Exit codes: 0 within the tolerance, 1 beyond it or a stage in one run only.");
+        return app;
+    }
+    const char* variant_help = command == "map" ? "the simulated variant (required; below)"
+                               : command == "bench"
+                                   ? "golden (the default) or a simulated variant (below)"
+                                   : "golden (the default), a simulated variant (below) or all";
+    app->add_option("--variant", o.variant, variant_help)->type_name("VARIANT");
+    if (streams) {
+        app->add_option("--input", o.input,
+                        "images (a directory), a video, an image or synthetic[:SEED] (the "
+                        "default; below)")
+            ->type_name("SRC");
+        app->add_option("--frames", "at most N frames of the input")->type_name("N");
+        app->add_flag("--resize", o.stream.resize,
+                      "centre-crop frames of another size to 4:3 and resize them");
+        app->add_option("--roi-valid", o.stream.roi_valid_file,
+                        "the proximity sensor's verdict a frame: 1/0 or valid/invalid a line")
+            ->type_name("FILE");
+    }
+    if (command == "run") {
+        app->add_flag("--overlay", o.overlay,
+                      "also write DIR/V/overlay/NNNN.png: navigable pixels tinted, horizon");
+        app->add_flag("--trace", o.trace,
+                      "also write DIR/V/trace.json (Chrome trace events, ~5 MB a frame)");
+        app->add_option("--truth", o.stream.truth_dir,
+                        "ground-truth masks, named like the images (nonzero = navigable)")
+            ->type_name("DIR");
+        app->add_option("--truth-name", o.stream.truth_name,
+                        "[IMAGE=]MASK: a mask's name from its image's (below)")
+            ->type_name("PATTERN");
+        app->add_flag("--truth-invert", o.stream.truth_invert,
+                      "the masks mark obstacles (nonzero = not navigable)");
+        repeatable(app->add_option("--inject", o.inject,
+                                   "plant a fault in the simulated variant (repeatable; below)")
+                       ->type_name("FAULT"));
+    }
+    app->add_option("--config", o.config_file,
+                    "parameters from a TOML file: key = value lines, [tables]")
+        ->type_name("FILE");
+    repeatable(app->add_option("--set", o.sets,
+                               "set a parameter, after --config (repeatable; see lnt-sim params)")
+                   ->type_name("KEY=VALUE"));
+    if (command == "run") {
+        app->add_option("-j",
+                        "with --variant all: N variants' processes at once (default: the CPUs)")
+            ->type_name("N");
+        app->add_option("--out", o.out, "the output directory (required; below)")->type_name("DIR");
+    }
+    if (command == "run" || command == "params")
+        app->add_flag("--child-of-all", o.child_of_all)->group(""); // internal: not listed
+    if (streams)
+        footer += "SRC: a directory of images (sorted by name), a video file, an image, or "
+                  "synthetic[:SEED]\n(the default: procedural terrain with ground truth, 30 "
+                  "frames unless --frames says).\n";
+    if (command == "run")
+        footer +=
+            "FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or\n"
+            "fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links).\n"
+            "PATTERN: [IMAGE=]MASK, each side with one * for the part they share\n"
+            "(img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a).\n"
+            "--out DIR: a new or empty directory, or a previous lnt-sim output, whose outputs\n"
+            "(summary.*, golden/, each variant's directory) are replaced whole; other files\n"
+            "in DIR are left alone; any other non-empty directory is refused.\n"
+            "Exit codes: 0 every output identical to golden, 3 an output differs, 4 a unit\n"
+            "detected an error or the run hung; with --variant all the worst variant's.\n";
+    app->footer(footer + variant_list());
+    return app;
+}
+
+// The names of a command's options that users may type, for suggestions.
+std::vector<std::string> option_names(const CLI::App& app) {
+    std::vector<std::string> names;
+    for (const CLI::Option* opt : app.get_options()) {
+        if (opt->get_group().empty()) continue; // internal
+        for (const std::string& n : opt->get_lnames()) names.push_back("--" + n);
+        for (const std::string& n : opt->get_snames()) names.push_back("-" + n);
+    }
+    return names;
+}
+
+// What CLI11 left: an option `command` has no such name for (with the option meant, or the
+// commands that have it), or an argument it takes none of.
+std::string unknown_argument_error(const std::string& command, const std::string& arg,
+                                   const CLI::App& app) {
+    if (arg.size() < 2 || arg[0] != '-')
+        return "unexpected argument '" + arg + "' for '" + command + "'";
+    const std::string name = arg.substr(0, arg.find('=')); // --fraems=3: --fraems
+    std::string message = "unknown option '" + name + "' for '" + command + "'";
+    const std::string meant = did_you_mean(name, option_names(app));
+    if (!meant.empty()) return message + meant;
+    std::vector<std::string> others;
+    for (const std::string& c : commands) {
+        options scratch;
+        const std::vector<std::string> names = option_names(*command_app(c, scratch));
+        if (c != command && std::find(names.begin(), names.end(), name) != names.end())
+            others.push_back(c);
+    }
+    if (!others.empty()) {
+        message += " (an option of ";
+        for (std::size_t i = 0; i < others.size(); ++i)
+            message += (i ? i + 1 == others.size() ? " and " : ", " : "") + others[i];
+        message += ")";
+    }
+    return message;
+}
+
+// A CLI11 parse error in our words: "--out: 1 required DIR missing" is "--out needs a value".
+std::string parse_error_text(const std::string& command, const CLI::ParseError& e) {
+    const std::string what = e.what();
+    const auto colon = what.find(": ");
+    if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && colon != std::string::npos &&
+        what.find(" required ", colon) != std::string::npos)
+        return what.substr(0, colon) + " needs a value";
+    return command + ": " + what;
+}
+
+// A whole number in [lo, hi], or the usage error `expected`.
+long whole_number(const std::string& option, const std::string& v, long lo, long hi,
+                  const std::string& expected) {
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (*end || end == v.c_str() || n < lo || n > hi)
+        throw usage_error(option + " '" + v + "': expected " + expected);
+    return n;
+}
+
 options parse(int argc, char** argv) {
     if (argc < 2) throw usage_error("no command given");
     options o;
     o.argv0 = argv[0];
     for (int i = 0; i < argc; ++i) o.command_line += (i ? " " : "") + quoted(argv[i]);
     o.command = argv[1];
-    if (o.command == "help" || o.command == "--help" || o.command == "-h") {
-        if (argc > 2) throw usage_error("help takes no arguments");
+    if (o.command == "--version") {
+        if (argc > 2) throw usage_error("--version takes no arguments");
         return o;
     }
-    if (o.command != "run" && o.command != "bench" && o.command != "params" &&
-        o.command != "compare" && o.command != "map")
-        throw usage_error("unknown command '" + o.command + "'");
-    auto value = [&](int& i) -> std::string {
-        if (i + 1 >= argc) throw usage_error(std::string(argv[i]) + " needs a value");
-        return argv[++i];
+    if (o.command == "help" || o.command == "--help" || o.command == "-h") {
+        o.command = "help";
+        if (argc == 3 && std::find(commands.begin(), commands.end(), argv[2]) != commands.end())
+            o.help_for = argv[2];
+        else if (argc > 2)
+            throw usage_error("help takes no arguments, or a command (run, bench, compare, "
+                              "params, map): not '" +
+                              std::string(argv[2]) + "'" + did_you_mean(argv[2], commands));
+        return o;
+    }
+    if (std::find(commands.begin(), commands.end(), o.command) == commands.end())
+        throw usage_error("unknown command '" + o.command + "'" +
+                          did_you_mean(o.command, commands));
+    const std::unique_ptr<CLI::App> app = command_app(o.command, o);
+    try {
+        app->parse(argc - 1, argv + 1);
+    } catch (const CLI::CallForHelp&) {
+        o.help_for = o.command;
+        return o;
+    } catch (const CLI::ParseError& e) {
+        throw usage_error(parse_error_text(o.command, e));
+    }
+    const std::vector<std::string> left = app->remaining();
+    if (!left.empty()) throw usage_error(unknown_argument_error(o.command, left.front(), *app));
+    // Every occurrence of an option, the ones a later one overrides too (as before CLI11).
+    const auto each = [&](const char* name, const std::function<void(const std::string&)>& check) {
+        if (const CLI::Option* opt = app->get_option_no_throw(name))
+            for (const std::string& v : opt->results()) check(v);
     };
     // A file or directory: an empty one would reach the file system as "" and its error
     // would name nothing ("': no such file").
-    auto path_value = [&](int& i, const char* expected) -> std::string {
-        std::string v = value(i);
-        if (v.empty()) throw usage_error(std::string(argv[i - 1]) + " '': expected " + expected);
-        return v;
+    const auto not_empty = [&](const char* name, const char* expected) {
+        each(name, [&](const std::string& v) {
+            if (v.empty()) throw usage_error(std::string(name) + " '': expected " + expected);
+        });
     };
-    const bool streams = o.command == "run" || o.command == "bench";
-    for (int i = 2; i < argc; ++i) {
-        const std::string a = argv[i];
-        const int first = i;
-        bool pass_on = true; // to a child process
-        if (o.command == "compare" && a == "--tolerance") {
-            const std::string v = value(i);
-            char* end = nullptr;
-            o.tolerance = std::strtod(v.c_str(), &end);
-            if (*end || end == v.c_str() || !(o.tolerance >= 0))
-                throw usage_error("--tolerance '" + v + "': expected a percentage >= 0");
-        } else if (o.command == "compare" && a.rfind("--", 0) != 0)
-            o.positional.push_back(a);
-        else if (o.command != "compare" && a == "--config")
-            o.config_file = path_value(i, "a config file");
-        else if (o.command != "compare" && a == "--set")
-            o.sets.push_back(value(i));
-        else if (o.command != "compare" && a == "--variant") {
-            o.variant = value(i);
-            pass_on = false;
-        } else if ((o.command == "run" || o.command == "params") && a == "--child-of-all") {
-            o.child_of_all = true;
-            pass_on = false;
-        } else if (o.command == "run" && a == "-j") {
-            const std::string v = value(i);
-            char* end = nullptr;
-            const long n = std::strtol(v.c_str(), &end, 10);
-            if (*end || end == v.c_str() || n < 1 || n > 1024)
-                throw usage_error("-j '" + v + "': expected a number of processes >= 1");
-            o.jobs = int(n);
-            pass_on = false;
-        } else if (streams && a == "--input")
-            o.input = path_value(i, "a directory of images, a video, an image or synthetic[:SEED]");
-        else if (streams && a == "--frames") {
-            const std::string v = value(i);
-            char* end = nullptr;
-            const long n = std::strtol(v.c_str(), &end, 10);
-            if (*end || end == v.c_str() || n < 1 || n > 10000000)
-                throw usage_error("--frames '" + v + "': expected a whole number >= 1");
-            o.stream.max_frames = int(n);
-        } else if (streams && a == "--resize")
-            o.stream.resize = true;
-        else if (streams && a == "--roi-valid")
-            o.stream.roi_valid_file = path_value(i, "a ROI-validity file");
-        else if (o.command == "run" && a == "--overlay")
-            o.overlay = true;
-        else if (o.command == "run" && a == "--trace")
-            o.trace = true;
-        else if (o.command == "run" && a == "--truth")
-            o.stream.truth_dir = path_value(i, "a directory of ground-truth masks");
-        else if (o.command == "run" && a == "--truth-name")
-            o.stream.truth_name = value(i);
-        else if (o.command == "run" && a == "--truth-invert")
-            o.stream.truth_invert = true;
-        else if (o.command == "run" && a == "--out") {
-            o.out = path_value(i, "an output directory");
-            pass_on = false;
-        } else if (o.command == "run" && a == "--inject") {
-            try {
-                o.faults.push_back(testbench::parse_fault(value(i)));
-            } catch (const config::error& e) {
-                throw usage_error(e.what());
-            }
-        } else
-            throw usage_error("unknown option '" + a + "' for '" + o.command + "'");
-        if (pass_on)
-            for (int k = first; k <= i; ++k) o.forward.push_back(argv[k]);
+    not_empty("--input", "a directory of images, a video, an image or synthetic[:SEED]");
+    not_empty("--roi-valid", "a ROI-validity file");
+    not_empty("--truth", "a directory of ground-truth masks");
+    not_empty("--config", "a config file");
+    not_empty("--out", "an output directory");
+    each("--frames", [&](const std::string& v) {
+        o.stream.max_frames = int(whole_number("--frames", v, 1, 10000000, "a whole number >= 1"));
+    });
+    each("-j", [&](const std::string& v) {
+        o.jobs = int(whole_number("-j", v, 1, 1024, "a number of processes >= 1"));
+    });
+    each("--tolerance", [&](const std::string& v) {
+        char* end = nullptr;
+        o.tolerance = std::strtod(v.c_str(), &end);
+        if (*end || end == v.c_str() || !(o.tolerance >= 0))
+            throw usage_error("--tolerance '" + v + "': expected a percentage >= 0");
+    });
+    for (const std::string& f : o.inject) {
+        try {
+            o.faults.push_back(testbench::parse_fault(f));
+        } catch (const config::error& e) {
+            throw usage_error(e.what());
+        }
     }
+
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
     if (o.trace && o.variant == "golden")
         throw usage_error(
@@ -233,15 +392,140 @@ options parse(int argc, char** argv) {
         std::string list;
         for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
         throw usage_error("unknown variant '" + o.variant + "' (implemented: " + list +
-                          (all_ok ? ", or all" : "") + ")");
+                          (all_ok ? ", or all" : "") + ")" + did_you_mean(o.variant, names));
     }
     return o;
+}
+
+// What a child process of --variant all (run or params) is given besides its own --variant,
+// --out and --child-of-all: every other option of this run, as parse read it.
+std::vector<std::string> child_arguments(const options& o) {
+    std::vector<std::string> a;
+    const auto add = [&a](const char* name, const std::string& value) {
+        if (!value.empty()) a.insert(a.end(), {name, value});
+    };
+    if (o.command == "run") {
+        add("--input", o.input);
+        if (o.stream.max_frames > 0) add("--frames", std::to_string(o.stream.max_frames));
+        if (o.stream.resize) a.push_back("--resize");
+        add("--roi-valid", o.stream.roi_valid_file);
+        if (o.overlay) a.push_back("--overlay");
+        if (o.trace) a.push_back("--trace");
+        add("--truth", o.stream.truth_dir);
+        add("--truth-name", o.stream.truth_name);
+        if (o.stream.truth_invert) a.push_back("--truth-invert");
+        for (const std::string& f : o.inject) add("--inject", f);
+    }
+    add("--config", o.config_file);
+    for (const std::string& s : o.sets) a.insert(a.end(), {"--set", s});
+    return a;
 }
 
 std::vector<std::string> simulated(const options& o) {
     if (o.variant == "all") return testbench::simulated_variants();
     if (o.variant == "golden") return {};
     return {o.variant};
+}
+
+std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::vector<std::string> lines(const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+}
+
+// --out DIR. lnt-sim writes into a new or empty directory, or over its own previous output
+// (DIR/summary.json is an lnt-sim summary), which it replaces whole: summary.*, DIR/golden and
+// every variant's directory. Any other directory's files are the user's: a run into it is
+// refused, so that none of them is replaced or mixed with the outputs. Files of the user's
+// beside a previous output (a config, a ROI file) are left alone.
+
+// What lnt-sim leaves in DIR for the length of a run, or after a killed one: staging
+// directories (.V.partial-PID), a replaced output (V.old-PID), a file being written
+// (summary.json.tmp-PID).
+bool transient_entry(const std::string& name) {
+    const auto ends_in_pid = [&name](const std::string& marker) {
+        const auto at = name.rfind(marker);
+        return at != std::string::npos && at + marker.size() < name.size() &&
+               name.find_first_not_of("0123456789", at + marker.size()) == std::string::npos;
+    };
+    return (name[0] == '.' && ends_in_pid(".partial-")) || ends_in_pid(".old-") ||
+           ends_in_pid(".tmp-");
+}
+
+// The variants (golden included) of the lnt-sim run whose output `dir` holds, as its
+// summary.json names them; nothing when `dir` holds no lnt-sim summary.
+std::optional<std::vector<std::string>> previous_output(const std::string& dir) {
+    nlohmann::json s;
+    try {
+        s = nlohmann::json::parse(read_text(dir + "/summary.json"));
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+    if (!s.is_object() || !s.contains("run") || !s["run"].is_object() ||
+        !s["run"].contains("command") || !s["run"]["command"].is_string())
+        return std::nullopt;
+    std::vector<std::string> names;
+    if (s["run"].contains("variants") && s["run"]["variants"].is_array())
+        for (const nlohmann::json& n : s["run"]["variants"])
+            if (n.is_string()) names.push_back(n.get<std::string>());
+    return names;
+}
+
+// Before anything is read or written: DIR absent, empty or a previous output.
+void check_output_dir(const std::string& dir) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) return; // made, or refused by staged_dir
+    std::vector<std::string> held;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+        const std::string name = e.path().filename().string();
+        if (!transient_entry(name)) held.push_back(name);
+    }
+    if (ec)
+        throw std::runtime_error(dir + ": cannot list the output directory (" + ec.message() + ")");
+    if (held.empty() || previous_output(dir)) return;
+    std::sort(held.begin(), held.end());
+    std::string names;
+    for (std::size_t i = 0; i < held.size() && i < 3; ++i)
+        names += (i ? ", '" : "'") + held[i] + "'";
+    if (held.size() > 3) names += " and " + std::to_string(held.size() - 3) + " more";
+    throw std::runtime_error(dir + ": not empty and not an lnt-sim output (it holds " + names +
+                             "; no lnt-sim summary.json): give --out a new or empty directory, "
+                             "or a previous run's");
+}
+
+// Once this run's outputs (`written`: golden and the variants it ran) are in place: the
+// previous output's others go (DIR/golden after a --variant v1 run into an `all` run's
+// directory), so that DIR holds this run's outputs only.
+void remove_stale_outputs(const std::string& dir, const std::vector<std::string>& written) {
+    std::vector<std::string> candidates = known_variants();
+    if (const auto previous = previous_output(dir))
+        candidates.insert(candidates.end(), previous->begin(), previous->end());
+    for (const std::string& name : candidates) {
+        // A summary's names are data: only a plain name is a directory of DIR's.
+        if (name.empty() || name[0] == '.' || name.find('/') != std::string::npos ||
+            std::find(written.begin(), written.end(), name) != written.end())
+            continue;
+        const std::filesystem::path stale = std::filesystem::path(dir) / name;
+        std::error_code ec;
+        if (!std::filesystem::is_directory(stale, ec)) continue;
+        std::filesystem::remove_all(stale, ec);
+        if (ec)
+            throw std::runtime_error(stale.string() +
+                                     ": cannot remove the previous run's output (" + ec.message() +
+                                     ")");
+    }
 }
 
 // The registered variant a parameter key or fault target is under ("v1.pu0.pipeline": v1);
@@ -258,26 +542,6 @@ bool foreign(const options& o, const std::string& key) {
     return o.child_of_all && !v.empty() && v != o.variant;
 }
 
-// The keys the config file and --set give, read as config::registry reads them (after it has,
-// so a malformed line has already been its error).
-std::vector<std::string> given_keys(const options& o) {
-    auto trim = [](std::string t) {
-        const auto b = t.find_first_not_of(" \t\r"), e = t.find_last_not_of(" \t\r");
-        return b == std::string::npos ? std::string() : t.substr(b, e - b + 1);
-    };
-    std::vector<std::string> keys;
-    if (!o.config_file.empty()) {
-        std::ifstream in(o.config_file);
-        for (std::string line; std::getline(in, line);) {
-            line = line.substr(0, line.find('#'));
-            if (line.find('=') != std::string::npos)
-                keys.push_back(trim(line.substr(0, line.find('='))));
-        }
-    }
-    for (const std::string& s : o.sets) keys.push_back(trim(s.substr(0, s.find('='))));
-    return keys;
-}
-
 // Parameters from the config file and --set; the algorithm's are read (and checked) here, the
 // variant's when its platform is elaborated. Unused keys are checked then, or here for golden.
 // A child of --variant all declares another variant's keys as taken (strings it does not
@@ -285,10 +549,20 @@ std::vector<std::string> given_keys(const options& o) {
 lnt_params load_params(const options& o, config::registry& reg) {
     if (!o.config_file.empty()) reg.load_file(o.config_file);
     for (const std::string& s : o.sets) reg.set_override(s);
-    for (const std::string& key : given_keys(o))
-        if (foreign(o, key) && reg.has_value(key))
-            reg.get_string(key, "", {},
-                           "checked and used by " + owning_variant(key) + "'s own process");
+    const std::vector<std::string> sims = simulated(o);
+    for (const std::string& key : reg.given_keys()) {
+        const std::string owner = owning_variant(key);
+        if (foreign(o, key))
+            reg.get_string(key, "", {}, "checked and used by " + owner + "'s own process");
+        else if (!owner.empty() && !o.child_of_all &&
+                 std::find(sims.begin(), sims.end(), owner) == sims.end())
+            // Not a typo: a key of a variant this run does not elaborate, which would be
+            // "unknown or unused" without saying why.
+            throw config::error("parameter '" + key + "' is " + owner + "'s, and " +
+                                (sims.empty() ? std::string("a golden run simulates no variant")
+                                              : "this run simulates " + joined(sims) + " only") +
+                                ": use --variant " + owner + " (or all), or leave it out");
+    }
     const lnt_params p = read_params(config::scope(reg, "lnt"));
     if (simulated(o).empty()) reg.check_all_used();
     return p;
@@ -683,6 +957,8 @@ int run_one(const options& o) {
     cli::throw_if_interrupted();
     if (golden_out) golden_out->commit();
     if (variant_out) variant_out->commit();
+    if (!o.child_of_all)
+        remove_stale_outputs(o.out, sims.empty() ? std::vector<std::string>{"golden"} : sims);
 
     // The summary always describes this run (a golden-only run has no timed variant), so an
     // older variant's summary never outlives the run that replaced the output.
@@ -695,24 +971,6 @@ int run_one(const options& o) {
             mismatches[r.variant] +=
                 "lnt-sim: " + r.variant + " differs from golden at " + m + "\n";
     return finish_run(o, summary, quality, golden_s, "", mismatches);
-}
-
-std::string read_text(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::vector<std::string> lines(const std::string& text) {
-    std::vector<std::string> out;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) out.push_back(l);
-    return out;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-    std::string s;
-    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
-    return s;
 }
 
 // --variant all. SystemC elaborates once per process: golden runs here, each simulated
@@ -735,7 +993,7 @@ int run_all(const options& o) {
     std::vector<cli::child_spec> specs;
     for (const std::string& v : sims) {
         cli::child_spec c{v, {o.argv0, "run"}, work.path(v + ".stdout"), work.path(v + ".stderr")};
-        c.argv.insert(c.argv.end(), o.forward.begin(), o.forward.end());
+        for (const std::string& a : child_arguments(o)) c.argv.push_back(a);
         for (const char* a : {"--variant", v.c_str(), "--out"}) c.argv.push_back(a);
         c.argv.push_back(work.path(v));
         c.argv.push_back("--child-of-all");
@@ -795,6 +1053,7 @@ int run_all(const options& o) {
     golden_out->commit();
     for (const std::string& v : sims)
         report::move_into_place(work.path(v + "/" + v), o.out + "/" + v);
+    remove_stale_outputs(o.out, known_variants());
 
     nlohmann::json summary = {{"variants", report::merge_variants(objects)}};
     summary["run"] = run_description(o, reg, *stream, frames_in, params, values);
@@ -812,6 +1071,7 @@ int run_all(const options& o) {
 }
 
 int run(const options& o) {
+    if (!o.child_of_all) check_output_dir(o.out); // a child's is its parent's staging
     return o.variant == "all" ? run_all(o) : run_one(o);
 }
 
@@ -920,7 +1180,7 @@ int params(const options& o) {
     std::vector<cli::child_spec> specs;
     for (const std::string& v : sims) {
         cli::child_spec c{v, {o.argv0, "params"}, tmp.path(v + ".stdout"), tmp.path(v + ".stderr")};
-        c.argv.insert(c.argv.end(), o.forward.begin(), o.forward.end());
+        for (const std::string& a : child_arguments(o)) c.argv.push_back(a);
         for (const char* a : {"--variant", v.c_str(), "--child-of-all"}) c.argv.push_back(a);
         specs.push_back(std::move(c));
     }
@@ -980,6 +1240,15 @@ int sc_main(int, char**) {
 namespace {
 
 int dispatch(const options& o) {
+    if (!o.help_for.empty()) {
+        options unused;
+        std::fputs(command_app(o.help_for, unused)->help().c_str(), stdout);
+        return 0;
+    }
+    if (o.command == "--version") {
+        std::printf("lnt-sim %s\n", LNT_SIM_VERSION);
+        return 0;
+    }
     if (o.command == "run") return run(o);
     if (o.command == "bench") return bench(o);
     if (o.command == "params") return params(o);

@@ -19,6 +19,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -117,8 +118,10 @@ const std::string& usage_text() {
   lnt-sim compare OLD NEW [--tolerance PERCENT]
   lnt-sim params [--variant golden|VARIANT|all] [--config FILE] [--set KEY=VALUE]...
   lnt-sim map --variant VARIANT [--config FILE] [--set KEY=VALUE]...
-  lnt-sim help
+  lnt-sim help [COMMAND]        (or lnt-sim COMMAND --help: every option described)
+  lnt-sim --version
 
+Options take their value as --opt VALUE or --opt=VALUE.
 VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
 (the default: procedural terrain with ground truth, 30 frames unless --frames says).
@@ -129,9 +132,13 @@ the run hung.
 --variant all: golden runs in this process, each simulated variant in a process of its own,
 N at a time (-j N; default: the number of CPUs); the exit code is the worst variant's (4 over
 3 over 0); any variant's error fails the run, naming it, and leaves no output.
+--out DIR: a new or empty directory, or a previous lnt-sim output (its summary.json says so),
+whose outputs are replaced whole (other files in DIR are left alone); another non-empty
+directory is refused.
 PATTERN: [IMAGE=]MASK, a mask's name from its image's (without extensions), each side with
 one * for the part they share (img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a); a
 mask named like its image is taken too. --truth-invert: the masks mark obstacles.
+FILE (--config): TOML, key = value lines or [tables] (lnt-sim params lists the keys).
 OLD, NEW: run directories (their summary.json) or summary.json files.
 Variants:
   v1: MicroBlaze PUs, AXI crossbar, CDMA and mailboxes; every stage in software
@@ -490,6 +497,137 @@ TEST(UsageErrors, ExitTwoNamingTheArgument) {
     EXPECT_TRUE(entries(d.str()).empty());
 }
 
+// --- options as CLI11 reads them: help, --opt=value, suggestions, --version ------------------
+
+namespace {
+// The options of `command`'s synopsis in the pinned usage text: -j and every --name.
+std::set<std::string> synopsis_options(const std::string& command) {
+    std::set<std::string> names;
+    bool in = false;
+    for (const std::string& l : lines_of(usage_text())) {
+        if (l.rfind("  lnt-sim ", 0) == 0)
+            in = l.rfind("  lnt-sim " + command + " ", 0) == 0;
+        else if (l.rfind("                ", 0) != 0)
+            in = false; // not a continuation line
+        if (!in) continue;
+        std::istringstream words(l);
+        for (std::string w; words >> w;) {
+            w.erase(0, w.find_first_not_of('['));
+            w = w.substr(0, w.find_first_of("]. "));
+            if (w == "-j" || (w.rfind("--", 0) == 0 && w.size() > 2)) names.insert(w);
+        }
+    }
+    return names;
+}
+} // namespace
+
+// `COMMAND --help` (and `help COMMAND`) lists exactly the options of the command's synopsis,
+// each with a description.
+TEST(Help, EachCommandsHelpDescribesEveryOptionOfItsSynopsis) {
+    for (const char* command : {"run", "bench", "compare", "params", "map"}) {
+        SCOPED_TRACE(command);
+        const result h = lnt_sim({command, "--help"});
+        ASSERT_EQ(h.code, 0) << describe(h);
+        EXPECT_EQ(h.err, "");
+        EXPECT_EQ(lnt_sim({"help", command}).out, h.out);
+        EXPECT_EQ(lnt_sim({command, "-h"}).out, h.out);
+        const std::set<std::string> expected = synopsis_options(command);
+        ASSERT_FALSE(expected.empty());
+        std::set<std::string> listed;
+        for (const std::string& l : lines_of(h.out)) {
+            if (l.rfind("  -", 0) != 0) continue;
+            std::istringstream words(l);
+            std::string name;
+            words >> name;
+            if (name == "-h,--help") continue;
+            listed.insert(name);
+            // The value's name (if any), then a description of a few words.
+            int count = 0;
+            for (std::string w; words >> w;) ++count;
+            EXPECT_GE(count, 3) << "no description: " << l;
+        }
+        EXPECT_EQ(listed, expected) << h.out;
+    }
+    const result run = lnt_sim({"run", "--help"});
+    EXPECT_TRUE(mentions_all(run.out, {"Usage: lnt-sim run", "FAULT: flip:MEMORY", "Variants:"}));
+    EXPECT_EQ(run.out.find("child-of-all"), std::string::npos) << "internal: not listed";
+    expect_usage_error(lnt_sim({"help", "rnu"}),
+                       {"help takes no arguments, or a command", "not 'rnu'; did you mean 'run'?"});
+}
+
+TEST(Help, VersionIsOneLine) {
+    const result r = lnt_sim({"--version"});
+    EXPECT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "");
+    EXPECT_TRUE(std::regex_match(r.out, std::regex("lnt-sim [0-9]+\\.[0-9]+(\\.[0-9]+)*\n")))
+        << r.out;
+    expect_usage_error(lnt_sim({"--version", "run"}), {"--version takes no arguments"});
+}
+
+TEST(Options, ValueAfterEqualsOrSpaceAndTheLastOfARepeatedOneWins) {
+    temp_dir d;
+    const result r = lnt_sim({"run", "--frames=2", "--out=" + (d / "o")});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(entries(d / "o/golden/masks"), (std::vector<std::string>{"0000.png", "0001.png"}));
+    const result p = lnt_sim(
+        {"params", "--set=lnt.k=4", "--set", "lnt.shift=2", "--variant", "v1", "--variant=golden"});
+    ASSERT_EQ(p.code, 0) << describe(p);
+    EXPECT_TRUE(mentions_all(
+        "\n" + p.out, {"\nlnt.k = 4  (int [2, 16], default 3, from --set)", "\nlnt.shift = 2  ("}));
+    EXPECT_EQ(p.out.find("\nv1."), std::string::npos) << "--variant=golden came last";
+    expect_usage_error(lnt_sim({"bench", "--frames=0"}), {"--frames '0'", ">= 1"});
+    expect_usage_error(lnt_sim({"run", "--out"}), {"--out needs a value"});
+    expect_usage_error(lnt_sim({"run", "-j2", "--tolerance", "1", "--out", d / "x"}),
+                       {"unknown option '--tolerance' for 'run' (an option of compare)"});
+    expect_usage_error(lnt_sim({"run", "stray", "--out", d / "x"}),
+                       {"unexpected argument 'stray' for 'run'"});
+    EXPECT_FALSE(fs::exists(d / "x"));
+}
+
+TEST(UsageErrors, AMistypedOptionCommandOrVariantNamesTheOneMeant) {
+    temp_dir d;
+    for (const std::vector<std::string>& frames :
+         std::vector<std::vector<std::string>>{{"--fraems", "3"}, {"--fraems=3"}}) {
+        std::vector<std::string> args = {"run"};
+        args.insert(args.end(), frames.begin(), frames.end());
+        args.insert(args.end(), {"--out", d / "o"});
+        expect_usage_error(lnt_sim(args),
+                           {"unknown option '--fraems' for 'run'; did you mean '--frames'?"});
+    }
+    expect_usage_error(lnt_sim({"bench", "--varaint", "v1"}),
+                       {"unknown option '--varaint' for 'bench'; did you mean '--variant'?"});
+    expect_usage_error(lnt_sim({"rnu", "--frames", "1"}),
+                       {"unknown command 'rnu'; did you mean 'run'?"});
+    expect_usage_error(lnt_sim({"params", "--frames", "3"}),
+                       {"unknown option '--frames' for 'params' (an option of run and bench)"});
+    expect_usage_error(lnt_sim({"run", "--variant", "v11", "--out", d / "o"}),
+                       {"unknown variant 'v11'", "; did you mean 'v1'?"});
+    EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+TEST(ParamErrors, AMistypedKeyNamesTheKeyMeant) {
+    expect_error(lnt_sim({"params", "--variant", "v1", "--set", "v1.pu0.clok_mhz=1"}),
+                 {"'v1.pu0.clok_mhz' (from --set; did you mean 'v1.pu0.clock_mhz'?)"});
+    const result p = lnt_sim({"params", "--set", "lnt.shfit=2"});
+    expect_error(p, {"'lnt.shfit' (from --set; did you mean 'lnt.shift'?)"});
+}
+
+// A key of a variant the run does not simulate is not a typo: the error says whose it is.
+TEST(ParamErrors, AnotherVariantsKeyIsSaidToBeItsOwn) {
+    temp_dir d;
+    const std::vector<std::string> hint = {"parameter 'v1.x' is v1's",
+                                           "a golden run simulates no variant",
+                                           "use --variant v1 (or all)"};
+    expect_error(lnt_sim({"params", "--set", "v1.x=1"}), hint);
+    expect_error(lnt_sim({"run", "--variant", "golden", "--frames", "1", "--set", "v1.x=1", "--out",
+                          d / "o"}),
+                 hint);
+    write_file(d / "v1.toml", "[v1.pu0]\npipeline = 3\n");
+    expect_error(lnt_sim({"bench", "--config", d / "v1.toml"}),
+                 {"parameter 'v1.pu0.pipeline' is v1's", "a golden run"});
+    EXPECT_EQ(entries(d.str()), std::vector<std::string>{"v1.toml"});
+}
+
 // --- input and output errors -------------------------------------------------------------
 
 TEST(IoErrors, BadInputOrOutputIsNamed) {
@@ -633,6 +771,87 @@ std::vector<std::string> registered_variants() {
     return names;
 }
 } // namespace
+
+// --- the output directory ----------------------------------------------------------------
+
+// A directory that holds anything but a previous lnt-sim output is the user's: refused, and
+// left exactly as it was (the golden/ here is the user's own, not an output to replace).
+TEST(OutputDir, ANonEmptyDirectoryThatIsNoOutputIsRefusedAndUntouched) {
+    temp_dir d;
+    fs::create_directories(d / "mine/golden");
+    write_file(d / "mine/golden/keep.txt", "keep");
+    write_file(d / "mine/notes.txt", "notes");
+    const auto untouched = [&] {
+        EXPECT_EQ(entries(d / "mine"), (std::vector<std::string>{"golden", "notes.txt"}));
+        EXPECT_EQ(entries(d / "mine/golden"), std::vector<std::string>{"keep.txt"});
+        EXPECT_EQ(read_file(d / "mine/golden/keep.txt"), "keep");
+        EXPECT_EQ(read_file(d / "mine/notes.txt"), "notes");
+    };
+    expect_error(lnt_sim({"run", "--frames", "1", "--out", d / "mine"}),
+                 {d / "mine" + ": not empty and not an lnt-sim output", "'golden', 'notes.txt'"});
+    untouched();
+    expect_error(lnt_sim({"run", "--variant", "all", "--frames", "1", "--out", d / "mine"}),
+                 {d / "mine", "not an lnt-sim output"});
+    untouched();
+    // A summary.json that is not lnt-sim's does not make the directory an output.
+    write_file(d / "mine/summary.json", "{\"mine\": true}\n");
+    expect_error(lnt_sim({"run", "--frames", "1", "--out", d / "mine"}),
+                 {"not an lnt-sim output", "'summary.json'"});
+    EXPECT_EQ(read_file(d / "mine/summary.json"), "{\"mine\": true}\n");
+}
+
+// A previous output is replaced whole: after an `all` run, a v1 run leaves no golden/ (nor
+// v2/, ...) beside its summary, and a golden run then no v1/. A file of the user's beside the
+// outputs stays.
+TEST(OutputDir, APreviousOutputIsReplacedWholeLeavingNoStaleVariant) {
+    temp_dir d;
+    const result all = lnt_sim({"run", "--variant", "all", "--frames", "1", "--out", d / "o"});
+    ASSERT_EQ(all.code, 0) << describe(all);
+    std::vector<std::string> expected = {"golden", "summary.json", "summary.md"};
+    for (const std::string& v : registered_variants()) expected.push_back(v);
+    std::sort(expected.begin(), expected.end());
+    ASSERT_EQ(entries(d / "o"), expected);
+    write_file(d / "o/notes.txt", "mine");
+
+    const result v1 = lnt_sim({"run", "--variant", "v1", "--frames", "1", "--out", d / "o"});
+    ASSERT_EQ(v1.code, 0) << describe(v1);
+    EXPECT_EQ(entries(d / "o"),
+              (std::vector<std::string>{"notes.txt", "summary.json", "summary.md", "v1"}));
+    EXPECT_EQ(nlohmann::json::parse(read_file(d / "o/summary.json"))["run"]["variants"],
+              nlohmann::json::array({"v1"}));
+
+    const result golden = lnt_sim({"run", "--frames", "1", "--out", d / "o"});
+    ASSERT_EQ(golden.code, 0) << describe(golden);
+    EXPECT_EQ(entries(d / "o"),
+              (std::vector<std::string>{"golden", "notes.txt", "summary.json", "summary.md"}));
+    EXPECT_EQ(read_file(d / "o/notes.txt"), "mine");
+}
+
+// The config file is TOML: tables name parameters as dotted keys do, and a syntax error names
+// the file and line.
+TEST(Params, ConfigFileIsTomlWithTables) {
+    temp_dir d;
+    write_file(d / "v1.toml", "lnt.shift = 4\n"
+                              "[v1.pu0]\n"
+                              "pipeline = 3\n"
+                              "[v1.camera]\n"
+                              "policy = drop  # a bare word, as before TOML\n");
+    const result r = lnt_sim({"params", "--variant", "v1", "--config", d / "v1.toml"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    const std::string out = "\n" + r.out;
+    for (const auto& [line, key_value] : std::vector<std::pair<int, std::string>>{
+             {1, "lnt.shift = 4"}, {3, "v1.pu0.pipeline = 3"}, {5, "v1.camera.policy = drop"}}) {
+        const auto at = out.find("\n" + key_value + "  (");
+        ASSERT_NE(at, std::string::npos) << key_value << " in " << r.out;
+        const std::string l = out.substr(at + 1, out.find('\n', at + 1) - at - 1);
+        EXPECT_NE(l.find("from " + (d / "v1.toml") + ":" + std::to_string(line) + ")"),
+                  std::string::npos)
+            << l;
+    }
+    write_file(d / "bad.toml", "lnt.shift = 4\n[v1.pu0\npipeline = 3\n");
+    expect_error(lnt_sim({"params", "--variant", "v1", "--config", d / "bad.toml"}),
+                 {d / "bad.toml" + ":2:", "not TOML", "in '[v1.pu0'"});
+}
 
 TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     temp_dir d;
