@@ -233,6 +233,17 @@ TEST(params, values_toml_cannot_read_are_taken_as_text_as_before) {
     std::remove(path.c_str());
 }
 
+// Only a line of its own is read the old way: one inside a TOML multi-line string is text.
+TEST(params, a_multi_line_string_is_not_read_as_legacy_lines) {
+    const std::string path = write_temp("a.note = \"\"\"\nx = bare words\n\"\"\"\nb.mode = fast\n");
+    registry reg;
+    reg.load_file(path);
+    EXPECT_EQ(reg.get_string("a.note", "", {}, "n"), "x = bare words\n");
+    EXPECT_EQ(reg.get_string("b.mode", "", {}, "m"), "fast");
+    EXPECT_EQ(reg.declared().back().origin, path + ":4");
+    std::remove(path.c_str());
+}
+
 // A TOML float is not an integer, as "3.0" is not one from --set; a TOML integer is a real.
 TEST(params, toml_numbers_are_checked_by_the_parameters_type) {
     const std::string path = write_temp("a.k = 3.0\na.big = 1e3\na.r = 2\n");
