@@ -259,7 +259,7 @@ std::vector<std::string> option_names(const CLI::App& app) {
 // commands that have it), or an argument it takes none of.
 std::string unknown_argument_error(const std::string& command, const std::string& arg,
                                    const CLI::App& app) {
-    if (arg.size() < 2 || arg[0] != '-')
+    if (arg.size() < 2 || arg[0] != '-' || arg == "--") // "--": what follows is no option
         return "unexpected argument '" + arg + "' for '" + command + "'";
     const std::string name = arg.substr(0, arg.find('=')); // --fraems=3: --fraems
     std::string message = "unknown option '" + name + "' for '" + command + "'";
@@ -281,13 +281,20 @@ std::string unknown_argument_error(const std::string& command, const std::string
     return message;
 }
 
-// A CLI11 parse error in our words: "--out: 1 required DIR missing" is "--out needs a value".
+// A CLI11 parse error in our words: "--out: 1 required DIR missing" is "--out needs a value";
+// "Could not convert: --resize = maybe" (only a switch converts its value) names the switch.
 std::string parse_error_text(const std::string& command, const CLI::ParseError& e) {
     const std::string what = e.what();
     const auto colon = what.find(": ");
     if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && colon != std::string::npos &&
         what.find(" required ", colon) != std::string::npos)
         return what.substr(0, colon) + " needs a value";
+    const std::string not_converted = "Could not convert: ";
+    const auto eq = what.find(" = ");
+    if (dynamic_cast<const CLI::ConversionError*>(&e) && what.rfind(not_converted, 0) == 0 &&
+        eq != std::string::npos)
+        return what.substr(not_converted.size(), eq - not_converted.size()) + " '" +
+               what.substr(eq + 3) + "': a switch takes no value (or true or false)";
     return command + ": " + what;
 }
 

@@ -581,6 +581,13 @@ TEST(Options, ValueAfterEqualsOrSpaceAndTheLastOfARepeatedOneWins) {
                        {"unknown option '--tolerance' for 'run' (an option of compare)"});
     expect_usage_error(lnt_sim({"run", "stray", "--out", d / "x"}),
                        {"unexpected argument 'stray' for 'run'"});
+    expect_usage_error(lnt_sim({"run", "--out", d / "x", "--", "--frames", "1"}),
+                       {"unexpected argument '--' for 'run'"});
+    expect_usage_error(lnt_sim({"run", "--resize=maybe", "--out", d / "x"}),
+                       {"--resize 'maybe': a switch takes no value (or true or false)"});
+    const result off = lnt_sim({"run", "--frames", "1", "--overlay=false", "--out", d / "off"});
+    ASSERT_EQ(off.code, 0) << describe(off);
+    EXPECT_FALSE(fs::exists(d / "off/golden/overlay")) << "--overlay=false";
     EXPECT_FALSE(fs::exists(d / "x"));
 }
 
