@@ -9,6 +9,7 @@
 #include "report/report.hpp"
 #include "report/summary.hpp"
 #include "streams/streams.hpp"
+#include "sweep/sweep.hpp"
 #include "testbench/reports.hpp"
 #include "testbench/testbench.hpp"
 
@@ -67,6 +68,7 @@ OLD, NEW: run directories (their summary.json) or summary.json files.
 // The usage text and the variants this build has.
 std::string usage() {
     std::string s = usage_text;
+    s.insert(s.find("  lnt-sim help\n"), sweep::usage_lines);
     s += "Variants:";
     for (const variants::variant_entry& e : variants::registry())
         s += "\n  " + e.name + ": " + e.description;
@@ -1010,6 +1012,8 @@ int main(int argc, char** argv) {
     int code = 0;
     try {
         cli::install_interrupt_handlers();
+        if (argc > 1 && std::string(argv[1]) == "sweep") // its own options and errors
+            return sweep::sweep_command({argv + 2, argv + argc});
         const options o = parse(argc, argv);
         command = o.command;
         out = o.out;

@@ -1,0 +1,363 @@
+#include "sweep/sweep.hpp"
+
+#include "cli/children.hpp"
+#include "cli/interrupt.hpp"
+#include "report/report.hpp"
+#include "sweep/cache.hpp"
+#include "sweep/pareto.hpp"
+#include "sweep/plan.hpp"
+#include "sweep/results.hpp"
+#include "sweep/runner.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <sys/file.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace lnt::sweep {
+
+const char* const usage_lines =
+    R"(  lnt-sim sweep --variant VARIANT[,VARIANT...] [--grid KEY=A,B,...]...
+                [--random N [--seed S] --range KEY=LO:HI...] [--input SRC] [--frames N]
+                [-j N] [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
+)";
+
+namespace {
+
+std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// `lnt-sim params` lines: "KEY = VALUE  (TYPE [RANGE], default D, from ORIGIN)  DESCRIPTION".
+declared_params read_listing(const std::string& text) {
+    declared_params d;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+        const std::size_t eq = line.find(" = "), open = line.find("  (", eq + 3);
+        if (eq == std::string::npos || open == std::string::npos)
+            throw std::runtime_error("lnt-sim params printed a line it should not: " + line);
+        const std::size_t type_end = line.find_first_of(" ,)", open + 3);
+        d[line.substr(0, eq)] = {line.substr(open + 3, type_end - open - 3)};
+    }
+    return d;
+}
+
+std::string how_it_ended(const process_end& e, const std::string& stderr_path) {
+    if (e.signal)
+        return "killed by signal " + std::to_string(e.signal) + " (" + strsignal(e.signal) + ")";
+    return "exit " + std::to_string(e.exit_code) + ": " + first_error_line(stderr_path);
+}
+
+std::string duration_text(double s) {
+    const long t = long(s + 0.5);
+    char buf[32];
+    if (t >= 3600)
+        std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, t / 60 % 60);
+    else if (t >= 60)
+        std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%lds", t);
+    return buf;
+}
+
+// On a terminal (stderr): points done and failed, the processes running and the time left at
+// the rate of the points run so far (points found in the cache cost nothing).
+class progress_bar {
+  public:
+    explicit progress_bar(std::size_t total)
+        : total_(total), tty_(isatty(STDERR_FILENO)), start_(std::chrono::steady_clock::now()) {}
+    ~progress_bar() {
+        if (tty_ && shown_) std::fputs("\r\033[K", stderr);
+    }
+    void show(std::size_t done, std::size_t failed, std::size_t ran, std::size_t running) {
+        if (!tty_) return;
+        shown_ = true;
+        const std::size_t finished = done + failed, width = 30;
+        const std::size_t filled = total_ ? finished * width / total_ : width;
+        std::string bar(filled, '#');
+        bar.resize(width, '.');
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        std::string eta = "ETA -";
+        if (ran) eta = "ETA " + duration_text(elapsed / double(ran) * double(total_ - finished));
+        std::fprintf(stderr, "\r\033[K  sweep [%s] %zu/%zu done, %zu failed, %zu running, %s",
+                     bar.c_str(), done, total_, failed, running, eta.c_str());
+    }
+
+  private:
+    std::size_t total_;
+    bool tty_, shown_ = false;
+    std::chrono::steady_clock::time_point start_;
+};
+
+// DIR, held for this sweep alone: two sweeps writing one cache and one work directory would
+// run each other's points twice and remove each other's files.
+class locked_dir {
+  public:
+    explicit locked_dir(const std::string& dir) {
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        if (!fs::is_directory(dir))
+            throw std::runtime_error("--out " + dir + ": cannot create the directory");
+        const std::string lock = dir + "/.lock";
+        fd_ = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+        if (fd_ < 0)
+            throw std::runtime_error(lock + ": cannot open (" + std::strerror(errno) + ")");
+        if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+            ::close(fd_);
+            throw std::runtime_error("--out " + dir + ": another sweep is using it");
+        }
+    }
+    ~locked_dir() { ::close(fd_); }
+    locked_dir(const locked_dir&) = delete;
+    locked_dir& operator=(const locked_dir&) = delete;
+
+  private:
+    int fd_ = -1;
+};
+
+class sweep_run {
+  public:
+    explicit sweep_run(const sweep_options& o)
+        : o_(o), lock_(o.out), work_(o.out + "/work"), cache_(o.out + "/cache"),
+          version_(binary_version()), input_(input_identity(o.input)),
+          jobs_(o.jobs ? o.jobs : cli::available_cpus()), pool_(jobs_) {
+        // What a sweep killed outright left (its cache entries are whole: rename).
+        fs::remove_all(work_);
+        fs::create_directories(work_);
+    }
+
+    int run() {
+        const auto start = std::chrono::steady_clock::now();
+        learn_variants();
+        points_ = expand(o_, declared_);
+        results_.resize(points_.size());
+        for (std::size_t i = 0; i < points_.size(); ++i) results_[i].where = points_[i];
+        if (!run_points()) return interrupted();
+        fs::remove_all(work_);
+
+        const std::vector<std::optional<bool>> marks = pareto_marks(results_, o_.pareto);
+        report::write_text_atomic(o_.out + "/results.csv", results_csv(o_, results_, marks));
+        report::write_text_atomic(o_.out + "/results.jsonl", results_jsonl(results_, marks));
+        std::string variants;
+        for (const std::string& v : o_.variants) variants += (variants.empty() ? "" : ", ") + v;
+        std::printf("lnt-sim sweep: %zu point%s of %s: %zu run, %zu from the cache, %zu failed; "
+                    "%.1f s, %d at a time\n",
+                    points_.size(), points_.size() == 1 ? "" : "s", variants.c_str(), ran_,
+                    from_cache_, failed_,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                    jobs_);
+        if (!o_.pareto.empty()) {
+            std::size_t front = 0, compared = 0;
+            for (const std::optional<bool>& m : marks) compared += bool(m), front += m && *m;
+            std::string objectives;
+            for (const objective& ob : o_.pareto)
+                objectives += (objectives.empty() ? "" : ", ") +
+                              std::string(ob.maximise ? "max " : "min ") + ob.column;
+            std::printf("  pareto (%s): %zu non-dominated of %zu points\n", objectives.c_str(),
+                        front, compared);
+        }
+        std::printf("  output: %s/results.csv, results.jsonl\n", o_.out.c_str());
+        std::fflush(stdout);
+        if (!failed_) return 0;
+        std::fprintf(stderr,
+                     "lnt-sim: %zu of %zu points failed (their errors are in %s/results.csv)\n",
+                     failed_, points_.size(), o_.out.c_str());
+        return 1;
+    }
+
+  private:
+    // Each variant's parameters and their types, from `lnt-sim params --variant V`: what the
+    // swept keys are checked against before any point runs.
+    void learn_variants() {
+        std::size_t next = 0;
+        while (next < o_.variants.size() || pool_.running()) {
+            while (next < o_.variants.size() && !pool_.full()) {
+                pool_.start(next, {{"params", "--variant", o_.variants[next]},
+                                   work_ + "/params-" + std::to_string(next) + ".stdout",
+                                   work_ + "/params-" + std::to_string(next) + ".stderr"});
+                ++next;
+            }
+            const std::optional<process_end> e = pool_.wait_one();
+            if (!e) cli::throw_if_interrupted();
+            const std::string& v = o_.variants[e->tag];
+            const std::string out = work_ + "/params-" + std::to_string(e->tag);
+            if (e->signal || e->exit_code != 0) {
+                const std::string why = first_error_line(out + ".stderr");
+                // Exit 2 is lnt-sim's usage error: an unknown variant.
+                if (e->exit_code == 2) throw usage_error("--variant " + v + ": " + why);
+                throw std::runtime_error("--variant " + v +
+                                         ": its parameters could not be listed (" +
+                                         how_it_ended(*e, out + ".stderr") + ")");
+            }
+            declared_[v] = read_listing(read_text(out + ".stdout"));
+        }
+    }
+
+    std::string params_key(const point& p) const {
+        nlohmann::json sets = nlohmann::json::object();
+        for (const auto& [k, v] : p.sets) sets[k] = v;
+        return canonical({{"variant", p.variant}, {"set", sets}, {"version", version_}});
+    }
+
+    std::string result_key(const point& p, const nlohmann::json& effective) const {
+        return canonical({{"variant", p.variant},
+                          {"parameters", effective},
+                          {"input", input_},
+                          {"frames", o_.frames ? nlohmann::json(o_.frames) : nlohmann::json("all")},
+                          {"version", version_}});
+    }
+
+    void fail(std::size_t i, const std::string& why) {
+        results_[i].ok = false;
+        results_[i].error = why;
+        ++failed_;
+    }
+
+    void succeed(std::size_t i, const nlohmann::json& value) {
+        results_[i].ok = true;
+        results_[i].exit_code = value.at("exit_code").get<int>();
+        results_[i].summary = value.at("summary");
+        ++done_;
+    }
+
+    // A point's effective parameters are known once it ran (its summary lists them): then its
+    // (variant, --set) names them in the cache, and a later sweep finds its result without
+    // starting a process. A point not seen before runs: asking `lnt-sim params` first would
+    // cost a process (half a second) a point to spare only points spelt differently that
+    // mean the same.
+    void take(std::size_t i) {
+        const std::optional<nlohmann::json> effective =
+            cache_.find("params", params_key(points_[i]));
+        if (!effective) {
+            start_run(i);
+            return;
+        }
+        const std::string key = result_key(points_[i], *effective);
+        results_[i].key_hash = hex(stable_hash(key));
+        if (const std::optional<nlohmann::json> hit = cache_.find("result", key)) {
+            succeed(i, *hit);
+            ++from_cache_;
+            return;
+        }
+        start_run(i);
+    }
+
+    std::string work_path(std::size_t i) const { return work_ + "/point-" + std::to_string(i); }
+
+    void start_run(std::size_t i) {
+        const point& p = points_[i];
+        const std::string base = work_path(i);
+        std::vector<std::string> args = {"run", "--variant", p.variant, "--input", o_.input};
+        if (o_.frames) args.insert(args.end(), {"--frames", std::to_string(o_.frames)});
+        for (const auto& [k, v] : p.sets) args.insert(args.end(), {"--set", k + "=" + v});
+        args.insert(args.end(), {"--out", base});
+        pool_.start(i, {args, base + ".stdout", base + ".stderr"});
+    }
+
+    void run_ended(const process_end& e) {
+        const std::size_t i = e.tag;
+        const std::string base = work_path(i);
+        ++ran_;
+        // 0: every output identical to golden; 3: one differs; 4: a unit detected an error or
+        // the run hung. Each is a result of the point, its summary written.
+        if (e.signal || (e.exit_code != 0 && e.exit_code != 3 && e.exit_code != 4))
+            fail(i, "lnt-sim run: " + how_it_ended(e, base + ".stderr"));
+        else {
+            const std::string file = base + "/summary.json";
+            const nlohmann::json s = nlohmann::json::parse(read_text(file), nullptr, false);
+            if (s.is_discarded() || !s.contains("variants") || s["variants"].size() != 1 ||
+                !s["run"].contains("parameter_values"))
+                fail(i, "lnt-sim run left no summary of one variant with its parameters");
+            else {
+                const nlohmann::json& effective = s["run"]["parameter_values"];
+                const std::string key = result_key(points_[i], effective);
+                const nlohmann::json value = {{"exit_code", e.exit_code},
+                                              {"summary", s["variants"][0]}};
+                // The result first: a sweep killed between the two finds no name for a result
+                // rather than a name for none.
+                cache_.store("result", key, value);
+                cache_.store("params", params_key(points_[i]), effective);
+                results_[i].key_hash = hex(stable_hash(key));
+                succeed(i, value);
+            }
+        }
+        fs::remove_all(base);
+        for (const char* ext : {".stdout", ".stderr"}) fs::remove(base + ext);
+    }
+
+    // Runs every point not in the cache; false when a signal stopped it (the running points
+    // then killed and reaped, the finished ones in the cache).
+    bool run_points() {
+        progress_bar progress(points_.size());
+        for (std::size_t next = 0;;) {
+            if (cli::interrupt_signal()) return false;
+            while (!pool_.full() && next < points_.size()) take(next++);
+            progress.show(done_, failed_, ran_, pool_.running());
+            if (!pool_.running()) return true;
+            const std::optional<process_end> e = pool_.wait_one();
+            if (!e) return false;
+            run_ended(*e);
+        }
+    }
+
+    int interrupted() {
+        pool_.kill_all();
+        std::error_code ec;
+        fs::remove_all(work_, ec);
+        const int sig = cli::interrupt_signal();
+        std::fflush(stdout);
+        std::fprintf(stderr,
+                     "lnt-sim: interrupted (%s): %zu of %zu points done, kept in %s/cache; the "
+                     "same command resumes\n",
+                     cli::signal_name(sig).c_str(), done_, points_.size(), o_.out.c_str());
+        return 128 + sig;
+    }
+
+    const sweep_options& o_;
+    locked_dir lock_;
+    std::string work_;
+    result_cache cache_;
+    std::string version_, input_;
+    int jobs_;
+    process_pool pool_;
+    std::map<std::string, declared_params> declared_;
+    std::vector<point> points_;
+    std::vector<point_result> results_;
+    std::size_t done_ = 0, failed_ = 0, ran_ = 0, from_cache_ = 0;
+};
+
+} // namespace
+
+int sweep_command(const std::vector<std::string>& args) {
+    try {
+        const sweep_options o = parse_options(args);
+        sweep_run s(o);
+        return s.run();
+    } catch (const usage_error& e) {
+        std::fprintf(stderr, "lnt-sim: %s\nusage:\n%s", e.what(), usage_lines);
+        return 2;
+    } catch (const std::exception& e) {
+        if (const int sig = cli::interrupt_signal()) {
+            std::fprintf(stderr, "lnt-sim: interrupted (%s) before any point ran\n",
+                         cli::signal_name(sig).c_str());
+            return 128 + sig;
+        }
+        std::fprintf(stderr, "lnt-sim: error: %s\n", e.what());
+        return 1;
+    }
+}
+
+} // namespace lnt::sweep
