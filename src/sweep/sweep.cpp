@@ -284,8 +284,11 @@ class sweep_run {
             else {
                 const nlohmann::json& effective = s["run"]["parameter_values"];
                 const std::string key = result_key(points_[i], effective);
-                const nlohmann::json value = {{"exit_code", e.exit_code},
-                                              {"summary", s["variants"][0]}};
+                nlohmann::json summary = s["variants"][0];
+                // How long the simulation took on this machine: not a result of the point (a
+                // rerun or another -j would write other results).
+                summary.erase("simulation_wall_s");
+                const nlohmann::json value = {{"exit_code", e.exit_code}, {"summary", summary}};
                 // The result first: a sweep killed between the two finds no name for a result
                 // rather than a name for none.
                 cache_.store("result", key, value);
