@@ -467,3 +467,60 @@ TEST(Sweep, AKilledSweepResumesWithTheUnfinishedPointsOnly) {
     ASSERT_EQ(t.rows.size(), 6u);
     for (const auto& row : t.rows) EXPECT_EQ(row.at("status"), "ok");
 }
+
+// Ctrl-C on a terminal signals the whole process group: the points running get SIGINT too,
+// and their exit 130 is the interruption, not their failure. Then SIGKILL, which the sweep
+// cannot handle: its running point dies with it (PR_SET_PDEATHSIG) and the next sweep into
+// DIR clears what was left and runs only the points not in the cache.
+TEST(Sweep, CtrlCAndSigkillLoseOnlyTheRunningPoints) {
+    const temp_dir dir;
+    const std::string out = dir / "s";
+    const std::vector<std::string> args = {
+        "sweep",   "--variant", "v1",
+        "--input", "synthetic", "--frames",
+        "2",       "--grid",    "v1.ddr.read_latency_cycles=10,20,30,40,50",
+        "-j",      "2",         "--out",
+        out};
+    {
+        started_sweep s(args);
+        ASSERT_TRUE(s.wait_until([&] { return !cache_files(out).empty(); }))
+            << describe(s.finish());
+        ASSERT_EQ(kill(-s.pid(), SIGINT), 0);
+        const result r = s.finish();
+        EXPECT_EQ(r.code, 128 + SIGINT) << describe(r);
+        EXPECT_EQ(lines_of(r.err).size(), 1u) << describe(r);
+        EXPECT_EQ(r.err.rfind("lnt-sim: interrupted (SIGINT): " +
+                                  std::to_string(cache_files(out).size()) + " of 5 points done",
+                              0),
+                  0u)
+            << describe(r);
+        errno = 0;
+        EXPECT_EQ(kill(-s.pid(), 0), -1) << "a process of the sweep is still there";
+        EXPECT_EQ(errno, ESRCH);
+    }
+    const std::size_t after_ctrl_c = cache_files(out).size();
+    ASSERT_LT(after_ctrl_c, 5u) << "the sweep ended before the signal";
+    {
+        started_sweep s(args);
+        ASSERT_TRUE(s.wait_until([&] { return cache_files(out).size() > after_ctrl_c; }))
+            << describe(s.finish());
+        ASSERT_EQ(kill(s.pid(), SIGKILL), 0);
+        EXPECT_EQ(s.finish().code, 128 + SIGKILL);
+        // Its points die with it: nothing of the group is left once they have been reaped
+        // (by init, their parent gone), which takes a moment.
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        while (kill(-s.pid(), 0) == 0 && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        errno = 0;
+        EXPECT_EQ(kill(-s.pid(), 0), -1) << "a point outlived the killed sweep";
+        EXPECT_EQ(errno, ESRCH);
+    }
+    const std::size_t kept = cache_files(out).size();
+    const result r = lnt_sim(args);
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_NE(r.out.find("5 points of v1: " + std::to_string(5 - kept) + " run, " +
+                         std::to_string(kept) + " from the cache, 0 failed"),
+              std::string::npos)
+        << r.out;
+    EXPECT_FALSE(fs::exists(out + "/work"));
+}
