@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <sys/file.h>
 #include <unistd.h>
@@ -128,21 +129,43 @@ class locked_dir {
     int fd_ = -1;
 };
 
+// A directory of its own under the system's temporary directory, removed with what is in it.
+class scratch_dir {
+  public:
+    scratch_dir() {
+        std::string t = (fs::temp_directory_path() / "lnt-sim-sweep-XXXXXX").string();
+        if (!mkdtemp(t.data())) throw std::runtime_error(t + ": cannot create");
+        path_ = t;
+    }
+    ~scratch_dir() {
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+    }
+    scratch_dir(const scratch_dir&) = delete;
+    scratch_dir& operator=(const scratch_dir&) = delete;
+    const std::string& path() const { return path_; }
+
+  private:
+    std::string path_;
+};
+
 class sweep_run {
   public:
     explicit sweep_run(const sweep_options& o)
-        : o_(o), lock_(o.out), work_(o.out + "/work"), cache_(o.out + "/cache"),
-          version_(binary_version()), input_(input_identity(o.input)),
-          jobs_(o.jobs ? o.jobs : cli::available_cpus()), pool_(jobs_) {
-        // What a sweep killed outright left (its cache entries are whole: rename).
-        fs::remove_all(work_);
-        fs::create_directories(work_);
-    }
+        : o_(o), work_(o.out + "/work"), version_(binary_version()),
+          input_(input_identity(o.input)), jobs_(o.jobs ? o.jobs : cli::available_cpus()),
+          pool_(jobs_) {}
 
     int run() {
         const auto start = std::chrono::steady_clock::now();
         learn_variants();
         points_ = expand(o_, declared_);
+        // The input is good: DIR is made (not before, so that bad input leaves nothing) and
+        // cleared of what a sweep killed outright left (its cache entries are whole: rename).
+        lock_.emplace(o_.out);
+        cache_.emplace(o_.out + "/cache");
+        fs::remove_all(work_);
+        fs::create_directories(work_);
         results_.resize(points_.size());
         for (std::size_t i = 0; i < points_.size(); ++i) results_[i].where = points_[i];
         if (!run_points()) return interrupted();
@@ -182,18 +205,19 @@ class sweep_run {
     // Each variant's parameters and their types, from `lnt-sim params --variant V`: what the
     // swept keys are checked against before any point runs.
     void learn_variants() {
+        const scratch_dir tmp;
         std::size_t next = 0;
         while (next < o_.variants.size() || pool_.running()) {
             while (next < o_.variants.size() && !pool_.full()) {
                 pool_.start(next, {{"params", "--variant", o_.variants[next]},
-                                   work_ + "/params-" + std::to_string(next) + ".stdout",
-                                   work_ + "/params-" + std::to_string(next) + ".stderr"});
+                                   tmp.path() + "/" + std::to_string(next) + ".stdout",
+                                   tmp.path() + "/" + std::to_string(next) + ".stderr"});
                 ++next;
             }
             const std::optional<process_end> e = pool_.wait_one();
             if (!e) cli::throw_if_interrupted();
             const std::string& v = o_.variants[e->tag];
-            const std::string out = work_ + "/params-" + std::to_string(e->tag);
+            const std::string out = tmp.path() + "/" + std::to_string(e->tag);
             if (e->signal || e->exit_code != 0) {
                 const std::string why = first_error_line(out + ".stderr");
                 // Exit 2 is lnt-sim's usage error: an unknown variant.
@@ -240,14 +264,14 @@ class sweep_run {
     // mean the same.
     void take(std::size_t i) {
         const std::optional<nlohmann::json> effective =
-            cache_.find("params", params_key(points_[i]));
+            cache_->find("params", params_key(points_[i]));
         if (!effective) {
             start_run(i);
             return;
         }
         const std::string key = result_key(points_[i], *effective);
         results_[i].key_hash = hex(stable_hash(key));
-        if (const std::optional<nlohmann::json> hit = cache_.find("result", key)) {
+        if (const std::optional<nlohmann::json> hit = cache_->find("result", key)) {
             succeed(i, *hit);
             ++from_cache_;
             return;
@@ -289,10 +313,11 @@ class sweep_run {
                 // rerun or another -j would write other results).
                 summary.erase("simulation_wall_s");
                 const nlohmann::json value = {{"exit_code", e.exit_code}, {"summary", summary}};
-                // The result first: a sweep killed between the two finds no name for a result
-                // rather than a name for none.
-                cache_.store("result", key, value);
-                cache_.store("params", params_key(points_[i]), effective);
+                // Its name first: a result file then always has one, so a sweep killed between
+                // the two leaves a name for no result (that point runs again), never a result
+                // no later sweep can find.
+                cache_->store("params", params_key(points_[i]), effective);
+                cache_->store("result", key, value);
                 results_[i].key_hash = hex(stable_hash(key));
                 succeed(i, value);
             }
@@ -330,12 +355,12 @@ class sweep_run {
     }
 
     const sweep_options& o_;
-    locked_dir lock_;
     std::string work_;
-    result_cache cache_;
     std::string version_, input_;
     int jobs_;
-    process_pool pool_;
+    std::optional<locked_dir> lock_;
+    std::optional<result_cache> cache_;
+    process_pool pool_; // after lock_: an error kills and reaps the points before DIR is let go
     std::map<std::string, declared_params> declared_;
     std::vector<point> points_;
     std::vector<point_result> results_;

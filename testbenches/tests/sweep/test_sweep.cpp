@@ -292,7 +292,7 @@ TEST(Sweep, AFailingPointRecordsItsErrorAndTheOthersFinish) {
 }
 
 // Bad input is an error before any point runs: exit 2, one line naming it (then the usage),
-// no results and nothing in the cache.
+// and DIR not even made.
 TEST(Sweep, BadInputFailsBeforeAnyPointRuns) {
     const temp_dir dir;
     const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -314,8 +314,7 @@ TEST(Sweep, BadInputFailsBeforeAnyPointRuns) {
         EXPECT_EQ(r.code, 2) << describe(r);
         EXPECT_EQ(lines_of(r.err).at(0).rfind(line, 0), 0u) << describe(r);
         EXPECT_EQ(lines_of(r.err).at(1), "usage:");
-        EXPECT_FALSE(fs::exists(dir / "s/results.csv"));
-        EXPECT_TRUE(cache_files(dir / "s").empty());
+        EXPECT_FALSE(fs::exists(dir / "s")) << "bad input made DIR";
     }
     const result unknown = lnt_sim({"sweep", "--variant", "v1,v9", "--frames", "2", "--grid",
                                     "v1.cdma.burst_beats=8,16", "--out", dir / "s"});
@@ -327,7 +326,7 @@ TEST(Sweep, BadInputFailsBeforeAnyPointRuns) {
                          0),
               0u)
         << describe(unknown);
-    EXPECT_TRUE(cache_files(dir / "s").empty());
+    EXPECT_FALSE(fs::exists(dir / "s")) << "bad input made DIR";
 }
 
 // The same seed draws the same points, whose results are then the same.
