@@ -9,6 +9,7 @@
 #include "report/report.hpp"
 #include "report/summary.hpp"
 #include "streams/streams.hpp"
+#include "sweep/sweep.hpp"
 #include "testbench/reports.hpp"
 #include "testbench/testbench.hpp"
 
@@ -81,7 +82,9 @@ std::string variant_list() {
 
 // The usage text and the variants this build has.
 std::string usage() {
-    return usage_text + variant_list();
+    std::string s = usage_text;
+    s.insert(s.find("  lnt-sim help"), sweep::usage_lines);
+    return s + variant_list();
 }
 
 struct usage_error : std::runtime_error {
@@ -1286,6 +1289,8 @@ int main(int argc, char** argv) {
     int code = 0;
     try {
         cli::install_interrupt_handlers();
+        if (argc > 1 && std::string(argv[1]) == "sweep") // its own options and errors
+            return sweep::sweep_command({argv + 2, argv + argc});
         const options o = parse(argc, argv);
         command = o.command;
         out = o.out;
