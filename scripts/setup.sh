@@ -12,6 +12,7 @@ packages=(
     libcli11-dev libtomlplusplus-dev # the command line (CLI11) and config files (TOML)
     yosys verilator
     clang libclang-rt-dev # the fuzz build (-DLNT_FUZZ=ON): clang and its libFuzzer runtime
+    python3-matplotlib python3-numpy # scripts/soak-report.py (figures)
 )
 missing=()
 for p in "${packages[@]}"; do
