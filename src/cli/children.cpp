@@ -19,8 +19,14 @@
 namespace lnt::cli {
 namespace {
 
-// The line of a child's stderr that says what went wrong: its first "lnt-sim: " line (without
-// that prefix and "error: "), else its first line.
+int open_for_child(const std::string& path, int flags) {
+    const int fd = ::open(path.c_str(), flags | O_CLOEXEC, 0644);
+    if (fd < 0) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
+    return fd;
+}
+
+} // namespace
+
 std::string first_error_line(const std::string& path) {
     std::ifstream in(path);
     std::string line, first;
@@ -35,13 +41,38 @@ std::string first_error_line(const std::string& path) {
     return first.empty() ? "no error message" : first;
 }
 
-int open_for_child(const std::string& path, int flags) {
-    const int fd = ::open(path.c_str(), flags | O_CLOEXEC, 0644);
-    if (fd < 0) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
-    return fd;
+pid_t spawn_self(const std::vector<std::string>& args, const std::string& stdout_path,
+                 const std::string& stderr_path, const std::string& what) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int in = open_for_child("/dev/null", O_RDONLY);
+    const int out = open_for_child(stdout_path, O_WRONLY | O_CREAT | O_TRUNC);
+    const int err = open_for_child(stderr_path, O_WRONLY | O_CREAT | O_TRUNC);
+    const pid_t parent = getpid();
+    const pid_t pid = fork();
+    if (pid == 0) {
+        // Only async-signal-safe calls between fork and exec. A child must not outlive us
+        // (killed with SIGKILL, the parent cannot kill its children itself).
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent) _exit(127);
+        dup2(in, STDIN_FILENO);
+        dup2(out, STDOUT_FILENO);
+        dup2(err, STDERR_FILENO);
+        execv("/proc/self/exe", argv.data());
+        static const char msg[] = "lnt-sim: error: cannot execute /proc/self/exe\n";
+        [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, msg, sizeof msg - 1);
+        _exit(127);
+    }
+    const int fork_errno = errno;
+    ::close(in);
+    ::close(out);
+    ::close(err);
+    if (pid < 0)
+        throw std::runtime_error("cannot start the process for " + what + " (" +
+                                 std::strerror(fork_errno) + ")");
+    return pid;
 }
-
-} // namespace
 
 int available_cpus() {
     cpu_set_t set;
@@ -60,35 +91,8 @@ child_pool::~child_pool() {
 }
 
 void child_pool::start(std::size_t i) {
-    const child_spec& s = specs_[i];
-    std::vector<char*> argv;
-    for (const std::string& a : s.argv) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    const int in = open_for_child("/dev/null", O_RDONLY);
-    const int out = open_for_child(s.stdout_path, O_WRONLY | O_CREAT | O_TRUNC);
-    const int err = open_for_child(s.stderr_path, O_WRONLY | O_CREAT | O_TRUNC);
-    const pid_t parent = getpid();
-    const pid_t pid = fork();
-    if (pid == 0) {
-        // Only async-signal-safe calls between fork and exec. A child must not outlive us.
-        prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (getppid() != parent) _exit(127);
-        dup2(in, STDIN_FILENO);
-        dup2(out, STDOUT_FILENO);
-        dup2(err, STDERR_FILENO);
-        execv("/proc/self/exe", argv.data());
-        static const char msg[] = "lnt-sim: error: cannot execute /proc/self/exe\n";
-        [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, msg, sizeof msg - 1);
-        _exit(127);
-    }
-    const int fork_errno = errno;
-    ::close(in);
-    ::close(out);
-    ::close(err);
-    if (pid < 0)
-        throw std::runtime_error("cannot start the process for " + s.name + " (" +
-                                 std::strerror(fork_errno) + ")");
-    pids_[i] = pid;
+    const child_spec& spec = specs_[i];
+    pids_[i] = spawn_self(spec.argv, spec.stdout_path, spec.stderr_path, spec.name);
 }
 
 std::vector<std::string> child_pool::running() const {

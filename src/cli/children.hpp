@@ -16,6 +16,15 @@ struct child_spec {
     std::string stdout_path, stderr_path;
 };
 
+// Starts this binary again (/proc/self/exe) with `argv` (argv[0] first), stdin from /dev/null,
+// stdout and stderr into the files; the child dies with its parent. Throws naming `what` when
+// a file cannot be opened or the process cannot start.
+pid_t spawn_self(const std::vector<std::string>& argv, const std::string& stdout_path,
+                 const std::string& stderr_path, const std::string& what);
+// The line of a child's stderr that says what went wrong: its first "lnt-sim: " line (without
+// that prefix and "error: "), else its first line.
+std::string first_error_line(const std::string& stderr_path);
+
 struct child_result {
     int exit_code = -1; // when it exited
     int signal = 0;     // when a signal ended it

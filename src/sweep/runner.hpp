@@ -4,6 +4,8 @@
 // reports how each child ended and the sweep goes on.
 #pragma once
 
+#include "cli/children.hpp"
+
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -48,8 +50,6 @@ class process_pool {
     std::vector<child> running_;
 };
 
-// What a child said went wrong: its first "lnt-sim: " line of stderr without that prefix (and
-// "error: "), else its first line.
-std::string first_error_line(const std::string& stderr_path);
+using cli::first_error_line;
 
 } // namespace lnt::sweep
