@@ -19,14 +19,22 @@ foreach(dir ${LNT_VARIANT_TEST_DIRS})
     endif()
 endforeach()
 
-# scripts/: the schedule plot on the committed V1 baseline (frames 0-2: 13 spans a frame on
-# PU0, PU1, PU2, PU3).
 find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
-    add_test(NAME scripts.plot_schedule
-        COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/plot-schedule.py
-            ${PROJECT_SOURCE_DIR}/traces/v1/synthetic-1.stages.csv --frames 0:2
-            -o ${CMAKE_CURRENT_BINARY_DIR}/schedule.svg)
-    set_tests_properties(scripts.plot_schedule PROPERTIES LABELS scripts
-        PASS_REGULAR_EXPRESSION "wrote .*schedule.svg: 39 spans on 4 units")
+
+# scripts/figures.py on a 2-frame V1 run: the stage figure and the schedule, as PNG and SVG
+# (with a Python that has matplotlib: setup.sh installs Debian's for /usr/bin/python3).
+foreach(py ${Python3_EXECUTABLE} /usr/bin/python3)
+    execute_process(COMMAND ${py} -c "import matplotlib" RESULT_VARIABLE no_matplotlib
+        OUTPUT_QUIET ERROR_QUIET)
+    if(no_matplotlib EQUAL 0)
+        set(LNT_PLOT_PYTHON ${py})
+        break()
+    endif()
+endforeach()
+if(LNT_PLOT_PYTHON)
+    set(fig_dir ${CMAKE_CURRENT_BINARY_DIR}/figures-run)
+    add_test(NAME scripts.figures
+        COMMAND sh -c "rm -rf '${fig_dir}' && '$<TARGET_FILE:lnt-sim>' run --variant v1 --frames 2 --out '${fig_dir}' > /dev/null && '${LNT_PLOT_PYTHON}' '${PROJECT_SOURCE_DIR}/scripts/figures.py' '${fig_dir}'")
+    set_tests_properties(scripts.figures PROPERTIES LABELS scripts
+        PASS_REGULAR_EXPRESSION "wrote [^\n]*stages.png, [^\n]*stages.svg\nwrote [^\n]*schedule-v1.png")
 endif()

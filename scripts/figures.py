@@ -1,0 +1,167 @@
+#!/usr/bin/env python3
+"""The paper's figures from a run or a sweep directory, as PNG and SVG in DIR/figures/ (or -o):
+
+  run directory (lnt-sim run --out DIR, one variant or all):
+    stages        per-stage latency, every variant in the run side by side (mean, min-max bars;
+                  log scale: the stages span five decades), the paper's Figures 24-28;
+    schedule-V    each variant's schedule as a Gantt chart of its first frames (a lane per unit,
+                  a bar per stage), the paper's Figure 8, in ms at the clock summary.json gives;
+  sweep directory (lnt-sim sweep --out DIR):
+    pareto        the sweep's points on two columns of results.csv (default the ones --pareto
+                  used, else frame latency and achieved fps), the non-dominated ones marked.
+
+A variant appears because the run has it: nothing here names one.
+
+    scripts/figures.py DIR [-o OUT] [--frames FIRST:LAST] [--x COLUMN --y COLUMN]
+"""
+import argparse
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+STAGES = [f"S{i}" for i in range(1, 11)]
+COLOURS = ["#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f",
+           "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"]
+
+
+def save(fig, out, name):
+    written = []
+    for ext in ("png", "svg"):
+        path = os.path.join(out, f"{name}.{ext}")
+        fig.savefig(path, dpi=120)
+        written.append(path)
+    plt.close(fig)
+    print("wrote " + ", ".join(written))
+
+
+def stage_figure(summary, out):
+    variants = summary["variants"]
+    names = list(variants)
+    fig, ax = plt.subplots(figsize=(11, 4.5))
+    width = 0.8 / max(1, len(names))
+    for k, name in enumerate(names):
+        st = variants[name]["stages"]
+        xs, means, lo, hi = [], [], [], []
+        for i, s in enumerate(STAGES):
+            if s not in st:
+                continue
+            m = st[s]["mean_us"]
+            xs.append(i + (k - (len(names) - 1) / 2) * width)
+            means.append(m)
+            lo.append(m - st[s]["min_us"])
+            hi.append(st[s]["max_us"] - m)
+        ax.bar(xs, means, width, yerr=[lo, hi], capsize=2, label=name,
+               error_kw={"elinewidth": 0.8})
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(STAGES)), STAGES)
+    ax.set_ylabel("latency (µs, log)")
+    frames = max(v["frames"] for v in variants.values())
+    ax.set_title(f"Per-stage latency: {summary['run'].get('input', '?')}, {frames} frames "
+                 "(mean; bars: min-max)")
+    ax.legend()
+    ax.grid(axis="y", which="major", alpha=0.3)
+    fig.tight_layout()
+    save(fig, out, "stages")
+
+
+def schedule_figure(run_dir, name, clock_mhz, frames, out):
+    path = os.path.join(run_dir, name, "stages.csv")
+    if not os.path.exists(path):
+        return
+    rows = [r for r in csv.DictReader(open(path))
+            if r["unit"] != "all" and frames[0] <= int(r["frame"]) <= frames[1]]
+    if not rows:
+        return
+    units = sorted({r["unit"] for r in rows}, key=lambda u: (u != "pu0", u))
+    per_ms = clock_mhz * 1000.0  # cycles a millisecond
+    fig, ax = plt.subplots(figsize=(12, 0.6 * len(units) + 1.6))
+    for r in rows:
+        y = units.index(r["unit"])
+        start, end = int(r["start_cycle"]) / per_ms, int(r["end_cycle"]) / per_ms
+        colour = COLOURS[STAGES.index(r["stage"])] if r["stage"] in STAGES else "grey"
+        ax.barh(y, max(end - start, 1e-3), left=start, height=0.6, color=colour,
+                edgecolor="white", linewidth=0.3)
+    ax.set_yticks(range(len(units)), units)
+    ax.invert_yaxis()
+    ax.set_xlabel(f"time (ms at {clock_mhz:g} MHz)")
+    ax.set_title(f"{name}: schedule of frames {frames[0]}-{frames[1]}")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLOURS]
+    ax.legend(handles, STAGES, ncol=10, fontsize=7, loc="upper center",
+              bbox_to_anchor=(0.5, -0.25 if len(units) > 3 else -0.4), frameon=False)
+    fig.tight_layout()
+    save(fig, out, f"schedule-{name}")
+
+
+def number(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return None
+
+
+def pareto_figure(sweep_dir, x_col, y_col, out):
+    rows = list(csv.DictReader(open(os.path.join(sweep_dir, "results.csv"))))
+    for col in (x_col, y_col):
+        if rows and col not in rows[0]:
+            sys.exit(f"figures: results.csv has no column '{col}'")
+    pts = [(number(r[x_col]), number(r[y_col]), r.get("pareto") in ("1", "true"), r) for r in rows]
+    pts = [p for p in pts if p[0] is not None and p[1] is not None]
+    if not pts:
+        sys.exit("figures: no finished point to plot")
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for variant in sorted({p[3]["variant"] for p in pts}):
+        mine = [p for p in pts if p[3]["variant"] == variant]
+        ax.scatter([p[0] for p in mine], [p[1] for p in mine], s=14, label=variant, alpha=0.7)
+    front = sorted([p for p in pts if p[2]], key=lambda p: p[0])
+    if front:
+        ax.plot([p[0] for p in front], [p[1] for p in front], "k-o", markersize=6,
+                markerfacecolor="none", label="non-dominated")
+    ax.set_xlabel(x_col)
+    ax.set_ylabel(y_col)
+    ax.set_title(f"Sweep: {len(pts)} points, {len(front)} non-dominated")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save(fig, out, "pareto")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dir")
+    ap.add_argument("-o", "--out")
+    ap.add_argument("--frames", default="0:2", help="FIRST:LAST frames of the schedules")
+    ap.add_argument("--x", help="sweep: column for x (default frame_latency.mean_us)")
+    ap.add_argument("--y", help="sweep: column for y (default achieved_fps)")
+    a = ap.parse_args()
+    try:
+        first, last = (int(v) for v in a.frames.split(":"))
+    except ValueError:
+        sys.exit(f"figures: --frames '{a.frames}': expected FIRST:LAST")
+    out = a.out or os.path.join(a.dir, "figures")
+    summary_path = os.path.join(a.dir, "summary.json")
+    results_path = os.path.join(a.dir, "results.csv")
+    if not os.path.exists(summary_path) and not os.path.exists(results_path):
+        sys.exit(f"figures: {a.dir} is neither a run (summary.json) nor a sweep (results.csv)")
+    os.makedirs(out, exist_ok=True)
+    if os.path.exists(summary_path):
+        summary = json.load(open(summary_path))
+        # A single variant's summary lists its variant; an `all` run's maps them by name.
+        if isinstance(summary.get("variants"), list):
+            summary["variants"] = {v["variant"]: v for v in summary["variants"]}
+        if not summary.get("variants"):
+            sys.exit(f"figures: {summary_path} has no simulated variant (a golden run)")
+        stage_figure(summary, out)
+        for name, v in summary["variants"].items():
+            schedule_figure(a.dir, name, v.get("clock_mhz", 100.0), (first, last), out)
+    if os.path.exists(results_path):
+        pareto_figure(a.dir, a.x or "frame_latency.mean_us", a.y or "achieved_fps", out)
+
+
+if __name__ == "__main__":
+    main()
