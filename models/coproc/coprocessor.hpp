@@ -93,6 +93,9 @@ class coprocessor : public component {
     dsp48e1::outputs issue(std::size_t s, const dsp48e1::inputs& op, uint64_t at, uint64_t& ready) {
         return slices_[s].issue(op, at, ready);
     }
+    // Slice `s` itself, for datapaths shared with V3's elements (models/dsp48e1/*_datapath.hpp)
+    // that issue on it directly. Valid for the co-processor's lifetime.
+    dsp48e1::timed_slice& slice(std::size_t s) { return slices_.at(s); }
     // Operations the hardware issues on slice `s` that the simulator did not evaluate, because
     // it remembered their result (a verdict cached per colour): counted, not computed. The
     // caller keeps their schedule itself.

@@ -4,27 +4,14 @@
 
 namespace lnt::models::coproc {
 
-namespace {
-namespace dsp = dsp48e1;
-
-constexpr uint8_t lanes_minus_ab = dsp::opmode::x_ab | dsp::opmode::z_c; // P = C - A:B
-constexpr uint8_t c_minus_m = dsp::opmode::m | dsp::opmode::z_c;         // P = C - M
-
-// Three 12-bit lanes (lane 3 zero) as FOUR12 operands.
-constexpr uint64_t lanes(uint32_t l0, uint32_t l1, uint32_t l2) {
-    return uint64_t(l0 & 0xfff) | uint64_t(l1 & 0xfff) << 12 | uint64_t(l2 & 0xfff) << 24;
-}
-} // namespace
-
 hd::hd(const sc_core::sc_module_name& name, const config::scope& params)
-    : coprocessor(name, params, slice_attributes()), pixels_(counter("pixels")) {}
+    : coprocessor(name, params, slice_attributes()), slices_{&slice(0),
+                                                             {&slice(1), &slice(2), &slice(3)}},
+      pixels_(counter("pixels")) {}
 
 std::vector<dsp48e1::attributes> hd::slice_attributes() {
-    dsp48e1::attributes d;
-    d.use_mult = dsp::mult_usage::none;
-    d.use_simd = dsp::simd_mode::four12;
-    dsp48e1::attributes q; // USE_MULT = MULTIPLY, ONE48
-    return {d, q, q, q};
+    const dsp48e1::attributes q = dsp48e1::hd_slices::q_attributes();
+    return {dsp48e1::hd_slices::d_attributes(), q, q, q};
 }
 
 void hd::on_word(const fsl_word& w) {
@@ -87,8 +74,9 @@ void hd::stats_word(uint32_t data) {
     const uint32_t mu = stats_[0];
     if (mu >> 24)
         throw protocol_error(std::string(name()) + ": set_stats mu' word has bits above 23");
-    mu_lanes_ = uint32_t(lanes(mu & 0xff, (mu >> 8) & 0xff, (mu >> 16) & 0xff));
-    for (int k = 0; k < 3; ++k) var_[std::size_t(k)] = int32_t(stats_[std::size_t(k) + 1]);
+    regs_ = dsp48e1::hd_registers::load(
+        {int32_t(mu & 0xff), int32_t((mu >> 8) & 0xff), int32_t((mu >> 16) & 0xff)},
+        {int32_t(stats_[1]), int32_t(stats_[2]), int32_t(stats_[3])});
     have_stats_ = true;
     // A new generation of the simulator's cache.
     cache_.resize(std::size_t(1) << (3 * (8 - shift_)));
@@ -109,37 +97,12 @@ void hd::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t at) {
     const unsigned bits = 8 - shift_;
     uint32_t& entry = cache_[(r << (2 * bits)) | (g << bits) | b];
     if ((entry >> 1) != generation_) {
-        entry = (generation_ << 1) | (evaluate(r, g, b, at) ? 1 : 0);
+        entry = (generation_ << 1) | (dsp48e1::hd_not_ground(slices_, regs_, r, g, b, at) ? 1 : 0);
     } else {
         for (std::size_t k = 0; k < 4; ++k) count_ops(k, 1); // the subtract and three squares
     }
     count_ += entry & 1;
     last_ready_ = at + latency(0) + latency(1);
-}
-
-bool hd::evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t d_issue) {
-    dsp::inputs d;
-    d.opmode = lanes_minus_ab;
-    d.alumode = dsp::alumode::subtract;
-    d.c = lanes(r, g, b);
-    d.a = uint32_t(uint64_t(mu_lanes_) >> 18);
-    d.b = mu_lanes_ & 0x3ffff;
-    uint64_t ready = 0;
-    const dsp::outputs dp = issue(0, d, d_issue, ready);
-    bool not_ground = false;
-    for (unsigned k = 0; k < 3; ++k) {
-        const int64_t dk = dsp::sext(dp.segment(dsp::simd_mode::four12, k), 12);
-        dsp::inputs q;
-        q.opmode = c_minus_m;
-        q.alumode = dsp::alumode::subtract;
-        q.a = uint32_t(dsp::bits(dk, 30));
-        q.b = uint32_t(dsp::bits(dk, 18));
-        q.c = dsp::bits(var_[k], 48);
-        uint64_t q_ready = 0;
-        const dsp::outputs qp = issue(1 + k, q, ready, q_ready);
-        not_ground = not_ground || ((qp.p >> 47) & 1);
-    }
-    return not_ground;
 }
 
 } // namespace lnt::models::coproc

@@ -44,6 +44,7 @@
 #pragma once
 
 #include "models/coproc/coprocessor.hpp"
+#include "models/dsp48e1/hd_datapath.hpp"
 
 #include <array>
 #include <vector>
@@ -64,15 +65,14 @@ class hd : public coprocessor {
   private:
     void stats_word(uint32_t data);
     void pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t at);
-    bool evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t d_issue);
 
     enum class state { idle, stats, row } state_ = state::idle;
     unsigned shift_ = 0, pending_shift_ = 0;
     unsigned stats_got_ = 0;
     std::array<uint32_t, stats_words> stats_{};
     bool have_stats_ = false;
-    uint32_t mu_lanes_ = 0;        // mu'_k in 12-bit lanes (the A:B register)
-    std::array<int32_t, 3> var_{}; // sigma^2'_k (the C registers of slices 1-3)
+    dsp48e1::hd_registers regs_; // mu'_k (D's A:B lanes), sigma^2'_k (the Q slices' C)
+    dsp48e1::hd_slices slices_;  // D = slice 0, Q_k = slices 1-3
 
     // The row in progress.
     uint32_t cols_ = 0, done_ = 0, words_left_ = 0;

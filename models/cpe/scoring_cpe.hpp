@@ -20,9 +20,9 @@
 
 #include "lnt/kernels.hpp"
 #include "lnt/params.hpp"
-#include "models/cpe/hd_datapath.hpp"
 #include "models/cpe/processing_element.hpp"
-#include "models/cpe/score_datapath.hpp"
+#include "models/dsp48e1/hd_datapath.hpp"
+#include "models/dsp48e1/score_datapath.hpp"
 #include "models/memory/bram.hpp"
 
 #include <cstdint>
@@ -30,6 +30,14 @@
 #include <vector>
 
 namespace lnt::models::cpe {
+
+using dsp48e1::hd_not_ground;
+using dsp48e1::hd_registers;
+using dsp48e1::hd_slices;
+using dsp48e1::pixel_lanes;
+using dsp48e1::score_model_accepts;
+using dsp48e1::score_registers;
+using dsp48e1::score_slices;
 
 class scoring_cpe : public processing_element {
   public:

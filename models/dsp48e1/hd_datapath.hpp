@@ -4,7 +4,7 @@
 //   Q_k  USE_MULT = MULTIPLY; P = C - A * B = sigma^2'_k - d_k^2 (A = B = lane k of D's P).
 // g = P1[47] | P2[47] | P3[47]: the pixel is not ground-like. D's result is usable lD cycles
 // after its issue, the squares lQ after theirs, so g is ready at D's issue + lD + lQ.
-// Shared by CPE2/CPE3 (scoring_cpe); V2's HD could use it too.
+// Shared by V2's HD co-processor and V3's scoring elements.
 #pragma once
 
 #include "lnt/types.hpp"
@@ -13,7 +13,7 @@
 #include <array>
 #include <cstdint>
 
-namespace lnt::models::cpe {
+namespace lnt::models::dsp48e1 {
 
 struct hd_slices {
     dsp48e1::timed_slice* d;
@@ -36,4 +36,4 @@ struct hd_registers {
 bool hd_not_ground(hd_slices& s, const hd_registers& r, uint32_t t_r, uint32_t t_g, uint32_t t_b,
                    uint64_t at);
 
-} // namespace lnt::models::cpe
+} // namespace lnt::models::dsp48e1

@@ -19,7 +19,7 @@
 #include <array>
 #include <cstdint>
 
-namespace lnt::models::cpe {
+namespace lnt::models::dsp48e1 {
 
 struct score_slices {
     dsp48e1::timed_slice *d, *e, *l, *h;
@@ -55,4 +55,4 @@ constexpr uint64_t pixel_lanes(uint32_t r, uint32_t g, uint32_t b) {
     return uint64_t(r & 0xfff) | uint64_t(g & 0xfff) << 12 | uint64_t(b & 0xfff) << 24;
 }
 
-} // namespace lnt::models::cpe
+} // namespace lnt::models::dsp48e1

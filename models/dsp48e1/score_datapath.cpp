@@ -1,8 +1,8 @@
-#include "models/cpe/score_datapath.hpp"
+#include "models/dsp48e1/score_datapath.hpp"
 
 #include <stdexcept>
 
-namespace lnt::models::cpe {
+namespace lnt::models::dsp48e1 {
 
 namespace {
 namespace dsp = dsp48e1;
@@ -110,4 +110,4 @@ bool score_model_accepts(score_slices& sl, const score_registers& m, uint64_t px
     return (hp.p >> 47) & 1;
 }
 
-} // namespace lnt::models::cpe
+} // namespace lnt::models::dsp48e1

@@ -1,6 +1,6 @@
-#include "models/cpe/hd_datapath.hpp"
+#include "models/dsp48e1/hd_datapath.hpp"
 
-namespace lnt::models::cpe {
+namespace lnt::models::dsp48e1 {
 
 namespace {
 namespace dsp = dsp48e1;
@@ -58,4 +58,4 @@ bool hd_not_ground(hd_slices& s, const hd_registers& r, uint32_t t_r, uint32_t t
     return not_ground;
 }
 
-} // namespace lnt::models::cpe
+} // namespace lnt::models::dsp48e1
