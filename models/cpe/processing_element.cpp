@@ -2,6 +2,7 @@
 #include "models/cpe/processing_element.hpp"
 
 #include "models/common/trace.hpp"
+#include "models/memory/bram.hpp"
 
 #include <stdexcept>
 
@@ -40,8 +41,16 @@ std::size_t processing_element::add_slice(const dsp48e1::attributes& a) {
 }
 
 bram_port& processing_element::add_port(const std::string& name, memory& mem, unsigned width,
-                                        unsigned latency, const std::string& why) {
+                                        unsigned latency, const std::string& why_default) {
     const config::scope s = params().sub("port").sub(name);
+    // On a dual-port buffer the element is port A: the buffer's own port A parameters
+    // (`a.word_bytes`, `a.latency_cycles`) are the defaults, so either key sets the port.
+    std::string why = why_default;
+    if (const auto* dp = dynamic_cast<const dual_port_bram*>(&mem)) {
+        width = dp->timing(0).word_bytes;
+        latency = unsigned(dp->timing(0).latency_cycles);
+        why = "default: " + std::string(mem.name()) + ".a.word_bytes and .a.latency_cycles";
+    }
     const auto w = unsigned(s.get_int("width_bytes", width, 1, 8,
                                       "width of the port on " + std::string(mem.basename()) +
                                           " in bytes, 1, 2, 4 or 8 (" + why + ")"));

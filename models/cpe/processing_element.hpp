@@ -68,7 +68,9 @@ class processing_element : public component {
     dsp48e1::timed_slice& slice(std::size_t i) { return slices_.at(i); }
     // A port on `mem`: parameters `port.<name>.width_bytes` (default `width`) and
     // `port.<name>.latency_cycles` (default `latency`); `why` says where the defaults come
-    // from (a timing-facts row or "estimate"). The reference stays valid.
+    // from (a timing-facts row or "estimate"). On a dual-port buffer the defaults are its port
+    // A's parameters instead, so that setting either changes the port. The reference stays
+    // valid.
     bram_port& add_port(const std::string& name, memory& mem, unsigned width, unsigned latency,
                         const std::string& why);
 
