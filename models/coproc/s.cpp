@@ -5,22 +5,9 @@
 namespace lnt::models::coproc {
 
 namespace {
-namespace dsp = dsp48e1;
-
-constexpr uint8_t lanes_minus_ab = dsp::opmode::x_ab | dsp::opmode::z_c; // P = C - A:B
-constexpr uint8_t m_only = dsp::opmode::m | dsp::opmode::z_0;            // P = M
-constexpr uint8_t c_plus_m = dsp::opmode::m | dsp::opmode::z_c;          // P = C + M
-constexpr uint8_t p_plus_m = dsp::opmode::m | dsp::opmode::z_p;          // P = P + M
-constexpr uint8_t p_plus_c = dsp::opmode::x_p | dsp::opmode::z_c;        // P = C + P
-
 constexpr uint64_t lanes(uint32_t l0, uint32_t l1, uint32_t l2) {
-    return uint64_t(l0 & 0xfff) | uint64_t(l1 & 0xfff) << 12 | uint64_t(l2 & 0xfff) << 24;
+    return dsp48e1::pixel_lanes(l0, l1, l2);
 }
-
-// The six coefficients' factors: e_i = (2 if off-diagonal) d_a * d_b, sym3 order.
-constexpr struct {
-    unsigned a, b, shift;
-} terms[6] = {{0, 0, 0}, {0, 1, 1}, {0, 2, 1}, {1, 1, 0}, {1, 2, 1}, {2, 2, 0}};
 
 unsigned pipes_of(const config::scope& params) {
     return unsigned(params.get_int(
@@ -40,10 +27,8 @@ scorer::scorer(const sc_core::sc_module_name& name, const config::scope& params)
 }
 
 std::vector<dsp48e1::attributes> scorer::slice_attributes(unsigned pipes) {
-    dsp48e1::attributes d;
-    d.use_mult = dsp::mult_usage::none;
-    d.use_simd = dsp::simd_mode::four12;
-    dsp48e1::attributes m; // USE_MULT = MULTIPLY, ONE48: E, L, H
+    const dsp48e1::attributes d = dsp48e1::score_slices::d_attributes();
+    const dsp48e1::attributes m = dsp48e1::score_slices::m_attributes(); // E, L, H
     std::vector<dsp48e1::attributes> all;
     for (unsigned p = 0; p < pipes; ++p) all.insert(all.end(), {d, m, m, m});
     return all;
@@ -191,62 +176,11 @@ bool scorer::evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t first_slot) {
     bool any = false;
     for (std::size_t k = 0; k < models_.size(); ++k) {
         const uint64_t s = first_slot + (k / pipes()) * ii;
-        any = model_sign(k % pipes(), models_[k], px, s) || any;
+        const std::size_t D = (k % pipes()) * slices_per_pipe;
+        dsp48e1::score_slices pipe{&slice(D), &slice(D + 1), &slice(D + 2), &slice(D + 3)};
+        any = dsp48e1::score_model_accepts(pipe, models_[k], px, s) || any;
     }
     return any;
-}
-
-bool scorer::model_sign(std::size_t pipe, const model& m, uint64_t px, uint64_t s) {
-    const std::size_t D = pipe * slices_per_pipe, E = D + 1, L = D + 2, H = D + 3;
-    uint64_t ready = 0;
-    // D: d = p - mu, three lanes.
-    dsp::inputs op;
-    op.opmode = lanes_minus_ab;
-    op.alumode = dsp::alumode::subtract;
-    op.c = px;
-    op.a = m.mu_lanes >> 18;
-    op.b = m.mu_lanes & 0x3ffff;
-    const dsp::outputs dp = issue(D, op, s, ready);
-    int64_t d[3];
-    for (unsigned k = 0; k < 3; ++k) d[k] = dsp::sext(dp.segment(dsp::simd_mode::four12, k), 12);
-    // E: the coefficients; L and H: the two chunk columns.
-    uint64_t e[6];
-    for (unsigned i = 0; i < 6; ++i) {
-        dsp::inputs eo;
-        eo.opmode = m_only;
-        eo.alumode = dsp::alumode::add;
-        eo.a = uint32_t(dsp::bits(d[terms[i].a] * (int64_t(1) << terms[i].shift), 30));
-        eo.b = uint32_t(dsp::bits(d[terms[i].b], 18));
-        e[i] = issue(E, eo, s + lD_ + i, ready).p & 0x3ffff;
-    }
-    dsp::outputs lo;
-    for (unsigned i = 0; i < 6; ++i) {
-        dsp::inputs lo_op;
-        lo_op.opmode = i == 0 ? c_plus_m : p_plus_m;
-        lo_op.alumode = dsp::alumode::add;
-        lo_op.a = m.lo[i];
-        lo_op.b = uint32_t(e[i]);
-        lo_op.c = m.k_lo;
-        lo = issue(L, lo_op, s + lD_ + lE_ + i, ready);
-    }
-    const uint64_t h0 = s + lD_ + lE_ + lL_ - 1;
-    for (unsigned i = 0; i < 6; ++i) {
-        dsp::inputs hi_op;
-        hi_op.opmode = i == 0 ? c_plus_m : p_plus_m;
-        hi_op.alumode = dsp::alumode::add;
-        hi_op.a = m.hi[i];
-        hi_op.b = uint32_t(e[i]);
-        hi_op.c = m.k_hi;
-        issue(H, hi_op, h0 + i, ready);
-    }
-    dsp::inputs carry;
-    carry.opmode = p_plus_c;
-    carry.alumode = dsp::alumode::add;
-    carry.c = dsp::bits(lo.p_signed() >> 24, 48); // P[47:24], sign-extended: wiring
-    const dsp::outputs hp = issue(H, carry, h0 + 6, ready);
-    if (ready != s + verdict_cycles())
-        throw std::logic_error(std::string(name()) + ": slot schedule collided on a slice");
-    return (hp.p >> 47) & 1;
 }
 
 } // namespace lnt::models::coproc

@@ -79,6 +79,7 @@
 #pragma once
 
 #include "models/coproc/coprocessor.hpp"
+#include "models/dsp48e1/score_datapath.hpp"
 
 #include <array>
 #include <utility>
@@ -105,16 +106,11 @@ class scorer : public coprocessor {
     void on_word(const fsl_word& w) override;
 
   private:
-    struct model {
-        uint32_t mu_lanes = 0;              // mu_k in 12-bit lanes (D's A:B)
-        std::array<uint32_t, 6> lo{}, hi{}; // A_lo_i, A_hi_i (25-bit patterns)
-        uint32_t k_lo = 0;
-        uint64_t k_hi = 0; // 48-bit pattern
-    };
+    // A model's registers: mu_k in 12-bit lanes (D's A:B), A_lo_i, A_hi_i, K (patterns).
+    using model = dsp48e1::score_registers;
     void load_word(uint32_t data);
     void pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready);
     bool evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t first_slot);
-    bool model_sign(std::size_t pipe, const model& m, uint64_t lanes, uint64_t s);
 
     enum class state { idle, load, row } state_ = state::idle;
     unsigned lD_, lE_, lL_, lH_;

@@ -10,7 +10,7 @@
 // A model takes one slot of II = 7 cycles (H's seven operations); in a slot starting at s,
 // D at s, E_i at s + lD + i, L_i at s + lD + lE + i, H_i at s + lD + lE + lL - 1 + i, H's
 // carry at s + lD + lE + lL + 5; the sign is ready at s + V, V = lD + lE + lL + lH + 5.
-// Shared by CPE2/CPE3 (scoring_cpe); V2's S could use it too.
+// Shared by V2's S co-processor and V3's scoring modules.
 #pragma once
 
 #include "lnt/kernels.hpp"
