@@ -1,5 +1,7 @@
 #include "models/coproc/ac.hpp"
 
+#include "models/dsp48e1/four12.hpp"
+
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -19,17 +21,6 @@ uint64_t lanes(const int32_t (&v)[4]) {
 }
 int32_t lane(const dsp::outputs& o, unsigned i) {
     return int32_t(dsp::sext(o.segment(four12, i), 12));
-}
-
-// P = C - A:B, per lane (slices 0 and 2).
-dsp::inputs subtract(uint64_t c, uint64_t ab) {
-    dsp::inputs op;
-    op.a = uint32_t(ab >> 18);
-    op.b = uint32_t(ab & 0x3ffff);
-    op.c = c;
-    op.opmode = dsp::opmode::x_ab | dsp::opmode::z_c;
-    op.alumode = dsp::alumode::subtract;
-    return op;
 }
 
 // Slice 1: |d_R| + |d_G| + |d_B| as s_R C + B (D +- A), the signs chosen by the lanes' sign bits.
@@ -127,7 +118,7 @@ unsigned ac::assign(uint32_t key, uint64_t at, uint64_t& ready, uint64_t& last_s
     std::array<candidate, max_k> cand{};
     for (unsigned k = 0; k < k_; ++k) {
         uint64_t r0 = 0, r1 = 0;
-        const dsp::outputs d = issue(sub, subtract(t_lanes, centroid_[k]), at, r0);
+        const dsp::outputs d = issue(sub, dsp::lanes_minus(t_lanes, centroid_[k]), at, r0);
         last_sub = r0 - latency(sub);
         const dsp::outputs l = issue(l1, l1_distance(lane(d, 2), lane(d, 1), lane(d, 0)), r0, r1);
         cand[k] = {int32_t(l.p_signed()), k, r1};
@@ -149,7 +140,8 @@ unsigned ac::assign(uint32_t key, uint64_t at, uint64_t& ready, uint64_t& last_s
                 when = std::max({when, a.ready, b.ready});
             }
             uint64_t r2 = 0;
-            const dsp::outputs o = issue(cmp, subtract(lanes(second), lanes(first)), when, r2);
+            const dsp::outputs o =
+                issue(cmp, dsp::lanes_minus(lanes(second), lanes(first)), when, r2);
             for (std::size_t j = 0; j < np; ++j) {
                 const bool second_nearer = lane(o, unsigned(j)) < 0;
                 candidate win = cand[2 * (p0 + j) + (second_nearer ? 1 : 0)];

@@ -1,13 +1,12 @@
 #include "models/coproc/s.hpp"
 
+#include "models/dsp48e1/four12.hpp"
+
 #include <algorithm>
 
 namespace lnt::models::coproc {
 
 namespace {
-constexpr uint64_t lanes(uint32_t l0, uint32_t l1, uint32_t l2) {
-    return dsp48e1::pixel_lanes(l0, l1, l2);
-}
 
 unsigned pipes_of(const config::scope& params) {
     return unsigned(params.get_int(
@@ -100,7 +99,8 @@ void scorer::load_word(uint32_t data) {
         const uint32_t mu = words_[0];
         if (mu >> 24)
             throw protocol_error(std::string(name()) + ": load_models mu word has bits above 23");
-        m.mu_lanes = uint32_t(lanes(mu & 0xff, (mu >> 8) & 0xff, (mu >> 16) & 0xff));
+        m.mu_lanes =
+            uint32_t(dsp48e1::four12_lanes(mu & 0xff, (mu >> 8) & 0xff, (mu >> 16) & 0xff));
         for (unsigned i = 0; i < 6; ++i) {
             m.lo[i] = words_[1 + 2 * i] & 0xffffff;
             m.hi[i] = words_[2 + 2 * i] & 0x1ffffff;
@@ -172,7 +172,7 @@ void scorer::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
 bool scorer::evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t first_slot) {
     // Every model through its pipe's slices, at the cycles of the schedule; navigable when any
     // sign is negative (the flag register's OR).
-    const uint64_t px = lanes(r, g, b);
+    const uint64_t px = dsp48e1::four12_lanes(r, g, b);
     bool any = false;
     for (std::size_t k = 0; k < models_.size(); ++k) {
         const uint64_t s = first_slot + (k / pipes()) * ii;

@@ -1,6 +1,7 @@
 #include "models/cpe/roi_cpe.hpp"
 
 #include "lnt/lut_words.hpp"
+#include "models/dsp48e1/four12.hpp"
 
 #include <algorithm>
 #include <array>
@@ -26,34 +27,15 @@ dsp::attributes adder() {
     a.use_mult = dsp::mult_usage::none;
     return a;
 }
-dsp::attributes simd_subtract() {
-    dsp::attributes a;
-    a.use_mult = dsp::mult_usage::none;
-    a.use_simd = dsp::simd_mode::four12;
-    return a;
-}
 dsp::attributes multiplier() {
     return dsp::attributes{}; // MULTIPLY, ONE48
 }
 
-// Three channels into the low lanes of a FOUR12 bus.
-uint64_t lanes(int32_t c0, int32_t c1, int32_t c2) {
-    return dsp::bits(c0, 12) | dsp::bits(c1, 12) << 12 | dsp::bits(c2, 12) << 24;
-}
 // P = C - A:B per 12-bit lane; returns the three channel differences.
 std::array<int32_t, 3> lane_differences(dsp::timed_slice& s, uint64_t c, uint64_t ab, uint64_t at,
                                         uint64_t& ready) {
-    dsp::inputs op;
-    op.a = uint32_t(ab >> 18);
-    op.b = uint32_t(ab & 0x3ffff);
-    op.c = c;
-    op.opmode = dsp::opmode::x_ab | dsp::opmode::z_c;
-    op.alumode = dsp::alumode::subtract;
-    const dsp::outputs o = s.issue(op, at, ready);
-    std::array<int32_t, 3> d{};
-    for (unsigned ch = 0; ch < 3; ++ch)
-        d[ch] = int32_t(dsp::sext(o.segment(dsp::simd_mode::four12, ch), 12));
-    return d;
+    const dsp::outputs o = s.issue(dsp::lanes_minus(c, ab), at, ready);
+    return {dsp::lane_of(o, 0), dsp::lane_of(o, 1), dsp::lane_of(o, 2)};
 }
 dsp::inputs multiply(int64_t a, int64_t b, uint8_t opmode) {
     dsp::inputs op;
@@ -140,10 +122,10 @@ roi_cpe::roi_cpe(const sc_core::sc_module_name& name, const config::scope& param
     min_tree_cycles_ = ceil_log2(unsigned(p.k));
 
     for (auto& s : mean_) s = add_slice(adder());
-    var_sub_ = add_slice(simd_subtract());
+    var_sub_ = add_slice(dsp::four12_subtract_attributes());
     for (auto& s : var_macc_) s = add_slice(multiplier());
     for (int i = 0; i < 3 * p.k; ++i) kmeans_macc_.push_back(add_slice(multiplier()));
-    cms_sub_ = add_slice(simd_subtract());
+    cms_sub_ = add_slice(dsp::four12_subtract_attributes());
     for (auto& s : cms_prod_) s = add_slice(multiplier());
     for (int i = 0; i < 6 * p.k; ++i) cms_macc_.push_back(add_slice(multiplier()));
     for (unsigned i = 0; i < wide; ++i) wide_.push_back(add_slice(multiplier()));
@@ -223,7 +205,7 @@ uint64_t roi_cpe::mean_and_histogram(uint64_t start, rgb3& mu, uint32_t& depth, 
 uint64_t roi_cpe::variance(uint64_t start, const rgb3& mu, rgb3& var) {
     begin_job(start);
     const auto n = uint64_t(p_.roi_pixels());
-    const uint64_t mu_lanes = lanes(mu[0], mu[1], mu[2]);
+    const uint64_t mu_lanes = dsp::four12_lanes(mu[0], mu[1], mu[2]);
     fetched_words_ = 0;
     uint64_t sum[3] = {0, 0, 0};
     uint64_t issue = start, end = start;
@@ -232,8 +214,8 @@ uint64_t roi_cpe::variance(uint64_t start, const rgb3& mu, rgb3& var) {
         // One pixel a cycle: its fetch asked for on the cycle it is due.
         issue = std::max(fetch_pixel(i, start + i, px), i ? issue + 1 : start);
         uint64_t diff_ready = 0;
-        const auto d = lane_differences(slice(var_sub_), lanes(px[0], px[1], px[2]), mu_lanes,
-                                        issue, diff_ready);
+        const auto d = lane_differences(slice(var_sub_), dsp::four12_lanes(px[0], px[1], px[2]),
+                                        mu_lanes, issue, diff_ready);
         for (unsigned c = 0; c < 3; ++c) {
             uint64_t ready = 0;
             sum[c] = slice(var_macc_[c])
@@ -376,8 +358,8 @@ uint64_t roi_cpe::covariance_sums(uint64_t start, const kmeans_result& km,
         const std::size_t c = km.assign[e];
         const rgb3& mu = km.centroids[c];
         uint64_t diff_ready = 0;
-        const auto d = lane_differences(slice(cms_sub_), lanes(tc[0], tc[1], tc[2]),
-                                        lanes(mu[0], mu[1], mu[2]), a, diff_ready);
+        const auto d = lane_differences(slice(cms_sub_), dsp::four12_lanes(tc[0], tc[1], tc[2]),
+                                        dsp::four12_lanes(mu[0], mu[1], mu[2]), a, diff_ready);
         for (unsigned el = 0; el < 6; ++el) {
             uint64_t prod_ready = 0, ready = 0;
             const int64_t prod = slice(cms_prod_[el])

@@ -155,7 +155,7 @@ bool scoring_cpe::verdict_cached(std::size_t module, uint32_t r, uint32_t g, uin
     if ((entry >> 1) != verdict_generation_) {
         // Every model in its slot, all tested (no early exit), navigable when any accepts.
         bool any = false;
-        const uint64_t px = pixel_lanes(r, g, b);
+        const uint64_t px = four12_lanes(r, g, b);
         for (std::size_t m = 0; m < models_.size(); ++m)
             any = score_model_accepts(s, models_[m], px, first + m * score_slices::ii) || any;
         entry = (verdict_generation_ << 1) | (any ? 1 : 0);

@@ -21,6 +21,7 @@
 #include "lnt/kernels.hpp"
 #include "lnt/params.hpp"
 #include "models/cpe/processing_element.hpp"
+#include "models/dsp48e1/four12.hpp"
 #include "models/dsp48e1/hd_datapath.hpp"
 #include "models/dsp48e1/score_datapath.hpp"
 #include "models/memory/bram.hpp"
@@ -31,10 +32,10 @@
 
 namespace lnt::models::cpe {
 
+using dsp48e1::four12_lanes;
 using dsp48e1::hd_not_ground;
 using dsp48e1::hd_registers;
 using dsp48e1::hd_slices;
-using dsp48e1::pixel_lanes;
 using dsp48e1::score_model_accepts;
 using dsp48e1::score_registers;
 using dsp48e1::score_slices;

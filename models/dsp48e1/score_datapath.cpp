@@ -1,5 +1,7 @@
 #include "models/dsp48e1/score_datapath.hpp"
 
+#include "models/dsp48e1/four12.hpp"
+
 #include <stdexcept>
 
 namespace lnt::models::dsp48e1 {
@@ -7,11 +9,10 @@ namespace lnt::models::dsp48e1 {
 namespace {
 namespace dsp = dsp48e1;
 
-constexpr uint8_t lanes_minus_ab = dsp::opmode::x_ab | dsp::opmode::z_c; // P = C - A:B
-constexpr uint8_t m_only = dsp::opmode::m | dsp::opmode::z_0;            // P = M
-constexpr uint8_t c_plus_m = dsp::opmode::m | dsp::opmode::z_c;          // P = C + M
-constexpr uint8_t p_plus_m = dsp::opmode::m | dsp::opmode::z_p;          // P = P + M
-constexpr uint8_t p_plus_c = dsp::opmode::x_p | dsp::opmode::z_c;        // P = C + P
+constexpr uint8_t m_only = dsp::opmode::m | dsp::opmode::z_0;     // P = M
+constexpr uint8_t c_plus_m = dsp::opmode::m | dsp::opmode::z_c;   // P = C + M
+constexpr uint8_t p_plus_m = dsp::opmode::m | dsp::opmode::z_p;   // P = P + M
+constexpr uint8_t p_plus_c = dsp::opmode::x_p | dsp::opmode::z_c; // P = C + P
 
 // e_i = (2 if off-diagonal) d_a * d_b, sym3 order 00 01 02 11 12 22.
 constexpr struct {
@@ -22,10 +23,7 @@ constexpr i128 bound_limit = i128(1) << 68;
 } // namespace
 
 dsp48e1::attributes score_slices::d_attributes() {
-    dsp48e1::attributes d;
-    d.use_mult = dsp::mult_usage::none;
-    d.use_simd = dsp::simd_mode::four12;
-    return d;
+    return four12_subtract_attributes();
 }
 
 dsp48e1::attributes score_slices::m_attributes() {
@@ -46,8 +44,7 @@ i128 score_registers::bound(int64_t th, i128 dcms, int64_t w) {
 
 score_registers score_registers::load(const score_model& m, int64_t th) {
     score_registers r;
-    r.mu_lanes = uint32_t(
-        pixel_lanes(uint32_t(m.mu[0]) & 0xff, uint32_t(m.mu[1]) & 0xff, uint32_t(m.mu[2]) & 0xff));
+    r.mu_lanes = uint32_t(four12_lanes(m.mu[0] & 0xff, m.mu[1] & 0xff, m.mu[2] & 0xff));
     for (std::size_t i = 0; i < 6; ++i) {
         const int64_t a = m.acms.e[i];
         r.lo[i] = uint32_t(a) & 0xffffff;
@@ -62,15 +59,9 @@ score_registers score_registers::load(const score_model& m, int64_t th) {
 bool score_model_accepts(score_slices& sl, const score_registers& m, uint64_t px, uint64_t s) {
     const unsigned lD = sl.d->latency(), lE = sl.e->latency(), lL = sl.l->latency();
     uint64_t ready = 0;
-    dsp::inputs op;
-    op.opmode = lanes_minus_ab;
-    op.alumode = dsp::alumode::subtract;
-    op.c = px;
-    op.a = m.mu_lanes >> 18;
-    op.b = m.mu_lanes & 0x3ffff;
-    const dsp::outputs dp = sl.d->issue(op, s, ready);
+    const dsp::outputs dp = sl.d->issue(lanes_minus(px, m.mu_lanes), s, ready);
     int64_t d[3];
-    for (unsigned k = 0; k < 3; ++k) d[k] = dsp::sext(dp.segment(dsp::simd_mode::four12, k), 12);
+    for (unsigned k = 0; k < 3; ++k) d[k] = lane_of(dp, k);
     uint64_t e[6];
     for (unsigned i = 0; i < 6; ++i) {
         dsp::inputs eo;

@@ -48,11 +48,8 @@ struct score_registers {
 
 // Whether model `m` accepts the pixel (lanes of the shifted p_k) in the slot starting at `s`.
 // Throws std::logic_error when the slot's operations collide on a slice.
+// `pixel_lanes`: four12_lanes (four12.hpp) of the shifted colour.
 bool score_model_accepts(score_slices& sl, const score_registers& m, uint64_t pixel_lanes,
                          uint64_t s);
-
-constexpr uint64_t pixel_lanes(uint32_t r, uint32_t g, uint32_t b) {
-    return uint64_t(r & 0xfff) | uint64_t(g & 0xfff) << 12 | uint64_t(b & 0xfff) << 24;
-}
 
 } // namespace lnt::models::dsp48e1
