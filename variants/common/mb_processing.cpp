@@ -9,8 +9,6 @@ namespace {
 
 using namespace distribution;
 
-inline constexpr uint64_t mailbox_base = 0x4100'0000; // a 4 KB window per mailbox side
-
 // PU1's local memory (offsets in its LMB).
 inline constexpr uint32_t pu1_hist_keys = 0x0000;   // 8192 x uint16
 inline constexpr uint32_t pu1_hist_counts = 0x4000; // 8192 x uint16
@@ -53,15 +51,8 @@ mb_processing_system::mb_processing_system(distribution_system& dist, bus_plan& 
     for (const auto& [a, b] : mailbox_pairs(n)) {
         mailbox_pair mp{a, b, nullptr, "mb_" + unit_name(a) + "_" + unit_name(b)};
         mp.box = make_mailbox(s, mp.name);
-        for (unsigned side = 0; side < 2; ++side) {
-            const region& r =
-                bus.add_slave(mp.name + ".s" + std::to_string(side),
-                              bus.next_window(mailbox_base, 0x1000), 0x1000, mp.box->side(side));
-            interrupts_of(side == 0 ? a : b)
-                .connect(mp.name, mp.box->irq(side), r.base + models::mailbox::IS,
-                         models::mailbox::INT_RTA | models::mailbox::INT_STA,
-                         "a word in or room in " + mp.name);
-        }
+        for (unsigned side = 0; side < 2; ++side)
+            add_mailbox_side(bus, *mp.box, mp.name, side, interrupts_of(side == 0 ? a : b));
         mailboxes_.push_back(std::move(mp));
     }
 

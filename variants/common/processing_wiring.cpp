@@ -41,6 +41,16 @@ std::unique_ptr<models::mailbox> make_mailbox(const config::scope& s, const std:
     return box;
 }
 
+void add_mailbox_side(bus_plan& bus, models::mailbox& box, const std::string& name, unsigned side,
+                      unit_interrupts& irq) {
+    constexpr uint64_t mailbox_base = 0x4100'0000; // a 4 KB window per mailbox side
+    const region& r = bus.add_slave(name + ".s" + std::to_string(side),
+                                    bus.next_window(mailbox_base, 0x1000), 0x1000, box.side(side));
+    irq.connect(name, box.irq(side), r.base + models::mailbox::IS,
+                models::mailbox::INT_RTA | models::mailbox::INT_STA,
+                "a word in or room in " + name);
+}
+
 processing_buffers make_processing_buffers(distribution_system& dist, bus_plan& bus,
                                            const std::vector<std::string>& scoring_unit_names) {
     const lnt_params& p = dist.algorithm();

@@ -26,6 +26,11 @@ std::vector<std::pair<int, int>> mailbox_pairs(int scoring);
 // Mailbox `name` (parameters `<s>.<name>.*`), deep enough for the firmware's double buffering.
 std::unique_ptr<models::mailbox> make_mailbox(const config::scope& s, const std::string& name);
 
+// Side `side` of mailbox `name` on the bus, a 4 KB window of the mailbox area, its interrupt
+// line into `irq` (the handler clears RTA and STA at the mailbox).
+void add_mailbox_side(bus_plan& bus, models::mailbox& box, const std::string& name, unsigned side,
+                      unit_interrupts& irq);
+
 // The processing system's buffers on the bus: M, and per scoring unit `<unit>_ma`, `_mb`, `_k`.
 struct processing_buffers {
     lmb_buffer m;

@@ -14,7 +14,6 @@ using namespace distribution;
 using models::cpe::control_error;
 using models::cpe::mailbox_link;
 
-inline constexpr uint64_t mailbox_base = 0x4100'0000; // a 4 KB window per PU0-side mailbox
 constexpr const char* ps_units_what = "scoring processing elements (CPE2, CPE3, ...)";
 
 std::string unit_name(int unit) {
@@ -71,12 +70,7 @@ cpe_processing_system::cpe_processing_system(distribution_system& dist, bus_plan
         for (unsigned side = 0; side < 2; ++side) {
             const int unit = side == 0 ? a : b, peer = side == 0 ? b : a;
             if (unit == 0) {
-                const region& r =
-                    bus.add_slave(mp.name + ".s0", bus.next_window(mailbox_base, 0x1000), 0x1000,
-                                  mp.box->side(0));
-                dist.pu0_irq.connect(mp.name, mp.box->irq(0), r.base + models::mailbox::IS,
-                                     models::mailbox::INT_RTA | models::mailbox::INT_STA,
-                                     "a word in or room in " + mp.name);
+                add_mailbox_side(bus, *mp.box, mp.name, 0, dist.pu0_irq);
             } else {
                 links_.push_back({{unit, peer},
                                   &element(unit).add_mailbox(
