@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The whole test suite on an ASan + UBSan build (CMAKE_BUILD_TYPE=Asan) in DIR (default
+# build-asan). A sanitizer report fails it even when the process that hit it was a child whose
+# exit code a test expected to be non-zero: every report goes to a file under DIR/sanitizer-logs
+# (ASAN_OPTIONS/UBSAN_OPTIONS log_path, inherited by the lnt-sim processes the tests start),
+# and any file there is a failure, printed.
+#   scripts/sanitize.sh [DIR] [ctest arguments...]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+dir=${1:-build-asan}
+shift || true
+cd "$root"
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Asan
+cmake --build "$dir" -j"$(nproc)"
+logs=$(cd "$dir" && pwd)/sanitizer-logs
+rm -rf "$logs"
+mkdir -p "$logs"
+# detect_leaks=0: a hung run's firmware threads never unwind, by design, so their stacks leak.
+export ASAN_OPTIONS="detect_leaks=0:abort_on_error=0:log_path=$logs/asan"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
+status=0
+ctest --test-dir "$dir" -j"$(nproc)" --output-on-failure "$@" || status=$?
+if compgen -G "$logs/*" >/dev/null; then
+    echo "sanitize: sanitizer reports in $logs:" >&2
+    for report in "$logs"/*; do
+        echo "== $report" >&2
+        head -n 60 "$report" >&2
+    done
+    exit 1
+fi
+if ((status != 0)); then
+    echo "sanitize: tests failed under ASan + UBSan" >&2
+fi
+exit $status
