@@ -54,7 +54,8 @@ const char* usage_text = R"(usage:
 Options take their value as --opt VALUE or --opt=VALUE.
 VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
-(the default: procedural terrain with ground truth, 30 frames unless --frames says).
+(the default: procedural terrain with ground truth, 30 frames unless --frames says;
+synthetic:SEED:depth=N paints the ROI with exactly N histogram keys, 1..4096).
 FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or
 fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links). Exit codes of
 run: 0 every output identical to golden, 3 an output differs, 4 a unit detected an error or
@@ -231,7 +232,8 @@ std::unique_ptr<CLI::App> command_app(const std::string& command, options& o) {
     if (streams)
         footer += "SRC: a directory of images (sorted by name), a video file, an image, or "
                   "synthetic[:SEED]\n(the default: procedural terrain with ground truth, 30 "
-                  "frames unless --frames says).\n";
+                  "frames unless --frames says;\nsynthetic:SEED:depth=N paints the ROI with "
+                  "exactly N histogram keys, 1..4096).\n";
     if (command == "run")
         footer +=
             "FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or\n"
@@ -583,6 +585,7 @@ std::unique_ptr<streams::frame_stream> open_input(const options& o, const lnt_pa
     streams::stream_options so = o.stream;
     so.width = p.width;
     so.height = p.height;
+    so.roi = {p.roi_row, p.roi_col, p.roi_rows_log2, p.roi_cols_log2, p.shift};
     // One line each, ours. A child of --variant all reads the input its parent reads and
     // warns about: it says nothing.
     if (!o.child_of_all)

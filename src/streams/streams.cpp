@@ -354,14 +354,15 @@ class video_stream : public frame_stream {
 
 class synthetic_stream : public frame_stream {
   public:
-    synthetic_stream(uint32_t seed, const stream_options& o)
-        : frame_stream("synthetic:" + std::to_string(seed)), seed_(seed), opts_(o) {}
+    synthetic_stream(const synthetic_spec& spec, const stream_options& o)
+        : frame_stream(synthetic_source_name(spec)), spec_(spec), opts_(o) {}
 
   protected:
     bool read(frame& f) override {
         const int limit = opts_.max_frames >= 0 ? opts_.max_frames : synthetic_default_frames;
         if (index_ >= limit) return false;
-        synthetic_frame s = render_synthetic(seed_, index_, opts_.width, opts_.height);
+        synthetic_frame s = render_synthetic(spec_.seed, index_, opts_.width, opts_.height);
+        if (spec_.depth) paint_depth_texture(s, spec_.seed, index_, spec_.depth, opts_.roi);
         f.source = description() + "#" + std::to_string(index_);
         f.image = std::move(s.image);
         f.truth = std::move(s.truth);
@@ -370,17 +371,32 @@ class synthetic_stream : public frame_stream {
     }
 
   private:
-    uint32_t seed_;
+    synthetic_spec spec_;
     stream_options opts_;
     int index_ = 0;
 };
 
-uint32_t parse_seed(const std::string& source) {
-    const std::string digits = source.substr(std::string("synthetic:").size());
-    if (digits.empty() || digits.size() > 9 ||
-        !std::all_of(digits.begin(), digits.end(), [](unsigned char c) { return std::isdigit(c); }))
-        throw stream_error(source + ": the seed must be a decimal number (synthetic:SEED)");
-    return uint32_t(std::stoul(digits));
+// A depth the texture cannot give this ROI exactly is refused, naming the source.
+void check_depth(const std::string& source, const synthetic_spec& spec, const stream_options& o) {
+    if (!spec.depth) return;
+    const roi_geometry& roi = o.roi;
+    const int rows = 1 << roi.rows_log2, cols = 1 << roi.cols_log2;
+    if (roi.row < 0 || roi.col < 0 || 2 * (roi.row + rows) > o.height ||
+        2 * (roi.col + cols) > o.width)
+        throw stream_error(
+            source + ": the ROI (" + std::to_string(rows) + "x" + std::to_string(cols) + " at " +
+            std::to_string(roi.row) + "," + std::to_string(roi.col) + ") lies outside the " +
+            std::to_string(o.width / 2) + "x" + std::to_string(o.height / 2) + " decimated frame");
+    const int max = synthetic_max_depth(roi);
+    if (!max)
+        throw stream_error(source + ": depth=N needs lnt.shift >= 3 (it is " +
+                           std::to_string(roi.shift) +
+                           "): a narrower key bin does not survive S1's blending");
+    if (spec.depth > max)
+        throw stream_error(source + ": the depth must be 1.." + std::to_string(max) + " for a " +
+                           std::to_string(rows) + "x" + std::to_string(cols) +
+                           " ROI at lnt.shift " + std::to_string(roi.shift) + ", got " +
+                           std::to_string(spec.depth));
 }
 
 } // namespace
@@ -454,11 +470,12 @@ std::unique_ptr<frame_stream> open_stream(const std::string& source, const strea
     if (const std::string why = truth_name_error(opts.truth_name); !why.empty())
         throw stream_error("--truth-name '" + opts.truth_name + "': " + why +
                            " (e.g. img_*=mask_* or mask_*)");
-    if (source == "synthetic" || source.rfind("synthetic:", 0) == 0) {
-        const uint32_t seed = source == "synthetic" ? synthetic_default_seed : parse_seed(source);
+    if (is_synthetic_source(source)) {
+        const synthetic_spec spec = parse_synthetic_source(source);
+        check_depth(source, spec, opts);
         if (!opts.truth_dir.empty() || opts.truth_name != "*" || opts.truth_invert)
             throw stream_error("--truth: the synthetic stream brings its own ground truth");
-        s = std::make_unique<synthetic_stream>(seed, opts);
+        s = std::make_unique<synthetic_stream>(spec, opts);
     } else if (fs::is_directory(source, ec)) {
         std::vector<fs::path> files;
         for (const auto& entry : fs::directory_iterator(source, ec))

@@ -6,10 +6,14 @@
 // (navigable) sweeping across. Terrain changes every 5 frames so the LUT, N = 6 slots, fills
 // by addition, keeps updating within a terrain, and must replace or discard once full.
 // Rocks are dark and bluish, unlike every terrain, so no learned ground model claims them.
+// With `depth=N` a texture of exactly N histogram keys covers the ROI (paint_depth_texture).
 #include "streams/streams.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
+#include <string>
 
 namespace lnt::streams {
 namespace {
@@ -147,6 +151,137 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
         }
     }
     return out;
+}
+
+// ---- the depth texture -----------------------------------------------------------------------
+//
+// A decimated pixel is S1's 5-tap blend of the source block around it: with each 2x2 source
+// block one colour, pixel (i, j) takes 10/16 of its own block's row, 5/16 of the row above and
+// 1/16 of the row below (the same across columns). Every channel sits at the middle of its key
+// bin and varies along one axis of the ROI only, by at most one bin between neighbouring blocks,
+// so the blend moves it at most (5 + 1)/16 of a bin from the middle and it stays in its bin.
+// Row i's keys are its row code (one channel, one bin a row) and its column codes 0..K_i (the
+// other two channels: a zigzag through the bins, then the next bin of the third channel and
+// back), the columns after K_i repeating code K_i. With R row codes of q or q + 1 column codes
+// each, the first r rows the longer ones, the ROI has R*q + r = N keys. The one place a channel
+// varies along both axes is where K_i steps from q to q - 1: there the blend moves it at most
+// 91/256 of a bin (README "The synthetic source" works through the corner).
+namespace {
+
+struct depth_layout {
+    int levels = 0;    // bins a channel: 256 >> shift
+    int row_codes = 0; // R: rows with their own code; the rows after repeat the last
+    int codes = 0;     // q: column codes of a row
+    int longer = 0;    // r: the first r rows have q + 1
+};
+
+depth_layout layout_for(int depth, const roi_geometry& roi) {
+    depth_layout l;
+    l.levels = 256 >> roi.shift;
+    const int per_row = std::min(1 << roi.cols_log2, l.levels * l.levels);
+    l.row_codes = (depth + per_row - 1) / per_row;
+    l.codes = depth / l.row_codes;
+    l.longer = depth % l.row_codes;
+    return l;
+}
+
+} // namespace
+
+int synthetic_max_depth(const roi_geometry& roi) {
+    if (roi.shift < 3 || roi.shift > 7) return 0;
+    const int levels = 256 >> roi.shift;
+    return std::min(1 << roi.rows_log2, levels) * std::min(1 << roi.cols_log2, levels * levels);
+}
+
+void paint_depth_texture(synthetic_frame& frame, uint32_t seed, int index, int depth,
+                         const roi_geometry& roi) {
+    const depth_layout l = layout_for(depth, roi);
+    const int rows = 1 << roi.rows_log2, cols = 1 << roi.cols_log2;
+    const int longest = l.codes + (l.longer > 0);
+    const int steps = (longest + l.levels - 1) / l.levels; // bins the third channel uses
+    // The frame's colours: which channel carries the row code, the zigzag and its steps, and
+    // where in the bins they start.
+    static constexpr std::array<std::array<int, 3>, 6> roles = {
+        {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+    const uint64_t f = uint64_t(index);
+    const std::array<int, 3>& role = roles[std::size_t(unit(seed, 600, f) * 6)];
+    const int row_base = int(unit(seed, 601, f) * (l.levels - l.row_codes + 1));
+    const int step_base = int(unit(seed, 602, f) * (l.levels - steps + 1));
+    const bool row_down = unit(seed, 603, f) < 0.5, zig_down = unit(seed, 604, f) < 0.5;
+    const int bin = 1 << roi.shift;
+
+    auto colour = [&](int i, int j, uint8_t* rgb) {
+        const int g = std::min(i, l.row_codes - 1);
+        const int k = std::min(j, (g < l.longer ? l.codes + 1 : l.codes) - 1);
+        const int step = k / l.levels, pos = k % l.levels;
+        const int zig = step % 2 == 0 ? pos : l.levels - 1 - pos;
+        const int bins[3] = {row_base + (row_down ? l.row_codes - 1 - g : g),
+                             zig_down ? l.levels - 1 - zig : zig, step_base + step};
+        for (int c = 0; c < 3; ++c) rgb[role[std::size_t(c)]] = uint8_t(bins[c] * bin + bin / 2);
+    };
+    // The ROI's blocks and the ring of blocks S1 reads around them (edge codes repeated).
+    const int width = frame.image.width, height = frame.image.height;
+    for (int bi = std::max(roi.row - 1, 0); bi <= roi.row + rows && 2 * bi < height; ++bi)
+        for (int bj = std::max(roi.col - 1, 0); bj <= roi.col + cols && 2 * bj < width; ++bj) {
+            uint8_t rgb[3];
+            colour(std::clamp(bi - roi.row, 0, rows - 1), std::clamp(bj - roi.col, 0, cols - 1),
+                   rgb);
+            for (int y = 2 * bi; y < std::min(2 * bi + 2, height); ++y)
+                for (int x = 2 * bj; x < std::min(2 * bj + 2, width); ++x) {
+                    std::copy(rgb, rgb + 3, frame.image.row(y) + 3 * std::size_t(x));
+                    frame.truth.px[std::size_t(y) * width + x] = 255;
+                }
+        }
+}
+
+bool is_synthetic_source(const std::string& source) {
+    return source == "synthetic" || source.rfind("synthetic:", 0) == 0;
+}
+
+synthetic_spec parse_synthetic_source(const std::string& source) {
+    synthetic_spec spec;
+    if (source == "synthetic") return spec;
+    // The fields after "synthetic:": an optional seed, then an optional depth=N.
+    std::vector<std::string> fields;
+    for (std::size_t start = std::string("synthetic:").size();;) {
+        const std::size_t colon = source.find(':', start);
+        fields.push_back(source.substr(start, colon - start));
+        if (colon == std::string::npos) break;
+        start = colon + 1;
+    }
+    auto decimal = [](const std::string& s, std::size_t max_digits) {
+        return !s.empty() && s.size() <= max_digits &&
+               std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+    };
+    const std::string depth_key = "depth=";
+    std::size_t at = 0;
+    if (fields[0].rfind(depth_key, 0) != 0) {
+        if (!decimal(fields[0], 9))
+            throw stream_error(source + ": the seed must be a decimal number (synthetic:SEED)");
+        spec.seed = uint32_t(std::stoul(fields[0]));
+        ++at;
+    }
+    if (at < fields.size()) {
+        const std::string& d = fields[at];
+        if (d.rfind(depth_key, 0) != 0)
+            throw stream_error(source + ": expected depth=N after the seed, got '" + d +
+                               "' (synthetic[:SEED][:depth=N])");
+        const std::string digits = d.substr(depth_key.size());
+        if (!decimal(digits, 9) || std::stoul(digits) == 0)
+            throw stream_error(source + ": the depth must be a whole number >= 1, got '" + digits +
+                               "' (synthetic[:SEED][:depth=N])");
+        spec.depth = int(std::stoul(digits));
+        ++at;
+    }
+    if (at < fields.size())
+        throw stream_error(source + ": unexpected '" + fields[at] +
+                           "' (synthetic[:SEED][:depth=N])");
+    return spec;
+}
+
+std::string synthetic_source_name(const synthetic_spec& spec) {
+    return "synthetic:" + std::to_string(spec.seed) +
+           (spec.depth ? ":depth=" + std::to_string(spec.depth) : std::string());
 }
 
 } // namespace lnt::streams

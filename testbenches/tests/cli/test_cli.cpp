@@ -127,7 +127,8 @@ const std::string& usage_text() {
 Options take their value as --opt VALUE or --opt=VALUE.
 VARIANT: a simulated variant (lnt-sim help lists them).
 SRC: a directory of images (sorted by name), a video file, an image, or synthetic[:SEED]
-(the default: procedural terrain with ground truth, 30 frames unless --frames says).
+(the default: procedural terrain with ground truth, 30 frames unless --frames says;
+synthetic:SEED:depth=N paints the ROI with exactly N histogram keys, 1..4096).
 FAULT: flip:MEMORY:BYTE:BIT@CYCLE, cdma-drop@N, cdma-flip:BIT@N, mailbox:NAME@N or
 fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links). Exit codes of
 run: 0 every output identical to golden, 3 an output differs, 4 a unit detected an error or
