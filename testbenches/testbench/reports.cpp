@@ -178,6 +178,15 @@ nlohmann::json summary_json(const std::vector<variant_run>& runs) {
             {"simulation_wall_s", run.wall_s}};
         for (const auto& [s, st] : per_stage)
             v["stages"]["S" + std::to_string(s)] = st.to_json(run.clock_mhz);
+        // The histogram depth S2 reached, over the frames whose ROI was valid: what a sweep
+        // over synthetic:SEED:depth=N plots its stages against.
+        stats depth;
+        for (const auto& [n, t] : run.timing)
+            if (t.roi_valid) depth.add(t.hist_depth);
+        v["hist_depth"] = {{"mean", depth.n ? depth.sum / depth.n : 0.0},
+                           {"min", depth.n ? depth.min : 0},
+                           {"max", depth.max},
+                           {"frames", depth.n}};
         const double span_s =
             double(last_mask - std::min(first_written, last_mask)) / (run.clock_mhz * 1e6);
         v["achieved_fps"] = span_s > 0 ? double(run.timing.size()) / span_s : 0.0;
