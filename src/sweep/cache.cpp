@@ -57,9 +57,10 @@ std::string hex(uint64_t h) {
 }
 
 std::string input_identity(const std::string& source) {
-    if (source == "synthetic")
-        return "synthetic:" + std::to_string(streams::synthetic_default_seed);
-    if (source.rfind("synthetic:", 0) == 0) return source; // the stream checks the seed
+    // One spelling a stream ("synthetic", "synthetic:1": the same); the stream checks the
+    // depth against the run's ROI.
+    if (streams::is_synthetic_source(source))
+        return streams::synthetic_source_name(streams::parse_synthetic_source(source));
     std::error_code ec;
     if (fs::is_directory(source, ec)) {
         std::vector<std::string> names;

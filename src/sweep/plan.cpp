@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <random>
 #include <set>
+#include <tuple>
 
 namespace lnt::sweep {
 namespace {
@@ -77,7 +78,46 @@ objective parse_objective(const std::string& text) {
     return o;
 }
 
+// --grid's KEY: a key, `input`, or a tie KEY1,KEY2,... of parameters.
+void check_grid_key(const std::string& key) {
+    const std::vector<std::string> keys = split(key, ',');
+    std::set<std::string> seen;
+    for (const std::string& k : keys) {
+        if (k.empty()) throw usage_error("--grid '" + key + "': an empty key in the tie");
+        if (k == input_axis && keys.size() > 1)
+            throw usage_error("--grid '" + key + "': input cannot be tied to parameters");
+        if (!seen.insert(k).second)
+            throw usage_error("--grid '" + key + "': '" + k + "' is tied twice");
+    }
+}
+
+// The grid's value `v` set in point `p` for a variant declaring `d`: each key it declares, or
+// the point's input.
+void set_grid_value(point& p, const grid_axis& g, const std::string& v, const declared_params& d) {
+    if (g.key == input_axis) {
+        p.input = v;
+        return;
+    }
+    for (const std::string& k : grid_keys(g))
+        if (d.count(k)) p.sets.emplace_back(k, v);
+}
+
 } // namespace
+
+std::vector<std::string> grid_keys(const grid_axis& g) {
+    return split(g.key, ',');
+}
+
+const std::string& point_input(const sweep_options& o, const point& p) {
+    return p.input.empty() ? o.input : p.input;
+}
+
+std::string swept_value(const point& p, const std::string& key) {
+    if (key == input_axis) return p.input;
+    for (const auto& [k, v] : p.sets)
+        if (k == key) return v;
+    return "";
+}
 
 sweep_options parse_options(const std::vector<std::string>& args) {
     sweep_options o;
@@ -85,7 +125,7 @@ sweep_options parse_options(const std::vector<std::string>& args) {
     auto new_key = [&](const std::string& option, const std::string& key) {
         if (!keys.insert(key).second) throw usage_error(option + ": '" + key + "' is swept twice");
     };
-    bool seed_given = false;
+    bool seed_given = false, input_given = false;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> std::string {
@@ -105,7 +145,8 @@ sweep_options parse_options(const std::vector<std::string>& args) {
             }
         } else if (a == "--grid") {
             const auto [key, rest] = key_and_rest(a, value(), "KEY=A,B,C");
-            new_key(a, key);
+            check_grid_key(key);
+            for (const std::string& k : split(key, ',')) new_key(a, k);
             grid_axis g{key, split(rest, ',')};
             std::set<std::string> seen;
             for (const std::string& v : g.values) {
@@ -128,6 +169,8 @@ sweep_options parse_options(const std::vector<std::string>& args) {
             const auto [key, rest] = key_and_rest(a, value(), "KEY=LO:HI");
             const std::vector<std::string> bounds = split(rest, ':');
             if (bounds.size() != 2) throw usage_error("--range " + key + ": expected LO:HI");
+            if (key == input_axis)
+                throw usage_error("--range input: the input is swept by --grid input=SRC,SRC");
             new_key(a, key);
             random_range r{key, real_number("--range " + key + " LO", bounds[0]),
                            real_number("--range " + key + " HI", bounds[1])};
@@ -135,6 +178,7 @@ sweep_options parse_options(const std::vector<std::string>& args) {
                 throw usage_error("--range " + key + ": LO " + bounds[0] + " > HI " + bounds[1]);
             o.ranges.push_back(r);
         } else if (a == "--input") {
+            input_given = true;
             o.input = value();
             if (o.input.empty()) throw usage_error("--input '': expected a source");
         } else if (a == "--frames")
@@ -158,12 +202,15 @@ sweep_options parse_options(const std::vector<std::string>& args) {
     if (!o.random_points && !o.ranges.empty())
         throw usage_error("--range is drawn by --random N: give it");
     if (seed_given && !o.random_points) throw usage_error("--seed seeds --random: give it");
+    if (input_given && keys.count(input_axis))
+        throw usage_error("--input and --grid input=...: give the sources in one of them");
     return o;
 }
 
 std::vector<std::string> swept_keys(const sweep_options& o) {
     std::vector<std::string> keys;
-    for (const grid_axis& g : o.grid) keys.push_back(g.key);
+    for (const grid_axis& g : o.grid)
+        for (const std::string& k : grid_keys(g)) keys.push_back(k);
     for (const random_range& r : o.ranges) keys.push_back(r.key);
     return keys;
 }
@@ -188,7 +235,7 @@ std::vector<point> expand(const sweep_options& o,
     std::string names;
     for (const std::string& v : o.variants) names += (names.empty() ? "" : ", ") + v;
     for (const std::string& key : swept_keys(o))
-        if (declaring(key).empty())
+        if (key != input_axis && declaring(key).empty())
             throw usage_error("unknown parameter '" + key + "': not a parameter of " + names +
                               " (lnt-sim params --variant " + o.variants.front() + " lists them)");
     // A range's type decides how it is drawn: whole numbers need whole bounds.
@@ -226,7 +273,8 @@ std::vector<point> expand(const sweep_options& o,
     if (draws.empty()) draws.emplace_back();
 
     std::vector<point> points;
-    std::set<std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> listed;
+    std::set<std::tuple<std::string, std::vector<std::pair<std::string, std::string>>, std::string>>
+        listed;
     for (const std::string& v : o.variants) {
         const declared_params& d = by_variant.at(v);
         std::vector<std::size_t> at(o.grid.size(), 0); // the odometer over the grid
@@ -234,11 +282,11 @@ std::vector<point> expand(const sweep_options& o,
             for (const std::vector<std::string>& draw : draws) {
                 point p{v, {}};
                 for (std::size_t g = 0; g < o.grid.size(); ++g)
-                    if (d.count(o.grid[g].key))
-                        p.sets.emplace_back(o.grid[g].key, o.grid[g].values[at[g]]);
+                    set_grid_value(p, o.grid[g], o.grid[g].values[at[g]], d);
                 for (std::size_t r = 0; r < o.ranges.size(); ++r)
                     if (d.count(o.ranges[r].key)) p.sets.emplace_back(o.ranges[r].key, draw[r]);
-                if (listed.emplace(p.variant, p.sets).second) points.push_back(std::move(p));
+                if (listed.emplace(p.variant, p.sets, p.input).second)
+                    points.push_back(std::move(p));
             }
             more = false;
             for (std::size_t g = o.grid.size(); g-- > 0;) {

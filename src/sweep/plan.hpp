@@ -17,11 +17,19 @@ struct usage_error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-// --grid KEY=A,B,C: the values as typed (each variant's registry checks them).
+// --grid KEY=A,B,C: the values as typed (each variant's registry checks them). KEY may tie
+// several keys, KEY1,KEY2,...: each point sets every one of them to its value; or be `input`,
+// whose values are sources (--input SRC), one a point.
 struct grid_axis {
     std::string key;
     std::vector<std::string> values;
 };
+
+// The dimension --grid input=SRC,SRC,... sweeps: the input, not a parameter.
+inline const std::string input_axis = "input";
+
+// The keys a grid sets: KEY, or each of a tie's KEY1,KEY2,...
+std::vector<std::string> grid_keys(const grid_axis& g);
 
 // --range KEY=LO:HI: drawn uniformly, whole numbers for an int parameter, reals for a real one.
 struct random_range {
@@ -62,9 +70,15 @@ using declared_params = std::map<std::string, param_decl>;
 struct point {
     std::string variant;
     std::vector<std::pair<std::string, std::string>> sets;
+    std::string input = {}; // --grid input=...: this point's source; empty: the sweep's --input
 };
 
-// The swept keys, grid first, in the order given: results.csv's columns.
+// The source a point reads.
+const std::string& point_input(const sweep_options& o, const point& p);
+// A swept key's value in a point (`input` included); empty when the point does not set it.
+std::string swept_value(const point& p, const std::string& key);
+
+// The swept keys, grid first (a tie's keys each), in the order given: results.csv's columns.
 std::vector<std::string> swept_keys(const sweep_options& o);
 
 // Checks every swept key against the variants' parameters (a key must be some variant's, a

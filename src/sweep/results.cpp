@@ -97,11 +97,7 @@ std::string results_csv(const sweep_options& o, const std::vector<point_result>&
     for (std::size_t i = 0; i < results.size(); ++i) {
         const point_result& r = results[i];
         std::string row = field(r.where.variant);
-        for (const std::string& k : keys) {
-            const auto set = std::find_if(r.where.sets.begin(), r.where.sets.end(),
-                                          [&](const auto& s) { return s.first == k; });
-            row += "," + (set == r.where.sets.end() ? std::string() : field(set->second));
-        }
+        for (const std::string& k : keys) row += "," + field(swept_value(r.where, k));
         row += std::string(",") + (r.ok ? "ok" : "failed");
         row += "," + (r.ok ? std::to_string(r.exit_code) : std::string());
         row += "," + field(r.ok ? cell(at_path(r.summary, "outcome")) : std::string());
@@ -126,6 +122,7 @@ std::string results_jsonl(const std::vector<point_result>& results,
                             {"set", sets},
                             {"status", r.ok ? "ok" : "failed"},
                             {"key", r.key_hash}};
+        if (!r.where.input.empty()) j["input"] = r.where.input;
         if (r.ok) {
             j["exit_code"] = r.exit_code;
             j["summary"] = r.summary;

@@ -153,8 +153,9 @@ class sweep_run {
   public:
     explicit sweep_run(const sweep_options& o)
         : o_(o), work_(o.out + "/work"), version_(binary_version()),
-          input_(input_identity(o.input)), jobs_(o.jobs ? o.jobs : cli::available_cpus()),
-          pool_(jobs_) {}
+          jobs_(o.jobs ? o.jobs : cli::available_cpus()), pool_(jobs_) {
+        identify_inputs();
+    }
 
     int run() {
         const auto start = std::chrono::steady_clock::now();
@@ -230,6 +231,15 @@ class sweep_run {
         }
     }
 
+    // Every source a point reads (--input, or each --grid input= value), identified for the
+    // cache: a missing file or a malformed synthetic source is an error before any point runs.
+    void identify_inputs() {
+        std::vector<std::string> sources = {o_.input};
+        for (const grid_axis& g : o_.grid)
+            if (g.key == input_axis) sources = g.values;
+        for (const std::string& s : sources) inputs_[s] = input_identity(s);
+    }
+
     std::string params_key(const point& p) const {
         nlohmann::json sets = nlohmann::json::object();
         for (const auto& [k, v] : p.sets) sets[k] = v;
@@ -239,7 +249,7 @@ class sweep_run {
     std::string result_key(const point& p, const nlohmann::json& effective) const {
         return canonical({{"variant", p.variant},
                           {"parameters", effective},
-                          {"input", input_},
+                          {"input", inputs_.at(point_input(o_, p))},
                           {"frames", o_.frames ? nlohmann::json(o_.frames) : nlohmann::json("all")},
                           {"version", version_}});
     }
@@ -284,7 +294,8 @@ class sweep_run {
     void start_run(std::size_t i) {
         const point& p = points_[i];
         const std::string base = work_path(i);
-        std::vector<std::string> args = {"run", "--variant", p.variant, "--input", o_.input};
+        std::vector<std::string> args = {"run", "--variant", p.variant, "--input",
+                                         point_input(o_, p)};
         if (o_.frames) args.insert(args.end(), {"--frames", std::to_string(o_.frames)});
         for (const auto& [k, v] : p.sets) args.insert(args.end(), {"--set", k + "=" + v});
         args.insert(args.end(), {"--out", base});
@@ -356,7 +367,8 @@ class sweep_run {
 
     const sweep_options& o_;
     std::string work_;
-    std::string version_, input_;
+    std::string version_;
+    std::map<std::string, std::string> inputs_; // source -> its identity in the cache
     int jobs_;
     std::optional<locked_dir> lock_;
     std::optional<result_cache> cache_;

@@ -4,3 +4,8 @@ lnt_add_gtest(sweep_plan LABEL sweep SOURCES test_sweep_plan.cpp LIBS lnt_sweep)
 lnt_add_gtest(sweep LABEL sweep SOURCES test_sweep.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_sweep PRIVATE LNT_SIM_BINARY="$<TARGET_FILE:lnt-sim>")
 add_dependencies(test_sweep lnt-sim)
+# Tied keys and the input as grid dimensions: the plan in-process, then a small sweep of V1.
+lnt_add_gtest(sweep_axes LABEL sweep SOURCES test_sweep_axes.cpp
+    LIBS lnt_sweep nlohmann_json::nlohmann_json)
+target_compile_definitions(test_sweep_axes PRIVATE LNT_SIM_BINARY="$<TARGET_FILE:lnt-sim>")
+add_dependencies(test_sweep_axes lnt-sim)
