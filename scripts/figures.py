@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The paper's figures from a run or a sweep directory, as PNG and SVG in DIR/figures/ (or -o):
 
   run directory (lnt-sim run --out DIR, one variant or all):
@@ -6,11 +6,18 @@
                   log scale: the stages span five decades), the paper's Figures 24-28;
     schedule-V    each variant's schedule as a Gantt chart of its first frames (a lane per unit,
                   a bar per stage), the paper's Figure 8, in ms at the clock summary.json gives;
-  sweep directory (lnt-sim sweep --out DIR):
+  sweep directory (lnt-sim sweep --out DIR), each figure the points support:
     pareto        the sweep's points on two columns of results.csv (default the ones --pareto
-                  used, else frame latency and achieved fps), the non-dominated ones marked.
+                  used, else frame latency and achieved fps), the non-dominated ones marked;
+    depth         S2 and S5 against the histogram depth S2 reached, a line a variant (the
+                  paper's Figures 24(b) and 26(a)), when the points read synthetic:SEED:depth=N
+                  inputs of two depths or more (--grid input=...);
+    scaling-units processing time and steady-state fps against the processing units or
+                  modules (a swept key ending ps_units or _modules), a line a variant, each
+                  point labelled with its longest stage;
+    scaling-clock the same against the PU clock (a swept key ending clock_mhz).
 
-A variant appears because the run has it: nothing here names one.
+A variant appears because the run or the sweep has it: nothing here names one.
 
     scripts/figures.py DIR [-o OUT] [--frames FIRST:LAST] [--x COLUMN --y COLUMN]
 """
@@ -131,6 +138,166 @@ def pareto_figure(sweep_dir, x_col, y_col, out):
     save(fig, out, "pareto")
 
 
+# ---- sweep figures ------------------------------------------------------------------------
+
+
+class Sweep:
+    """A sweep directory: results.csv's rows, the swept columns, each point's summary."""
+
+    def __init__(self, sweep_dir):
+        with open(os.path.join(sweep_dir, "results.csv")) as f:
+            reader = csv.DictReader(f)
+            header = reader.fieldnames or []
+            self.rows = list(reader)
+        # The swept columns sit between `variant` and `status`.
+        self.swept = header[1:header.index("status")] if "status" in header else []
+        self.summaries = [None] * len(self.rows)
+        jsonl = os.path.join(sweep_dir, "results.jsonl")
+        if os.path.exists(jsonl):
+            with open(jsonl) as f:
+                for line in f:
+                    j = json.loads(line)
+                    if j.get("point", -1) < len(self.rows):
+                        self.summaries[j["point"]] = j.get("summary")
+
+    def ok(self):
+        return [(i, r) for i, r in enumerate(self.rows) if r.get("status") == "ok"]
+
+
+def requested_depth(source):
+    for field in (source or "").split(":")[1:]:
+        if field.startswith("depth="):
+            return number(field[len("depth="):])
+    return None
+
+
+def achieved_depth(sweep, i, row):
+    s = sweep.summaries[i]
+    if s and "hist_depth" in s:
+        return s["hist_depth"]["mean"]
+    return requested_depth(row.get("input"))
+
+
+def series_label(row, columns):
+    """The variant, and the values of the swept columns the figure does not plot."""
+    rest = [f"{c.split('.')[-1]}={row[c]}" for c in columns if row.get(c)]
+    return " ".join([row["variant"]] + rest)
+
+
+def varying(sweep, rows, exclude):
+    return [c for c in sweep.swept
+            if c not in exclude and len({r.get(c, "") for _, r in rows}) > 1]
+
+
+def depth_points(sweep):
+    return [(i, r) for i, r in sweep.ok() if requested_depth(r.get("input")) is not None]
+
+
+def supports_depth(sweep):
+    return len({requested_depth(r["input"]) for _, r in depth_points(sweep)}) > 1
+
+
+def depth_figure(sweep, out):
+    pts = depth_points(sweep)
+    others = varying(sweep, pts, {"input"})
+    series = {}
+    for i, r in pts:
+        series.setdefault(series_label(r, others), []).append((achieved_depth(sweep, i, r), r))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, stage, figure in zip(axes, ("S2", "S5"), ("24(b)", "26(a)")):
+        for label, line in sorted(series.items()):
+            line = sorted((d, number(r.get(f"{stage}.mean_us"))) for d, r in line)
+            line = [(d, t) for d, t in line if t is not None]
+            ax.plot([d for d, _ in line], [t for _, t in line], "-o", markersize=4, label=label)
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xlabel("histogram depth (distinct keys in the ROI, as S2 found them)")
+        ax.set_ylabel(f"{stage} latency (µs, mean, log)")
+        ax.set_title(f"{stage} against depth (the paper's Figure {figure})")
+        ax.grid(which="major", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, out, "depth")
+
+
+# A scaling figure's x axis: the swept keys it takes, by how their names end.
+SCALING_AXES = {
+    "units": (("ps_units", "_modules"), "processing units / modules"),
+    "clock": (("clock_mhz",), "PU clock (MHz)"),
+}
+
+
+def scaling_columns(sweep, axis):
+    ends = SCALING_AXES[axis][0]
+    return [c for c in sweep.swept if c.endswith(ends)]
+
+
+def scaling_points(sweep, axis):
+    """(x, row) of every finished point that sets one of the axis's keys."""
+    columns = scaling_columns(sweep, axis)
+    pts = []
+    for i, r in sweep.ok():
+        values = [number(r[c]) for c in columns if r.get(c)]
+        if values:
+            pts.append((values[0], r))
+    return pts
+
+
+def supports_scaling(axis):
+    def supports(sweep):
+        xs = {}
+        for x, r in scaling_points(sweep, axis):
+            xs.setdefault(r["variant"], set()).add(x)
+        return any(len(v) > 1 for v in xs.values())
+    return supports
+
+
+def longest_stage(row):
+    means = [(number(row.get(f"{s}.mean_us")), s) for s in STAGES]
+    means = [m for m in means if m[0] is not None]
+    return max(means)[1] if means else "?"
+
+
+def scaling_figure(axis):
+    def draw(sweep, out):
+        pts = scaling_points(sweep, axis)
+        columns = scaling_columns(sweep, axis)
+        others = varying(sweep, [(0, r) for _, r in pts], set(columns))
+        series = {}
+        for x, r in pts:
+            series.setdefault(series_label(r, others), []).append((x, r))
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+        panels = (("processing_latency.mean_us", 1e-3, "processing time (ms, mean, log)"),
+                  ("steady_state_fps", 1.0, "steady-state frames/s (log)"))
+        for ax, (column, scale, ylabel) in zip(axes, panels):
+            for label, line in sorted(series.items()):
+                line = sorted((x, number(r.get(column)), longest_stage(r)) for x, r in line)
+                line = [(x, y * scale, s) for x, y, s in line if y is not None]
+                (drawn,) = ax.plot([x for x, _, _ in line], [y for _, y, _ in line], "-o",
+                                   markersize=4, label=label)
+                for x, y, s in line:
+                    ax.annotate(s, (x, y), textcoords="offset points", xytext=(0, 5),
+                                ha="center", fontsize=7, color=drawn.get_color())
+            ax.set_yscale("log")
+            ax.set_xlabel(SCALING_AXES[axis][1])
+            ax.set_ylabel(ylabel)
+            ax.grid(which="both", alpha=0.3)
+            ax.legend(fontsize=8)
+        fig.suptitle(f"Scaling: {', '.join(columns)} (labels: each point's longest stage)",
+                     fontsize=9)
+        fig.tight_layout()
+        save(fig, out, f"scaling-{axis}")
+    return draw
+
+
+# The figures a sweep directory can make beyond the Pareto plot: (supported, draw).
+SWEEP_FIGURES = [
+    (supports_depth, depth_figure),
+    (supports_scaling("units"), scaling_figure("units")),
+    (supports_scaling("clock"), scaling_figure("clock")),
+]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dir")
@@ -161,6 +328,10 @@ def main():
             schedule_figure(a.dir, name, v.get("clock_mhz", 100.0), (first, last), out)
     if os.path.exists(results_path):
         pareto_figure(a.dir, a.x or "frame_latency.mean_us", a.y or "achieved_fps", out)
+        sweep = Sweep(a.dir)
+        for supported, draw in SWEEP_FIGURES:
+            if supported(sweep):
+                draw(sweep, out)
 
 
 if __name__ == "__main__":

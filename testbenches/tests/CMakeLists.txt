@@ -37,4 +37,11 @@ if(LNT_PLOT_PYTHON)
         COMMAND sh -c "rm -rf '${fig_dir}' && '$<TARGET_FILE:lnt-sim>' run --variant v1 --frames 2 --out '${fig_dir}' > /dev/null && '${LNT_PLOT_PYTHON}' '${PROJECT_SOURCE_DIR}/scripts/figures.py' '${fig_dir}'")
     set_tests_properties(scripts.figures PROPERTIES LABELS scripts
         PASS_REGULAR_EXPRESSION "wrote [^\n]*stages.png, [^\n]*stages.svg\nwrote [^\n]*schedule-v1.png")
+    # On a sweep of two depths x two processing-unit counts (V1, 1 frame a point): the Pareto
+    # plot, then the depth and the unit-scaling figures the points support, and no clock one.
+    set(sweep_dir ${CMAKE_CURRENT_BINARY_DIR}/figures-sweep)
+    add_test(NAME scripts.figures_sweep
+        COMMAND sh -c "rm -rf '${sweep_dir}' && '$<TARGET_FILE:lnt-sim>' sweep --variant v1 --frames 1 --grid input=synthetic:1:depth=16,synthetic:1:depth=1024 --grid v1.ps_units=1,2 --out '${sweep_dir}' > /dev/null && '${LNT_PLOT_PYTHON}' '${PROJECT_SOURCE_DIR}/scripts/figures.py' '${sweep_dir}'")
+    set_tests_properties(scripts.figures_sweep PROPERTIES LABELS scripts
+        PASS_REGULAR_EXPRESSION "^wrote [^\n]*pareto.png, [^\n]*pareto.svg\nwrote [^\n]*depth.png, [^\n]*depth.svg\nwrote [^\n]*scaling-units.png, [^\n]*scaling-units.svg\n$")
 endif()
