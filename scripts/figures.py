@@ -12,9 +12,10 @@
     depth         S2 and S5 against the histogram depth S2 reached, a line a variant (the
                   paper's Figures 24(b) and 26(a)), when the points read synthetic:SEED:depth=N
                   inputs of two depths or more (--grid input=...);
-    scaling-units processing time and steady-state fps against the processing units or
-                  modules (a swept key ending ps_units or _modules), a line a variant, each
-                  point labelled with its longest stage;
+    scaling-units processing time and steady-state fps (achieved fps when a point has one
+                  frame) against the processing units or modules (a swept key ending
+                  ps_units or _modules), a line a variant, each point labelled with its
+                  longest stage;
     scaling-clock the same against the PU clock (a swept key ending clock_mhz).
 
 A variant appears because the run or the sweep has it: nothing here names one.
@@ -258,6 +259,14 @@ def longest_stage(row):
     return max(means)[1] if means else "?"
 
 
+def camera_line(ax, sweep):
+    """The camera's frame rate, when every point's summary gives the same frame period."""
+    periods = {s.get("frame_period_us") for s in sweep.summaries if s}
+    if len(periods) == 1 and (period := periods.pop()):
+        ax.axhline(1e6 / period, color="grey", linestyle="--", linewidth=0.8,
+                   label=f"camera ({1e6 / period:g} frames/s)")
+
+
 def scaling_figure(axis):
     def draw(sweep, out):
         pts = scaling_points(sweep, axis)
@@ -267,8 +276,12 @@ def scaling_figure(axis):
         for x, r in pts:
             series.setdefault(series_label(r, others), []).append((x, r))
         fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+        # Steady state needs two frames' masks a point; with one, the achieved rate.
+        fps = ("steady_state_fps", "steady-state frames/s (log)")
+        if not all((number(r.get(fps[0])) or 0) > 0 for _, r in pts):
+            fps = ("achieved_fps", "achieved frames/s (log)")
         panels = (("processing_latency.mean_us", 1e-3, "processing time (ms, mean, log)"),
-                  ("steady_state_fps", 1.0, "steady-state frames/s (log)"))
+                  (fps[0], 1.0, fps[1]))
         for ax, (column, scale, ylabel) in zip(axes, panels):
             for label, line in sorted(series.items()):
                 line = sorted((x, number(r.get(column)), longest_stage(r)) for x, r in line)
@@ -278,13 +291,16 @@ def scaling_figure(axis):
                 for x, y, s in line:
                     ax.annotate(s, (x, y), textcoords="offset points", xytext=(0, 5),
                                 ha="center", fontsize=7, color=drawn.get_color())
+            if column == fps[0]:
+                camera_line(ax, sweep)
             ax.set_yscale("log")
             ax.set_xlabel(SCALING_AXES[axis][1])
             ax.set_ylabel(ylabel)
             ax.grid(which="both", alpha=0.3)
             ax.legend(fontsize=8)
-        fig.suptitle(f"Scaling: {', '.join(columns)} (labels: each point's longest stage)",
-                     fontsize=9)
+        keys = ", ".join(columns) if len(columns) <= 6 else \
+            f"{len(columns)} tied keys ({columns[0]}, ...)"
+        fig.suptitle(f"Scaling: {keys} (labels: each point's longest stage)", fontsize=9)
         fig.tight_layout()
         save(fig, out, f"scaling-{axis}")
     return draw
