@@ -3,12 +3,14 @@
 enable_testing()
 include(GoogleTest)
 
-# lnt_add_gtest(<name> LABEL <label> SOURCES <files...> LIBS <targets...> [SYSTEMC])
-#   Builds test_<name>; CTest names each case <name>.<Suite>.<Case> and labels it <label>.
+# lnt_add_gtest(<name> LABEL <label> SOURCES <files...> LIBS <targets...> [SYSTEMC]
+#               [PROPERTIES <property> <value>...])
+#   Builds test_<name>; CTest names each case <name>.<Suite>.<Case> and labels it <label>;
+#   PROPERTIES are more test properties of every case (FIXTURES_REQUIRED, ...).
 #   SYSTEMC: link the SystemC test main (sc_main running the tests, SystemC warnings and errors
 #   turned into test failures) instead of gtest_main.
 function(lnt_add_gtest name)
-    cmake_parse_arguments(T "SYSTEMC" "LABEL" "SOURCES;LIBS" ${ARGN})
+    cmake_parse_arguments(T "SYSTEMC" "LABEL" "SOURCES;LIBS;PROPERTIES" ${ARGN})
     add_executable(test_${name} ${T_SOURCES})
     if(T_SYSTEMC)
         target_link_libraries(test_${name} PRIVATE lnt_sc_test_main ${T_LIBS})
@@ -23,6 +25,6 @@ function(lnt_add_gtest name)
         LNT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
     gtest_discover_tests(test_${name}
         TEST_PREFIX "${name}."
-        PROPERTIES LABELS "${T_LABEL}" ENVIRONMENT "SC_COPYRIGHT_MESSAGE=DISABLE"
+        PROPERTIES LABELS "${T_LABEL}" ENVIRONMENT "SC_COPYRIGHT_MESSAGE=DISABLE" ${T_PROPERTIES}
         DISCOVERY_TIMEOUT 60)
 endfunction()

@@ -148,6 +148,21 @@ sweep_options parse_options(const std::vector<std::string>& args) {
             if (!o.pareto.empty()) throw usage_error("--pareto given twice: use OBJ1,OBJ2");
             for (const std::string& c : split(value(), ',')) o.pareto.push_back(parse_objective(c));
             if (o.pareto.size() < 2) throw usage_error("--pareto needs two objectives or more");
+        } else if (a == "--backend") {
+            const std::string v = value();
+            if (v == "local")
+                o.backend = sweep_options::backend_kind::local;
+            else if (v == "slurm")
+                o.backend = sweep_options::backend_kind::slurm;
+            else
+                throw usage_error("--backend '" + v + "': expected local or slurm");
+        } else if (a == "--points-per-task")
+            o.points_per_task =
+                int(whole_number(a, value(), 1, 10000000, "a number of points >= 1"));
+        else if (a == "--slurm-opt") {
+            o.sbatch_options.push_back(value());
+            if (o.sbatch_options.back().empty())
+                throw usage_error("--slurm-opt '': expected an sbatch option");
         } else
             throw usage_error("unknown option '" + a + "' for 'sweep'");
     }
@@ -158,6 +173,14 @@ sweep_options parse_options(const std::vector<std::string>& args) {
     if (!o.random_points && !o.ranges.empty())
         throw usage_error("--range is drawn by --random N: give it");
     if (seed_given && !o.random_points) throw usage_error("--seed seeds --random: give it");
+    const bool slurm = o.backend == sweep_options::backend_kind::slurm;
+    if (slurm && o.jobs)
+        throw usage_error("-j is the local backend's: a Slurm task runs as many points at once "
+                          "as the CPUs it is given (--slurm-opt --cpus-per-task=N)");
+    if (!slurm && o.points_per_task)
+        throw usage_error("--points-per-task is the Slurm backend's: give --backend slurm");
+    if (!slurm && !o.sbatch_options.empty())
+        throw usage_error("--slurm-opt is the Slurm backend's: give --backend slurm");
     return o;
 }
 

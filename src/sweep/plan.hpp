@@ -46,6 +46,11 @@ struct sweep_options {
     int jobs = 0;   // 0: the CPUs this process may run on
     std::string out;
     std::vector<objective> pareto;
+    // --backend: where the points run (README "Sweeps"): this machine's processes, -j at a
+    // time, or a Slurm job array (slurm.hpp).
+    enum class backend_kind { local, slurm } backend = backend_kind::local;
+    int points_per_task = 0;                 // --points-per-task; 0: slurm.hpp's default
+    std::vector<std::string> sbatch_options; // --slurm-opt, each one argument of sbatch
 };
 
 sweep_options parse_options(const std::vector<std::string>& args);

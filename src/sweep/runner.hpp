@@ -5,6 +5,10 @@
 #pragma once
 
 #include "cli/children.hpp"
+#include "sweep/cache.hpp"
+#include "sweep/plan.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <cstddef>
 #include <optional>
@@ -51,5 +55,42 @@ class process_pool {
 };
 
 using cli::first_error_line;
+
+// What a point's result depends on besides its variant and parameters: the same for every
+// point of a sweep, whichever backend or machine runs it.
+struct run_context {
+    std::string input;          // --input as the points' runs are given it
+    std::string input_identity; // input_identity(input)
+    int frames = 0;             // 0: every frame
+    std::string version;        // binary_version()
+};
+
+// The cache's two names of a point (cache.hpp): before it ran, its variant and --set (which
+// name its effective parameters); after, every effective parameter (which name its result).
+std::string params_key(const run_context& c, const point& p);
+std::string result_key(const run_context& c, const point& p, const nlohmann::json& effective);
+
+// A point's outcome: its cached value ({"exit_code", "summary"}) or why it failed.
+struct point_outcome {
+    bool ok = false;
+    std::string error;
+    nlohmann::json value;
+    std::string key_hash; // the result's cache file's hash
+};
+
+// The point's result when the cache has it (a point not seen before is not looked up further).
+std::optional<point_outcome> find_cached(const result_cache& cache, const run_context& c,
+                                         const point& p);
+
+// `lnt-sim run` for the point, its outputs under `base` (a directory, .stdout, .stderr).
+process_spec run_spec(const run_context& c, const point& p, const std::string& base);
+
+// The point's run ended (`e`): its result, read from `base`/summary.json, is stored in the
+// cache (its name first) and returned, or why it failed; `base`'s files are removed.
+point_outcome record_run(const result_cache& cache, const run_context& c, const point& p,
+                         const process_end& e, const std::string& base);
+
+// How a process ended, for an error: "exit 1: its first error line", "killed by signal 9 …".
+std::string how_it_ended(const process_end& e, const std::string& stderr_path);
 
 } // namespace lnt::sweep

@@ -8,6 +8,7 @@
 #include "sweep/plan.hpp"
 #include "sweep/results.hpp"
 #include "sweep/runner.hpp"
+#include "sweep/slurm.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -31,7 +32,8 @@ namespace lnt::sweep {
 const char* const usage_lines =
     R"(  lnt-sim sweep --variant VARIANT[,VARIANT...] [--grid KEY=A,B,...]...
                 [--random N [--seed S] --range KEY=LO:HI...] [--input SRC] [--frames N]
-                [-j N] [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
+                [-j N | --backend slurm [--points-per-task N] [--slurm-opt OPT]...]
+                [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
 )";
 
 namespace {
@@ -53,12 +55,6 @@ declared_params read_listing(const std::string& text) {
         d[line.substr(0, eq)] = {line.substr(open + 3, type_end - open - 3)};
     }
     return d;
-}
-
-std::string how_it_ended(const process_end& e, const std::string& stderr_path) {
-    if (e.signal)
-        return "killed by signal " + std::to_string(e.signal) + " (" + strsignal(e.signal) + ")";
-    return "exit " + std::to_string(e.exit_code) + ": " + first_error_line(stderr_path);
 }
 
 std::string duration_text(double s) {
@@ -152,14 +148,15 @@ class scratch_dir {
 class sweep_run {
   public:
     explicit sweep_run(const sweep_options& o)
-        : o_(o), work_(o.out + "/work"), version_(binary_version()),
-          input_(input_identity(o.input)), jobs_(o.jobs ? o.jobs : cli::available_cpus()),
-          pool_(jobs_) {}
+        : o_(o), work_(o.out + "/work"), context_{o.input, input_identity(o.input), o.frames,
+                                                  binary_version()},
+          jobs_(o.jobs ? o.jobs : cli::available_cpus()), pool_(jobs_) {}
 
     int run() {
         const auto start = std::chrono::steady_clock::now();
         learn_variants();
         points_ = expand(o_, declared_);
+        if (on_slurm()) check_slurm_clients();
         // The input is good: DIR is made (not before, so that bad input leaves nothing) and
         // cleared of what a sweep killed outright left (its cache entries are whole: rename).
         lock_.emplace(o_.out);
@@ -168,7 +165,7 @@ class sweep_run {
         fs::create_directories(work_);
         results_.resize(points_.size());
         for (std::size_t i = 0; i < points_.size(); ++i) results_[i].where = points_[i];
-        if (!run_points()) return interrupted();
+        if (!(on_slurm() ? run_points_on_slurm() : run_points())) return interrupted();
         fs::remove_all(work_);
 
         const std::vector<std::optional<bool>> marks = pareto_marks(results_, o_.pareto);
@@ -177,11 +174,11 @@ class sweep_run {
         std::string variants;
         for (const std::string& v : o_.variants) variants += (variants.empty() ? "" : ", ") + v;
         std::printf("lnt-sim sweep: %zu point%s of %s: %zu run, %zu from the cache, %zu failed; "
-                    "%.1f s, %d at a time\n",
+                    "%.1f s, %s\n",
                     points_.size(), points_.size() == 1 ? "" : "s", variants.c_str(), ran_,
                     from_cache_, failed_,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                    jobs_);
+                    where_.c_str());
         if (!o_.pareto.empty()) {
             std::size_t front = 0, compared = 0;
             for (const std::optional<bool>& m : marks) compared += bool(m), front += m && *m;
@@ -230,100 +227,41 @@ class sweep_run {
         }
     }
 
-    std::string params_key(const point& p) const {
-        nlohmann::json sets = nlohmann::json::object();
-        for (const auto& [k, v] : p.sets) sets[k] = v;
-        return canonical({{"variant", p.variant}, {"set", sets}, {"version", version_}});
-    }
-
-    std::string result_key(const point& p, const nlohmann::json& effective) const {
-        return canonical({{"variant", p.variant},
-                          {"parameters", effective},
-                          {"input", input_},
-                          {"frames", o_.frames ? nlohmann::json(o_.frames) : nlohmann::json("all")},
-                          {"version", version_}});
-    }
-
     void fail(std::size_t i, const std::string& why) {
         results_[i].ok = false;
         results_[i].error = why;
         ++failed_;
     }
 
-    void succeed(std::size_t i, const nlohmann::json& value) {
+    void succeed(std::size_t i, const point_outcome& o) {
         results_[i].ok = true;
-        results_[i].exit_code = value.at("exit_code").get<int>();
-        results_[i].summary = value.at("summary");
+        results_[i].exit_code = o.value.at("exit_code").get<int>();
+        results_[i].summary = o.value.at("summary");
+        results_[i].key_hash = o.key_hash;
         ++done_;
     }
 
-    // A point's effective parameters are known once it ran (its summary lists them): then its
-    // (variant, --set) names them in the cache, and a later sweep finds its result without
-    // starting a process. A point not seen before runs: asking `lnt-sim params` first would
-    // cost a process (half a second) a point to spare only points spelt differently that
-    // mean the same.
+    void record(std::size_t i, const point_outcome& o) {
+        if (o.ok)
+            succeed(i, o);
+        else
+            fail(i, o.error);
+    }
+
     void take(std::size_t i) {
-        const std::optional<nlohmann::json> effective =
-            cache_->find("params", params_key(points_[i]));
-        if (!effective) {
-            start_run(i);
-            return;
-        }
-        const std::string key = result_key(points_[i], *effective);
-        results_[i].key_hash = hex(stable_hash(key));
-        if (const std::optional<nlohmann::json> hit = cache_->find("result", key)) {
+        if (const std::optional<point_outcome> hit = find_cached(*cache_, context_, points_[i])) {
             succeed(i, *hit);
             ++from_cache_;
             return;
         }
-        start_run(i);
+        pool_.start(i, run_spec(context_, points_[i], work_path(i)));
     }
 
     std::string work_path(std::size_t i) const { return work_ + "/point-" + std::to_string(i); }
 
-    void start_run(std::size_t i) {
-        const point& p = points_[i];
-        const std::string base = work_path(i);
-        std::vector<std::string> args = {"run", "--variant", p.variant, "--input", o_.input};
-        if (o_.frames) args.insert(args.end(), {"--frames", std::to_string(o_.frames)});
-        for (const auto& [k, v] : p.sets) args.insert(args.end(), {"--set", k + "=" + v});
-        args.insert(args.end(), {"--out", base});
-        pool_.start(i, {args, base + ".stdout", base + ".stderr"});
-    }
-
     void run_ended(const process_end& e) {
-        const std::size_t i = e.tag;
-        const std::string base = work_path(i);
         ++ran_;
-        // 0: every output identical to golden; 3: one differs; 4: a unit detected an error or
-        // the run hung. Each is a result of the point, its summary written.
-        if (e.signal || (e.exit_code != 0 && e.exit_code != 3 && e.exit_code != 4))
-            fail(i, "lnt-sim run: " + how_it_ended(e, base + ".stderr"));
-        else {
-            const std::string file = base + "/summary.json";
-            const nlohmann::json s = nlohmann::json::parse(read_text(file), nullptr, false);
-            if (s.is_discarded() || !s.contains("variants") || s["variants"].size() != 1 ||
-                !s["run"].contains("parameter_values"))
-                fail(i, "lnt-sim run left no summary of one variant with its parameters");
-            else {
-                const nlohmann::json& effective = s["run"]["parameter_values"];
-                const std::string key = result_key(points_[i], effective);
-                nlohmann::json summary = s["variants"][0];
-                // How long the simulation took on this machine: not a result of the point (a
-                // rerun or another -j would write other results).
-                summary.erase("simulation_wall_s");
-                const nlohmann::json value = {{"exit_code", e.exit_code}, {"summary", summary}};
-                // Its name first: a result file then always has one, so a sweep killed between
-                // the two leaves a name for no result (that point runs again), never a result
-                // no later sweep can find.
-                cache_->store("params", params_key(points_[i]), effective);
-                cache_->store("result", key, value);
-                results_[i].key_hash = hex(stable_hash(key));
-                succeed(i, value);
-            }
-        }
-        fs::remove_all(base);
-        for (const char* ext : {".stdout", ".stderr"}) fs::remove(base + ext);
+        record(e.tag, record_run(*cache_, context_, points_[e.tag], e, work_path(e.tag)));
     }
 
     // Runs every point not in the cache; false when a signal stopped it (the running points
@@ -341,6 +279,37 @@ class sweep_run {
         }
     }
 
+    bool on_slurm() const { return o_.backend == sweep_options::backend_kind::slurm; }
+
+    // --backend slurm: the points not in the cache run as one Slurm job array (slurm.hpp),
+    // whose tasks store their results in DIR/cache as run_ended does; they are read from there.
+    bool run_points_on_slurm() {
+        std::vector<std::size_t> todo;
+        for (std::size_t i = 0; i < points_.size(); ++i)
+            if (const std::optional<point_outcome> hit =
+                    find_cached(*cache_, context_, points_[i])) {
+                succeed(i, *hit);
+                ++from_cache_;
+            } else
+                todo.push_back(i);
+        where_ = "nothing to run on Slurm";
+        if (todo.empty()) return true;
+        progress_bar progress(points_.size());
+        const slurm_run r =
+            run_on_slurm(o_, context_, *cache_, points_, todo, [&](std::size_t n, std::size_t f) {
+                progress.show(done_ + n - f, failed_ + f, n, todo.size() - n);
+            });
+        for (std::size_t k = 0; k < todo.size(); ++k)
+            if (r.outcomes[k].ok || !r.outcomes[k].error.empty()) {
+                ++ran_;
+                record(todo[k], r.outcomes[k]);
+            }
+        where_ = "on Slurm (job " + r.job_id + ", " + std::to_string(r.tasks) + " task" +
+                 (r.tasks == 1 ? "" : "s") + " of up to " + std::to_string(r.points_per_task) +
+                 " point" + (r.points_per_task == 1 ? "" : "s") + ")";
+        return !r.interrupted;
+    }
+
     int interrupted() {
         pool_.kill_all();
         std::error_code ec;
@@ -356,7 +325,7 @@ class sweep_run {
 
     const sweep_options& o_;
     std::string work_;
-    std::string version_, input_;
+    run_context context_;
     int jobs_;
     std::optional<locked_dir> lock_;
     std::optional<result_cache> cache_;
@@ -365,11 +334,14 @@ class sweep_run {
     std::vector<point> points_;
     std::vector<point_result> results_;
     std::size_t done_ = 0, failed_ = 0, ran_ = 0, from_cache_ = 0;
+    std::string where_ = std::to_string(jobs_) + " at a time"; // how the points ran
 };
 
 } // namespace
 
 int sweep_command(const std::vector<std::string>& args) {
+    // An array task of --backend slurm, started by Slurm on a node (not for users).
+    if (!args.empty() && args[0] == "--slurm-task") return slurm_task_command(args);
     try {
         const sweep_options o = parse_options(args);
         sweep_run s(o);

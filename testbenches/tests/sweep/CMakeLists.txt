@@ -4,3 +4,19 @@ lnt_add_gtest(sweep_plan LABEL sweep SOURCES test_sweep_plan.cpp LIBS lnt_sweep)
 lnt_add_gtest(sweep LABEL sweep SOURCES test_sweep.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_sweep PRIVATE LNT_SIM_BINARY="$<TARGET_FILE:lnt-sim>")
 add_dependencies(test_sweep lnt-sim)
+# --backend slurm on a single-node Slurm of this machine, which the fixture starts
+# (scripts/slurm-local.sh; exit 77, a skip, where Slurm cannot run: the cases then skip saying
+# why) and stops once the cases are done.
+set(lnt_slurm_dir ${CMAKE_CURRENT_BINARY_DIR}/slurm-local)
+add_test(NAME sweep_slurm.start
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh start ${lnt_slurm_dir})
+set_tests_properties(sweep_slurm.start PROPERTIES FIXTURES_SETUP slurm SKIP_RETURN_CODE 77
+                                                  LABELS sweep)
+add_test(NAME sweep_slurm.stop
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh stop ${lnt_slurm_dir})
+set_tests_properties(sweep_slurm.stop PROPERTIES FIXTURES_CLEANUP slurm LABELS sweep)
+lnt_add_gtest(sweep_slurm LABEL sweep SOURCES test_sweep_slurm.cpp
+              PROPERTIES FIXTURES_REQUIRED slurm)
+target_compile_definitions(test_sweep_slurm PRIVATE LNT_SIM_BINARY="$<TARGET_FILE:lnt-sim>"
+                                                    LNT_SLURM_DIR="${lnt_slurm_dir}")
+add_dependencies(test_sweep_slurm lnt-sim)
