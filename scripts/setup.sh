@@ -13,6 +13,7 @@ packages=(
     yosys verilator
     clang libclang-rt-dev # the fuzz build (-DLNT_FUZZ=ON): clang and its libFuzzer runtime
     python3-matplotlib python3-numpy # scripts/soak-report.py (figures)
+    slurm-wlm munge # sweep --backend slurm and its tests' single-node Slurm (scripts/slurm-local.sh)
 )
 missing=()
 for p in "${packages[@]}"; do

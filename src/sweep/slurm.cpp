@@ -149,17 +149,39 @@ bool job_listed(const std::string& dir, const std::string& job_id) {
     return !trimmed(read_text(dir + "/squeue.out")).empty();
 }
 
-// The points finished so far (their .ended files) and how many of those failed.
-std::pair<std::size_t, std::size_t> points_ended(const std::string& dir) {
-    std::size_t ended = 0, failed = 0;
+// How far the array is, from the files its tasks leave: the points finished (their .ended
+// files), how many of those failed, and the tasks running (started, a log made by Slurm, and
+// not ended).
+struct array_state {
+    std::size_t finished = 0, failed = 0, tasks_running = 0;
+};
+
+array_state state_of(const std::string& dir) {
+    array_state a;
+    std::size_t started = 0, ended = 0;
     std::error_code ec;
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-        const std::string name = e.path().filename().string();
-        if (name.rfind("point-", 0) != 0 || e.path().extension() != ".ended") continue;
-        ++ended;
-        failed += e.file_size(ec) > 0;
+        const std::string name = e.path().filename().string(), ext = e.path().extension();
+        if (name.rfind("point-", 0) == 0 && ext == ".ended") {
+            ++a.finished;
+            a.failed += e.file_size(ec) > 0;
+        } else if (name.rfind("task-", 0) == 0) {
+            started += ext == ".log";
+            ended += ext == ".ended";
+        }
     }
-    return {ended, failed};
+    a.tasks_running = started > ended ? started - ended : 0;
+    return a;
+}
+
+// Why a task stopped, from its log: Slurm's own line when it ended the task (a time limit, a
+// cancellation: "slurmstepd-n12: error: *** JOB … CANCELLED AT … ***"), which says more than the
+// task's "interrupted (SIGTERM)" before it; else the task's error line.
+std::string task_log_reason(const std::string& log) {
+    std::istringstream lines(read_text(log));
+    for (std::string line; std::getline(lines, line);)
+        if (line.rfind("slurmstepd", 0) == 0) return trimmed(line); // slurmstepd[-HOST]:
+    return first_error_line(log);
 }
 
 void sleep_unless_interrupted(std::chrono::milliseconds d) {
@@ -243,7 +265,7 @@ slurm_run run_on_slurm(const sweep_options& o, const run_context& context,
     const process_end submitted = run_command(sbatch, dir + "/sbatch.out", dir + "/sbatch.err");
     r.job_id = trimmed(read_text(dir + "/sbatch.out"));
     r.job_id = r.job_id.substr(0, r.job_id.find(';')); // "ID;CLUSTER" on a federation
-    if (submitted.signal || submitted.exit_code != 0 || r.job_id.empty()) {
+    if (r.job_id.empty()) { // else submitted, whatever else happened to sbatch
         if (cli::interrupt_signal()) {
             r.interrupted = true;
             return r;
@@ -271,8 +293,8 @@ slurm_run run_on_slurm(const sweep_options& o, const run_context& context,
                 std::this_thread::sleep_for(std::chrono::milliseconds(500));
             break;
         }
-        const auto [ended, failed] = points_ended(dir);
-        progress(ended, failed);
+        const array_state a = state_of(dir);
+        progress(a.finished, a.failed, a.tasks_running);
         if (all_tasks_ended()) break;
         if (std::chrono::steady_clock::now() - last_squeue > std::chrono::seconds(5)) {
             last_squeue = std::chrono::steady_clock::now();
@@ -300,7 +322,7 @@ slurm_run run_on_slurm(const sweep_options& o, const run_context& context,
         else if (trimmed(read_text(log)).empty())
             outcome.error = task + " ended before it ran this point, with nothing in its log";
         else
-            outcome.error = task + " ended before it ran this point: " + first_error_line(log);
+            outcome.error = task + " ended before it ran this point: " + task_log_reason(log);
         if (outcome.error.empty())
             outcome.error = task + " ran this point, but its result is not in " + out + "/cache";
     }

@@ -34,8 +34,10 @@ struct slurm_run {
     int points_per_task = 0;
 };
 
-// Called while the array runs with the points finished so far and those failed among them.
-using slurm_progress = std::function<void(std::size_t finished, std::size_t failed)>;
+// Called while the array runs with the points finished so far, those failed among them and
+// the tasks running.
+using slurm_progress =
+    std::function<void(std::size_t finished, std::size_t failed, std::size_t tasks_running)>;
 
 // Runs the points `todo` (indices into `points`) as a job array and collects their outcomes
 // from `cache` (DIR/cache). On SIGINT or SIGTERM the array is cancelled (scancel) and waited

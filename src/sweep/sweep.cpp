@@ -295,10 +295,10 @@ class sweep_run {
         where_ = "nothing to run on Slurm";
         if (todo.empty()) return true;
         progress_bar progress(points_.size());
-        const slurm_run r =
-            run_on_slurm(o_, context_, *cache_, points_, todo, [&](std::size_t n, std::size_t f) {
-                progress.show(done_ + n - f, failed_ + f, n, todo.size() - n);
-            });
+        const slurm_run r = run_on_slurm(o_, context_, *cache_, points_, todo,
+                                         [&](std::size_t n, std::size_t f, std::size_t running) {
+                                             progress.show(done_ + n - f, failed_ + f, n, running);
+                                         });
         for (std::size_t k = 0; k < todo.size(); ++k)
             if (r.outcomes[k].ok || !r.outcomes[k].error.empty()) {
                 ++ran_;

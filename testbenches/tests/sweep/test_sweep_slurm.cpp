@@ -113,6 +113,41 @@ std::string squeue(const temp_dir& dir) {
     return read_file(io / "out");
 }
 
+// lnt-sim started in the background (SIGTERM at its default: ctest may start tests with it
+// ignored), its stdout and stderr into files; its pid.
+pid_t start_lnt_sim(const std::vector<std::string>& args, const std::string& stdout_path,
+                    const std::string& stderr_path) {
+    std::vector<std::string> argv = {LNT_SIM_BINARY};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::vector<char*> cargv;
+    for (std::string& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    const std::string conf = slurm_dir + "/slurm.conf";
+    const pid_t pid = fork();
+    if (pid == 0) {
+        std::signal(SIGTERM, SIG_DFL);
+        setenv("SLURM_CONF", conf.c_str(), 1);
+        if (!std::freopen("/dev/null", "r", stdin) ||
+            !std::freopen(stdout_path.c_str(), "w", stdout) ||
+            !std::freopen(stderr_path.c_str(), "w", stderr))
+            _exit(126);
+        execv(cargv[0], cargv.data());
+        _exit(127);
+    }
+    return pid;
+}
+
+// Waits (up to two minutes) until `ready` holds; false if it never did.
+template <class F>
+bool wait_until(F ready) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+    for (;;) {
+        if (ready()) return true;
+        if (std::chrono::steady_clock::now() > deadline) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+}
+
 // Skips the test, saying why, where the fixture found that Slurm cannot run here.
 #define SKIP_UNLESS_SLURM()                                                                        \
     do {                                                                                           \
@@ -214,6 +249,51 @@ TEST(SweepSlurm, ATaskThatCannotStartFailsItsPointsWithTheReason) {
     EXPECT_EQ(squeue(dir), "");
 }
 
+// A task Slurm cancels (as it does at a time limit) while it runs: the points it had not
+// finished fail with Slurm's line from its log, the others are results.
+TEST(SweepSlurm, ATaskCancelledMidwayFailsItsUnfinishedPointsWithSlurmsReason) {
+    SKIP_UNLESS_SLURM();
+    const temp_dir dir, io;
+    const std::string name = dir.path().filename().string();
+    // One task of three points of 4 frames (seconds each): it is cancelled as soon as it runs.
+    const std::vector<std::string> args = {
+        "sweep",     "--variant",   "v1",
+        "--input",   "synthetic",   "--frames",
+        "4",         "--grid",      "v1.ddr.read_latency_cycles=10,20,30",
+        "--backend", "slurm",       "--points-per-task",
+        "3",         "--slurm-opt", job_name_option(dir),
+        "--out",     dir / "s"};
+    const pid_t pid = start_lnt_sim(args, io / "out", io / "err");
+    ASSERT_GT(pid, 0);
+    const std::string conf = "SLURM_CONF=" + shell_quote(slurm_dir + "/slurm.conf");
+    const std::string running =
+        conf + " squeue -h -t R -n " + name + " -o %i >" + shell_quote(io / "running");
+    EXPECT_TRUE(wait_until(
+        [&] { return std::system(running.c_str()) == 0 && !read_file(io / "running").empty(); }));
+    EXPECT_EQ(std::system((conf + " scancel -n " + name).c_str()), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << read_file(io / "err");
+    const std::vector<std::string> rows = lines_of(read_file(dir / "s/results.csv"));
+    ASSERT_EQ(rows.size(), 4u);
+    std::size_t failed = 0;
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+        if (rows[i].find(",ok,0,") != std::string::npos) continue;
+        ++failed;
+        EXPECT_NE(rows[i].find(",failed,"), std::string::npos) << rows[i];
+        EXPECT_NE(rows[i].find(" ended before it ran this point: slurmstepd"), std::string::npos)
+            << rows[i];
+        EXPECT_NE(rows[i].find(" CANCELLED AT "), std::string::npos) << rows[i];
+    }
+    EXPECT_GE(failed, 1u) << "the task finished before it was cancelled";
+    EXPECT_NE(
+        read_file(io / "out")
+            .find("3 points of v1: 3 run, 0 from the cache, " + std::to_string(failed) + " failed"),
+        std::string::npos)
+        << read_file(io / "out");
+    EXPECT_EQ(squeue(dir), "");
+}
+
 // SIGTERM while the array runs: the job is cancelled (nothing of it left in the queue), the
 // points finished stay cached, and the same command then runs only the others.
 TEST(SweepSlurm, SigtermCancelsTheArrayAndTheSameCommandResumes) {
@@ -228,25 +308,10 @@ TEST(SweepSlurm, SigtermCancelsTheArrayAndTheSameCommandResumes) {
                                            "3",
                                            "--slurm-opt",
                                            job_name_option(dir)};
-    std::vector<std::string> argv = {LNT_SIM_BINARY};
-    for (const std::string& a : sweep_args(out, more)) argv.push_back(a);
-    std::vector<char*> cargv;
-    for (std::string& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    const std::string conf = slurm_dir + "/slurm.conf", err = io / "err";
-    const pid_t pid = fork();
-    if (pid == 0) {
-        std::signal(SIGTERM, SIG_DFL);
-        setenv("SLURM_CONF", conf.c_str(), 1);
-        if (!std::freopen("/dev/null", "r", stdin) || !std::freopen(err.c_str(), "w", stderr))
-            _exit(126);
-        execv(cargv[0], cargv.data());
-        _exit(127);
-    }
+    const std::string err = io / "err";
+    const pid_t pid = start_lnt_sim(sweep_args(out, more), "/dev/null", err);
     ASSERT_GT(pid, 0);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
-    while (cache_files(out).empty() && std::chrono::steady_clock::now() < deadline)
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    wait_until([&] { return !cache_files(out).empty(); });
     ASSERT_EQ(kill(pid, SIGTERM), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
