@@ -245,7 +245,6 @@ slurm_run run_on_slurm(const sweep_options& o, const run_context& context,
                                      {"input_identity", task_context.input_identity},
                                      {"frames", task_context.frames},
                                      {"cache", out + "/cache"},
-                                     {"binary", binary},
                                      {"points", batch}};
         report::write_text_atomic(task_file(dir, t), task.dump() + "\n");
     }

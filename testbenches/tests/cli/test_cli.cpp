@@ -120,7 +120,8 @@ const std::string& usage_text() {
   lnt-sim map --variant VARIANT [--config FILE] [--set KEY=VALUE]...
   lnt-sim sweep --variant VARIANT[,VARIANT...] [--grid KEY=A,B,...]...
                 [--random N [--seed S] --range KEY=LO:HI...] [--input SRC] [--frames N]
-                [-j N] [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
+                [-j N | --backend slurm [--points-per-task N] [--slurm-opt OPT]...]
+                [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
   lnt-sim help [COMMAND]        (or lnt-sim COMMAND --help: every option described)
   lnt-sim --version
 
