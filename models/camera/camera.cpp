@@ -167,8 +167,8 @@ void camera::run() {
         last_ = fi;
         ++written_;
         add_busy_cycles(cycles_in(fi.ready - fi.start));
-        if (trace::enabled())
-            trace::global().add(name(), "frame " + std::to_string(n), fi.start, fi.ready,
+        if (trace::enabled(trace::kind::frame))
+            trace::global().add(trace::kind::frame, name(), "frame " + std::to_string(n), fi.start, fi.ready,
                                 {{"buffer", hex(fi.address)}});
         regs_["ISR"].value |= INT_FRAME_READY;
         update_irq();

@@ -172,8 +172,8 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
 
     add_busy_cycles(cycles_in(end - begin));
     bytes_copied_ += failed ? 0 : len;
-    if (trace::enabled())
-        trace::global().add(name(), "copy", begin, end,
+    if (trace::enabled(trace::kind::copy))
+        trace::global().add(trace::kind::copy, name(), "copy", begin, end,
                             {{"src", hex(src)}, {"dst", hex(dst)}, {"len", std::to_string(len)}});
     if (abort_) return; // reset during the transfer: registers already at reset values
     auto& sr = regs_["CDMASR"].value;

@@ -1,8 +1,6 @@
 #include "models/common/trace.hpp"
 
 #include <cstdio>
-#include <fstream>
-#include <map>
 #include <stdexcept>
 
 namespace lnt::models::trace {
@@ -47,64 +45,152 @@ std::string micros(const sc_core::sc_time& t) {
 
 } // namespace
 
-void recorder::add(const std::string& track, const std::string& name, const sc_core::sc_time& start,
-                   const sc_core::sc_time& end, trace::args extra) {
-    if (!enabled_) return;
-    spans_.push_back(span{track, name, start, end < start ? start : end, std::move(extra)});
+const char* kind_name(kind k) {
+    switch (k) {
+    case kind::stage:
+        return "stage";
+    case kind::frame:
+        return "frame";
+    case kind::call:
+        return "call";
+    case kind::module:
+        return "module";
+    case kind::copy:
+        return "copy";
+    case kind::mailbox:
+        return "mailbox";
+    case kind::bus:
+        return "bus";
+    }
+    return "?";
 }
 
-void recorder::write_chrome_json(std::ostream& out) const {
-    // Tracks numbered in name order, so that a unit's own tracks sit together (a PU, its
-    // M_AXI_DP port and its co-processors: v2.pu0, v2.pu0.M_AXI_DP, v2.pu0_rgbfil_b, ...);
-    // the sort index makes viewers keep that order.
-    std::map<std::string, int> tid;
-    for (const auto& s : spans_) tid.emplace(s.track, 0);
-    std::vector<std::string> order;
-    for (auto& [track, n] : tid) {
-        order.push_back(track);
-        n = static_cast<int>(order.size());
+const char* level_name(level l) {
+    switch (l) {
+    case level::stages:
+        return "stages";
+    case level::transfers:
+        return "transfers";
+    case level::all:
+        return "all";
     }
-
-    out << "{\"traceEvents\":[";
-    bool first = true;
-    const auto sep = [&] {
-        out << (first ? "\n" : ",\n");
-        first = false;
-    };
-    for (const auto& track : order) {
-        sep();
-        out << "{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":" << tid[track]
-            << ",\"args\":{\"name\":" << json_string(track) << "}}";
-        sep();
-        out << "{\"name\":\"thread_sort_index\",\"ph\":\"M\",\"pid\":1,\"tid\":" << tid[track]
-            << ",\"args\":{\"sort_index\":" << tid[track] << "}}";
-    }
-    for (const auto& s : spans_) {
-        sep();
-        out << "{\"name\":" << json_string(s.name) << ",\"ph\":\"X\",\"ts\":" << micros(s.start)
-            << ",\"dur\":" << micros(s.end - s.start) << ",\"pid\":1,\"tid\":" << tid[s.track];
-        if (!s.args.empty()) {
-            out << ",\"args\":{";
-            for (size_t i = 0; i < s.args.size(); ++i)
-                out << (i ? "," : "") << json_string(s.args[i].first) << ':'
-                    << json_string(s.args[i].second);
-            out << '}';
-        }
-        out << '}';
-    }
-    out << "\n]}\n";
+    return "?";
 }
 
-void recorder::write_chrome_json(const std::string& path) const {
-    std::ofstream out(path);
-    if (!out) throw std::runtime_error("trace file '" + path + "': cannot be opened");
-    write_chrome_json(out);
-    if (!out) throw std::runtime_error("trace file '" + path + "': write error");
+std::optional<level> level_from_name(const std::string& name) {
+    for (const level l : {level::stages, level::transfers, level::all})
+        if (name == level_name(l)) return l;
+    return std::nullopt;
+}
+
+bool includes(level l, kind k) {
+    switch (k) {
+    case kind::stage:
+    case kind::frame:
+        return true;
+    case kind::call:
+    case kind::module:
+    case kind::copy:
+    case kind::mailbox:
+        return l != level::stages;
+    case kind::bus:
+        return l == level::all;
+    }
+    return false;
+}
+
+void recorder::open(std::ostream& out, level l) {
+    if (out_) throw std::logic_error("trace: a trace is already open");
+    out_ = &out;
+    level_ = l;
+    tid_.clear();
+    batch_ = "{\"traceEvents\":[";
+    batched_ = peak_batched_ = 0;
+    written_ = 0;
+    first_event_ = true;
+}
+
+// The separator before an event; a full batch goes to the stream first.
+void recorder::begin_event() {
+    if (batched_ == batch_events) write_batch();
+    batch_ += first_event_ ? "\n" : ",\n";
+    first_event_ = false;
+    ++batched_;
+    if (batched_ > peak_batched_) peak_batched_ = batched_;
+}
+
+void recorder::write_batch() {
+    out_->write(batch_.data(), std::streamsize(batch_.size()));
+    written_ += batched_;
+    batch_.clear();
+    batched_ = 0;
+}
+
+void recorder::add(kind k, const std::string& track, const std::string& name,
+                   const sc_core::sc_time& start, const sc_core::sc_time& end, trace::args extra) {
+    if (!enabled(k)) return;
+    auto [at, added] = tid_.emplace(track, int(tid_.size()) + 1);
+    const std::string tid = std::to_string(at->second);
+    if (added) {
+        begin_event();
+        batch_ += "{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":" + tid +
+                  ",\"args\":{\"name\":" + json_string(track) + "}}";
+    }
+    begin_event();
+    batch_ += "{\"name\":" + json_string(name) + ",\"cat\":\"" + kind_name(k) +
+              "\",\"ph\":\"X\",\"ts\":" + micros(start) +
+              ",\"dur\":" + micros(end < start ? sc_core::SC_ZERO_TIME : end - start) +
+              ",\"pid\":1,\"tid\":" + tid;
+    if (!extra.empty()) {
+        batch_ += ",\"args\":{";
+        for (std::size_t i = 0; i < extra.size(); ++i)
+            batch_ +=
+                (i ? "," : "") + json_string(extra[i].first) + ':' + json_string(extra[i].second);
+        batch_ += '}';
+    }
+    batch_ += '}';
+}
+
+void recorder::close() {
+    if (!out_) throw std::logic_error("trace: no trace is open");
+    int sort_index = 0;
+    for (const auto& [track, tid] : tid_) { // in name order
+        begin_event();
+        batch_ += "{\"name\":\"thread_sort_index\",\"ph\":\"M\",\"pid\":1,\"tid\":" +
+                  std::to_string(tid) +
+                  ",\"args\":{\"sort_index\":" + std::to_string(++sort_index) + "}}";
+    }
+    batch_ += "\n]}\n";
+    write_batch();
+    out_ = nullptr;
+}
+
+void recorder::abandon() {
+    out_ = nullptr;
+    batch_.clear();
+    batched_ = 0;
 }
 
 recorder& global() {
     static recorder r;
     return r;
+}
+
+file::file(const std::string& path, level l) : path_(path), out_(path, std::ios::binary) {
+    if (!out_) throw std::runtime_error(path + ": cannot write");
+    global().open(out_, l);
+    open_ = true;
+}
+
+file::~file() {
+    if (open_) global().abandon();
+}
+
+void file::finish() {
+    open_ = false;
+    global().close();
+    out_.close();
+    if (!out_) throw std::runtime_error(path_ + ": cannot write");
 }
 
 } // namespace lnt::models::trace

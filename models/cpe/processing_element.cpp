@@ -95,15 +95,17 @@ void processing_element::end_job(const std::string& what, uint64_t end) {
         *port_delayed_[i] = ports_[i].delayed_cycles();
         *port_utilisation_[i] = ports_[i].accesses() * 1000 / busy;
     }
-    if (trace::enabled())
-        trace::global().add(name(), frame_ < 0 ? what : what + " f" + std::to_string(frame_),
+    if (trace::enabled(trace::kind::stage))
+        trace::global().add(trace::kind::stage, name(),
+                            frame_ < 0 ? what : what + " f" + std::to_string(frame_),
                             cycles(job_start_), cycles(end));
 }
 
 void processing_element::module_span(const std::string& module, const std::string& what,
                                      uint64_t start, uint64_t end) const {
-    if (trace::enabled())
-        trace::global().add(std::string(name()) + "." + module, what, cycles(start), cycles(end));
+    if (trace::enabled(trace::kind::module))
+        trace::global().add(trace::kind::module, std::string(name()) + "." + module, what,
+                            cycles(start), cycles(end));
 }
 
 } // namespace lnt::models::cpe

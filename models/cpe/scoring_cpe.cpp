@@ -251,7 +251,7 @@ uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_
             const uint64_t at = s.last_d + lD + lQ + 1;
             const uint64_t written = row_sums_own_->write(uint64_t(first + g + j) * 4, s.count, at);
             end = std::max(end, written + 1);
-            if (trace::enabled())
+            if (trace::enabled(trace::kind::module))
                 module_span("hd" + std::to_string(j), "row " + std::to_string(first + g + j),
                             s.row_start, written + 1);
         }
@@ -416,7 +416,7 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
         pos = word_end;
         ask = std::max(issue + 1, last_take >= latency ? last_take - latency : 0);
     }
-    if (trace::enabled())
+    if (trace::enabled(trace::kind::module))
         for (std::size_t j = 0; j < st.size(); ++j)
             if (st[j].busy)
                 module_span("score" + std::to_string(j), "strip from row " + std::to_string(y0),

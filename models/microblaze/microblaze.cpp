@@ -480,8 +480,8 @@ span_record microblaze::end_span() {
     open_spans_.pop_back();
     s.end_cycle = cycle();
     ++spans_closed_;
-    if (trace::enabled())
-        trace::global().add(name(), s.name, cycles(s.start_cycle), cycles(s.end_cycle));
+    if (trace::enabled(trace::kind::stage))
+        trace::global().add(trace::kind::stage, name(), s.name, cycles(s.start_cycle), cycles(s.end_cycle));
     return s;
 }
 

@@ -40,9 +40,9 @@ using namespace lnt;
 
 const char* usage_text = R"(usage:
   lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
-                [--overlay] [--trace] [--truth DIR [--truth-name PATTERN] [--truth-invert]]
-                [--roi-valid FILE] [--inject FAULT]... [--config FILE] [--set KEY=VALUE]...
-                [-j N] --out DIR
+                [--overlay] [--trace] [--trace-level LEVEL]
+                [--truth DIR [--truth-name PATTERN] [--truth-invert]] [--roi-valid FILE]
+                [--inject FAULT]... [--config FILE] [--set KEY=VALUE]... [-j N] --out DIR
   lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
@@ -68,6 +68,9 @@ directory is refused.
 PATTERN: [IMAGE=]MASK, a mask's name from its image's (without extensions), each side with
 one * for the part they share (img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a); a
 mask named like its image is taken too. --truth-invert: the masks mark obstacles.
+LEVEL (--trace-level, which implies --trace): what DIR/V/trace.json holds: stages (each
+unit's stages and jobs, the camera's frames), transfers (the default; also co-processor
+calls, V3 module rows, CDMA copies and mailbox words) or all (also every bus transaction).
 FILE (--config): TOML, key = value lines or [tables] (lnt-sim params lists the keys).
 OLD, NEW: run directories (their summary.json) or summary.json files.
 )";
@@ -104,7 +107,8 @@ struct options {
     std::vector<std::string> positional;
     streams::stream_options stream;
     bool overlay = false;
-    bool trace = false;
+    bool trace = false; // --trace, or implied by --trace-level
+    models::trace::level trace_level = models::trace::level::transfers;
     double tolerance = 0;
     std::vector<std::string> inject; // as given, for a child process of --variant all
     std::vector<testbench::fault_spec> faults;
@@ -201,7 +205,11 @@ std::unique_ptr<CLI::App> command_app(const std::string& command, options& o) {
         app->add_flag("--overlay", o.overlay,
                       "also write DIR/V/overlay/NNNN.png: navigable pixels tinted, horizon");
         app->add_flag("--trace", o.trace,
-                      "also write DIR/V/trace.json (Chrome trace events, ~5 MB a frame)");
+                      "also write DIR/V/trace.json (Chrome trace events; size: README)");
+        app->add_option("--trace-level",
+                        "stages, transfers (the default) or all: what trace.json holds (below; "
+                        "implies --trace)")
+            ->type_name("LEVEL");
         app->add_option("--truth", o.stream.truth_dir,
                         "ground-truth masks, named like the images (nonzero = navigable)")
             ->type_name("DIR");
@@ -238,6 +246,9 @@ std::unique_ptr<CLI::App> command_app(const std::string& command, options& o) {
             "fsl:LINK[:BIT]@N (lnt-sim map names the memories, mailboxes and FSL links).\n"
             "PATTERN: [IMAGE=]MASK, each side with one * for the part they share\n"
             "(img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a).\n"
+            "LEVEL: stages (each unit's stages and jobs, the camera's frames), transfers (also\n"
+            "co-processor calls, V3 module rows, CDMA copies, mailbox words) or all (also every\n"
+            "bus transaction).\n"
             "--out DIR: a new or empty directory, or a previous lnt-sim output, whose outputs\n"
             "(summary.*, golden/, each variant's directory) are replaced whole; other files\n"
             "in DIR are left alone; any other non-empty directory is refused.\n"
@@ -365,6 +376,13 @@ options parse(int argc, char** argv) {
     each("--frames", [&](const std::string& v) {
         o.stream.max_frames = int(whole_number("--frames", v, 1, 10000000, "a whole number >= 1"));
     });
+    each("--trace-level", [&](const std::string& v) {
+        const auto level = models::trace::level_from_name(v);
+        if (!level)
+            throw usage_error("--trace-level '" + v + "': expected stages, transfers or all");
+        o.trace_level = *level;
+        o.trace = true;
+    });
     each("-j", [&](const std::string& v) {
         o.jobs = int(whole_number("-j", v, 1, 1024, "a number of processes >= 1"));
     });
@@ -384,8 +402,8 @@ options parse(int argc, char** argv) {
 
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
     if (o.trace && o.variant == "golden")
-        throw usage_error(
-            "--trace records a simulated variant's schedule: use --variant v1 or all");
+        throw usage_error(std::string(app->count("--trace") ? "--trace" : "--trace-level") +
+                          " records a simulated variant's schedule: use --variant v1 or all");
     if (!o.faults.empty() && o.variant == "golden")
         throw usage_error("--inject plants faults in a simulated variant: use --variant");
     if (o.command == "map" && o.variant == "golden")
@@ -420,7 +438,7 @@ std::vector<std::string> child_arguments(const options& o) {
         if (o.stream.resize) a.push_back("--resize");
         add("--roi-valid", o.stream.roi_valid_file);
         if (o.overlay) a.push_back("--overlay");
-        if (o.trace) a.push_back("--trace");
+        if (o.trace) a.insert(a.end(), {"--trace-level", models::trace::level_name(o.trace_level)});
         add("--truth", o.stream.truth_dir);
         add("--truth-name", o.stream.truth_name);
         if (o.stream.truth_invert) a.push_back("--truth-invert");
@@ -910,7 +928,6 @@ int run_one(const options& o) {
         };
         progress_line progress(v);
         testbench::run_options ro;
-        ro.trace = o.trace;
         ro.progress = std::ref(progress);
         for (const testbench::fault_spec& f : o.faults)
             if (!foreign(o, f.target)) ro.faults.push_back(f); // another variant's memory
@@ -937,6 +954,10 @@ int run_one(const options& o) {
                 return true;
             });
         };
+        // Streamed as the simulation runs; unfinished (an error, a signal), it goes with the
+        // staging directory.
+        std::optional<models::trace::file> trace;
+        if (o.trace) trace.emplace(variant_out->path("trace.json"), o.trace_level);
         testbench::variant_run r;
         try {
             const cli::simulation_interrupter stop_on_signal;
@@ -954,12 +975,7 @@ int run_one(const options& o) {
         report::write_text_atomic(variant_out->path("frames.csv"), testbench::frames_csv(r));
         report::write_text_atomic(variant_out->path("components.csv"),
                                   testbench::components_csv(r));
-        if (o.trace) {
-            std::ofstream trace(variant_out->path("trace.json"), std::ios::binary);
-            models::trace::global().write_chrome_json(trace);
-            if (!trace.flush())
-                throw std::runtime_error(variant_out->path("trace.json") + ": cannot write");
-        }
+        if (trace) trace->finish();
         runs.push_back(std::move(r));
     }
     // The last point a signal stops the run: from here the outputs are moved into place and

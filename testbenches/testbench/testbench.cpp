@@ -1,7 +1,6 @@
 #include "testbench/testbench.hpp"
 
 #include "models/common/initiator.hpp"
-#include "models/common/trace.hpp"
 #include "variants/common/variant.hpp"
 
 #include <algorithm>
@@ -128,7 +127,6 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     // A SystemC warning means the model is in doubt: stop rather than report numbers.
     sc_core::sc_report_handler::set_actions(sc_core::SC_WARNING,
                                             sc_core::SC_DISPLAY | sc_core::SC_THROW);
-    models::trace::global().set_enabled(options.trace);
     std::unique_ptr<variants::variant> plat = elaborate(variant, reg, p);
     variants::distribution_system& dist = plat->distribution();
 
@@ -249,11 +247,9 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
 }
 
 variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
-                        const std::vector<streams::frame>& frames, bool trace) {
+                        const std::vector<streams::frame>& frames) {
     if (frames.empty()) throw std::invalid_argument("run_variant: no frames");
     std::size_t i = 0;
-    run_options o;
-    o.trace = trace;
     return run_variant(
         variant, reg, p,
         [&](streams::frame& f) {
@@ -261,7 +257,7 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
             f = frames[i++];
             return true;
         },
-        o);
+        run_options{});
 }
 
 } // namespace lnt::testbench

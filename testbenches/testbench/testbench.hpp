@@ -65,8 +65,8 @@ const std::vector<std::string>& simulated_variants();
 // Yields the stream's next frame; false at its end. Called when the camera needs the frame.
 using frame_provider = std::function<bool(streams::frame&)>;
 
+// A trace is recorded while models::trace::global() is open (the caller opens it).
 struct run_options {
-    bool trace = false;
     std::function<void(int)> progress; // frames done so far
     // Each frame the variant processed, with the golden model's result for the same frame
     // (golden processes exactly the frames the variant processed, in order).
@@ -86,6 +86,6 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
                         const frame_provider& next, const run_options& options);
 // The same over frames held in memory.
 variant_run run_variant(const std::string& variant, config::registry& reg, const lnt_params& p,
-                        const std::vector<streams::frame>& frames, bool trace);
+                        const std::vector<streams::frame>& frames);
 
 } // namespace lnt::testbench

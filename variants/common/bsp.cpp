@@ -171,10 +171,11 @@ uint32_t mailbox_end::expect_buffer(uint32_t tag, uint32_t buffers) {
 
 // A span on the mailbox's track: who sent or received which word, waiting included.
 void mailbox_end::trace_word(const char* what, uint32_t word, const sc_core::sc_time& start) const {
-    if (!models::trace::enabled()) return;
+    if (!models::trace::enabled(models::trace::kind::mailbox)) return;
     char text[48];
     std::snprintf(text, sizeof text, "%s %s 0x%08x", board_.pu.basename(), what, word);
     models::trace::global().add(
+        models::trace::kind::mailbox,
         std::string(board_.pu.name()).substr(0, std::string(board_.pu.name()).rfind('.') + 1) +
             name_,
         text, start, board_.pu.now());

@@ -43,7 +43,7 @@ TEST_P(timing_regression, the_default_stream_matches_the_baseline) {
     for (const auto& f : frames) golden.push_back(model.process(f.image));
     config::registry reg;
     const testbench::variant_run run =
-        testbench::run_variant(GetParam(), reg, lnt_params{}, frames, false);
+        testbench::run_variant(GetParam(), reg, lnt_params{}, frames);
     EXPECT_TRUE(run.mismatches.empty());
 
     const nlohmann::json now = testbench::summary_json({run});

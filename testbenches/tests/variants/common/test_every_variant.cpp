@@ -29,7 +29,7 @@ TEST_P(every_variant, matches_golden_on_the_default_stream) {
     config::registry reg;
     const lnt_params p = params_with(reg, {});
     const auto frames = read_stream("synthetic", p, 6);
-    const variant_run run = run_variant(GetParam(), reg, p, frames, false);
+    const variant_run run = run_variant(GetParam(), reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     check_stage_records(run, frames, 2);
@@ -59,7 +59,7 @@ TEST_P(every_variant, matches_golden_on_every_shared_data_folder) {
         }
     }
     if (frames.empty()) GTEST_SKIP() << "no image folders under " << data;
-    const variant_run run = run_variant(GetParam(), reg, p, frames, false);
+    const variant_run run = run_variant(GetParam(), reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     check_stage_records(run, frames, 2);
@@ -80,7 +80,7 @@ void check_set(const std::string& variant, const std::string& set) {
     for (streams::frame f; stream->next(f);) frames.push_back(std::move(f));
     ASSERT_EQ(frames.size(), expected.size());
     config::registry reg;
-    const variant_run run = run_variant(variant, reg, lnt_params{}, frames, false);
+    const variant_run run = run_variant(variant, reg, lnt_params{}, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {

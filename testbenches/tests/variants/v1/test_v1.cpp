@@ -56,7 +56,7 @@ std::string config_error(const std::vector<std::string>& sets, const std::string
     const auto frames = read_stream("synthetic", p, 1);
     const auto golden = golden_for(p, frames);
     try {
-        run_variant(variant, reg, p, frames, false);
+        run_variant(variant, reg, p, frames);
     } catch (const config::error& e) {
         std::cout << "config::error: " << e.what() << "\n";
         return e.what();
@@ -103,7 +103,7 @@ TEST(v1, matches_golden_on_the_default_stream) {
     const auto frames = read_stream("synthetic", p, 12);
     ASSERT_EQ(frames.size(), 12u);
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, false);
+    const variant_run run = run_variant("v1", reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -151,7 +151,7 @@ TEST(v1, roi_invalid_frames_skip_s2_to_s8) {
     const std::set<int> invalid = {0, 3, 4};
     for (streams::frame& f : frames) f.roi_valid = invalid.count(f.index) == 0;
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, false);
+    const variant_run run = run_variant("v1", reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     check_stage_records(run, frames, 2);
@@ -168,7 +168,7 @@ TEST(v1, ps_units_4_also_matches_golden) {
     const lnt_params p = params_with(reg, {"v1.ps_units=4"});
     const auto frames = read_stream("synthetic", p, 6);
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, false);
+    const variant_run run = run_variant("v1", reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
     check_stage_records(run, frames, 4);
@@ -191,7 +191,7 @@ TEST(v1, s2_and_s5_grow_with_histogram_depth) {
         frames.push_back(std::move(f));
     }
     const auto golden = golden_for(p, frames);
-    const variant_run run = run_variant("v1", reg, p, frames, false);
+    const variant_run run = run_variant("v1", reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.frames.size(), frames.size());
 

@@ -85,7 +85,7 @@ TEST(v1_camera_ring, stall_processes_every_frame_with_latency_bounded_by_the_rin
     config::registry reg;
     lnt_params p;
     const std::vector<streams::frame> frames = synthetic(reg, ring_settings("stall"), 12, p);
-    const variant_run run = testbench::run_variant("v1", reg, p, frames, false);
+    const variant_run run = testbench::run_variant("v1", reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     EXPECT_TRUE(run.dropped.empty());
     ASSERT_EQ(run.timing.size(), frames.size()) << "every frame is processed";
