@@ -110,9 +110,9 @@ void expect_error(const result& r, const std::vector<std::string>& needles) {
 const std::string& usage_text() {
     static const std::string text = R"(usage:
   lnt-sim run   [--variant golden|VARIANT|all] [--input SRC] [--frames N] [--resize]
-                [--overlay] [--trace] [--truth DIR [--truth-name PATTERN] [--truth-invert]]
-                [--roi-valid FILE] [--inject FAULT]... [--config FILE] [--set KEY=VALUE]...
-                [-j N] --out DIR
+                [--overlay] [--trace] [--trace-level LEVEL]
+                [--truth DIR [--truth-name PATTERN] [--truth-invert]] [--roi-valid FILE]
+                [--inject FAULT]... [--config FILE] [--set KEY=VALUE]... [-j N] --out DIR
   lnt-sim bench [--variant golden|VARIANT] [--input SRC] [--frames N] [--resize]
                 [--roi-valid FILE] [--config FILE] [--set KEY=VALUE]...
   lnt-sim compare OLD NEW [--tolerance PERCENT]
@@ -141,6 +141,9 @@ directory is refused.
 PATTERN: [IMAGE=]MASK, a mask's name from its image's (without extensions), each side with
 one * for the part they share (img_*=mask_*: img_332 -> mask_332; mask_*: a -> mask_a); a
 mask named like its image is taken too. --truth-invert: the masks mark obstacles.
+LEVEL (--trace-level, which implies --trace): what DIR/V/trace.json holds: stages (each
+unit's stages and jobs, the camera's frames), transfers (the default; also co-processor
+calls, V3 module rows, CDMA copies and mailbox words) or all (also every bus transaction).
 FILE (--config): TOML, key = value lines or [tables] (lnt-sim params lists the keys).
 OLD, NEW: run directories (their summary.json) or summary.json files.
 Variants:
@@ -891,12 +894,18 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     for (const auto& e : trace["traceEvents"])
         if (e["ph"] == "M" && e["name"] == "thread_name")
             tracks.insert(e["args"]["name"].get<std::string>());
-    for (const char* t :
-         {"v1.pu0", "v1.pu1", "v1.pu2", "v1.cdma", "v1.mb_pu0_pu1", "v1.cdma.m_axi"})
+    for (const char* t : {"v1.pu0", "v1.pu1", "v1.pu2", "v1.cdma", "v1.mb_pu0_pu1"})
         EXPECT_EQ(tracks.count(t), 1u) << t;
+    EXPECT_EQ(tracks.count("v1.cdma.m_axi"), 0u) << "bus transactions: --trace-level all only";
 
-    // The same run again compares equal; a slower PU0 is flagged, and passes a loose tolerance.
-    ASSERT_EQ(lnt_sim({"run", "--variant", "all", "--frames", "2", "--out", d / "b"}).code, 0);
+    // The same run again compares equal and writes the same trace, byte for byte; a slower PU0
+    // is flagged, and passes a loose tolerance.
+    ASSERT_EQ(
+        lnt_sim({"run", "--variant", "all", "--frames", "2", "--trace", "--out", d / "b"}).code, 0);
+    for (const std::string& v : registered_variants())
+        EXPECT_EQ(read_file(d / ("b/" + v + "/trace.json")),
+                  read_file(d / ("a/" + v + "/trace.json")))
+            << v;
     ASSERT_EQ(lnt_sim({"run", "--variant", "all", "--frames", "2", "--set", "v1.pu0.pipeline=3",
                        "--out", d / "c"})
                   .code,
@@ -1074,6 +1083,100 @@ TEST(Variants, PuSideMemoryLatencyIsCharged) {
 
 // --inject: the outcome in the terminal and summary.json, and the exit code (0 masked, 3 sdc,
 // 4 detected); malformed faults are usage errors; map names what faults can target.
+// --- the trace: its levels and its errors -----------------------------------------------
+
+namespace {
+// The kinds of span (an event's cat) README documents for each --trace-level, and those each
+// variant's units have: V1 no co-processor and no module; V2 co-processors; V3 co-processors
+// (PU0's RGBfil) and HD and scoring modules.
+const std::map<std::string, std::set<std::string>> level_kinds = {
+    {"stages", {"stage", "frame"}},
+    {"transfers", {"stage", "frame", "call", "module", "copy", "mailbox"}},
+    {"all", {"stage", "frame", "call", "module", "copy", "mailbox", "bus"}}};
+const std::map<std::string, std::set<std::string>> variant_kinds = {
+    {"v1", {"stage", "frame", "copy", "mailbox", "bus"}},
+    {"v2", {"stage", "frame", "call", "copy", "mailbox", "bus"}},
+    {"v3", {"stage", "frame", "call", "module", "copy", "mailbox", "bus"}}};
+
+// A span as a viewer shows it: its track's name, name, kind, start and duration.
+using shown_span = std::vector<std::string>;
+
+// The spans of a trace file, which must be complete JSON; `kinds` gets their kinds.
+std::multiset<shown_span> trace_spans(const std::string& path, std::set<std::string>& kinds) {
+    const std::string text = read_file(path);
+    EXPECT_GE(text.size(), 4u) << path;
+    EXPECT_EQ(text.substr(text.size() - std::min<std::size_t>(text.size(), 4)), "\n]}\n") << path;
+    const nlohmann::json trace = nlohmann::json::parse(text);
+    std::map<int, std::string> track;
+    for (const nlohmann::json& e : trace["traceEvents"])
+        if (e["ph"] == "M" && e["name"] == "thread_name")
+            track[e["tid"].get<int>()] = e["args"]["name"].get<std::string>();
+    std::multiset<shown_span> spans;
+    for (const nlohmann::json& e : trace["traceEvents"]) {
+        if (e["ph"] != "X") continue;
+        const std::string kind = e["cat"].get<std::string>();
+        kinds.insert(kind);
+        EXPECT_EQ(track.count(e["tid"].get<int>()), 1u) << "an unnamed track in " << path;
+        spans.insert({track[e["tid"].get<int>()], e["name"].get<std::string>(), kind,
+                      e["ts"].dump(), e["dur"].dump()});
+    }
+    return spans;
+}
+
+std::multiset<shown_span> of_kinds(const std::multiset<shown_span>& spans,
+                                   const std::set<std::string>& kinds) {
+    std::multiset<shown_span> kept;
+    for (const shown_span& s : spans)
+        if (kinds.count(s[2])) kept.insert(s);
+    return kept;
+}
+} // namespace
+
+// Each level's trace.json (--trace-level alone: it implies --trace) is complete JSON holding
+// exactly the documented kinds the variant has, and is the next level's trace without the
+// kinds it leaves out: nothing else is dropped.
+TEST(Trace, EachLevelHoldsTheKindsDocumentedAndNoOthers) {
+    temp_dir d;
+    std::map<std::string, std::map<std::string, std::multiset<shown_span>>> spans;
+    for (const auto& [level, kinds] : level_kinds) {
+        SCOPED_TRACE(level);
+        const result r = lnt_sim({"run", "--variant", "all", "--frames", "1", "--trace-level",
+                                  level, "--out", d / level});
+        ASSERT_EQ(r.code, 0) << describe(r);
+        for (const auto& [variant, has] : variant_kinds) {
+            std::set<std::string> seen, expected;
+            spans[level][variant] = trace_spans(d / (level + "/" + variant + "/trace.json"), seen);
+            std::set_intersection(kinds.begin(), kinds.end(), has.begin(), has.end(),
+                                  std::inserter(expected, expected.end()));
+            EXPECT_EQ(seen, expected) << variant;
+        }
+    }
+    for (const auto& [variant, has] : variant_kinds) {
+        EXPECT_EQ(of_kinds(spans["all"][variant], level_kinds.at("transfers")),
+                  spans["transfers"][variant])
+            << variant;
+        EXPECT_EQ(of_kinds(spans["transfers"][variant], level_kinds.at("stages")),
+                  spans["stages"][variant])
+            << variant;
+    }
+}
+
+TEST(Trace, ABadLevelOrAGoldenRunIsAUsageErrorWritingNothing) {
+    temp_dir d;
+    expect_usage_error(
+        lnt_sim({"run", "--variant", "v1", "--trace-level", "bus", "--out", d / "o"}),
+        {"--trace-level 'bus'", "expected stages, transfers or all"});
+    expect_usage_error(lnt_sim({"run", "--variant", "v1", "--trace-level", "", "--out", d / "o"}),
+                       {"--trace-level ''", "expected stages, transfers or all"});
+    expect_usage_error(lnt_sim({"run", "--trace-level", "all", "--out", d / "o"}),
+                       {"--trace-level records a simulated variant's schedule", "--variant"});
+    expect_usage_error(lnt_sim({"run", "--trace", "--out", d / "o"}),
+                       {"--trace records a simulated variant's schedule", "--variant"});
+    expect_usage_error(lnt_sim({"bench", "--variant", "v1", "--trace-level", "all"}),
+                       {"unknown option '--trace-level' for 'bench' (an option of run)"});
+    EXPECT_TRUE(entries(d.str()).empty());
+}
+
 TEST(Faults, InjectClassifiesTheOutcomeAndExitsByIt) {
     temp_dir d;
     const result sdc = lnt_sim(
@@ -1570,6 +1673,24 @@ TEST(Signals, RunStopsMidSimulationLeavingNothing) {
         expect_interrupted(run.finish(), SIGTERM,
                            "lnt-sim: interrupted (SIGTERM); nothing written");
         EXPECT_EQ(snapshot(d / "prev"), before) << "no staging left, the previous output whole";
+    }
+    {
+        SCOPED_TRACE("SIGINT while the trace streams to its staged file");
+        started_run run(
+            {"run", "--variant", "v1", "--frames", "30", "--trace-level", "all", "--out", d / "t"});
+        ASSERT_TRUE(run.wait_until([&] { return first_mask_staged(d / "t", "v1"); }))
+            << describe(run.finish());
+        std::uintmax_t staged_bytes = 0;
+        std::error_code ec;
+        for (const auto& [path, pid] : staging_dirs(d / "t")) {
+            const std::uintmax_t bytes = fs::file_size(path + "/trace.json", ec);
+            if (!ec) staged_bytes = std::max(staged_bytes, bytes);
+        }
+        ASSERT_EQ(kill(run.pid(), SIGINT), 0);
+        expect_interrupted(run.finish(), SIGINT, "lnt-sim: interrupted (SIGINT); nothing written");
+        EXPECT_FALSE(fs::exists(d / "t"));
+        // Frame 0 done, its bus transactions (some 50,000) are on disk, not held.
+        EXPECT_GT(staged_bytes, 1000000u);
     }
     {
         SCOPED_TRACE("SIGINT to the process group, golden only");

@@ -1,9 +1,9 @@
-// Common base: component clock and statistics, reservations, registers, trace, initiator.
+// Common base: component clock and statistics, reservations, registers, initiator (the trace:
+// testbenches/tests/testbench/test_trace.cpp).
 #include "models/common/component.hpp"
 #include "models/common/initiator.hpp"
 #include "models/common/register_bank.hpp"
 #include "models/common/reservation.hpp"
-#include "models/common/trace.hpp"
 
 #include <gtest/gtest.h>
 #include <sstream>
@@ -139,32 +139,6 @@ TEST(register_bank, hooks_modes_and_errors) {
     bank.reset();
     EXPECT_EQ(bank["ctrl"].value, 0x10u);
     t.clear_extension(&info);
-}
-
-TEST(trace, chrome_json_with_tracks) {
-    trace::recorder rec;
-    rec.add("x", "ignored", sc_time(0, SC_NS), sc_time(1, SC_NS));
-    EXPECT_TRUE(rec.spans().empty()); // off by default
-    rec.set_enabled(true);
-    rec.add("pu0", "S1", sc_time(1500, SC_NS), sc_time(4000, SC_NS), {{"frame", "0"}});
-    rec.add("cdma", "copy \"a\"", sc_time(10, SC_NS), sc_time(20, SC_NS));
-    std::ostringstream os;
-    rec.write_chrome_json(os);
-    const std::string j = os.str();
-    // Tracks in name order: cdma 1, pu0 2.
-    EXPECT_NE(j.find("{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":2,\"args\":{"
-                     "\"name\":\"pu0\"}}"),
-              std::string::npos)
-        << j;
-    EXPECT_NE(j.find("\"name\":\"S1\",\"ph\":\"X\",\"ts\":1.500000,\"dur\":2.500000,\"pid\":1,"
-                     "\"tid\":2,\"args\":{\"frame\":\"0\"}"),
-              std::string::npos)
-        << j;
-    EXPECT_NE(j.find("copy \\\"a\\\""), std::string::npos);
-    EXPECT_NE(j.find("\"name\":\"thread_sort_index\",\"ph\":\"M\",\"pid\":1,\"tid\":1,"
-                     "\"args\":{\"sort_index\":1}"),
-              std::string::npos)
-        << j;
 }
 
 // Writes then reads 64 words with compute time in between; returns end time and data read.
