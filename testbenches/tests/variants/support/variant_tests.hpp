@@ -306,7 +306,7 @@ inline std::string run_summary(const stream_input& in, const std::vector<std::st
                                const std::string& variant = "v1") {
     config::registry reg;
     const lnt_params p = params_with(reg, sets);
-    return summarize(run_variant(variant, reg, p, in.frames, false));
+    return summarize(run_variant(variant, reg, p, in.frames));
 }
 
 } // namespace lnt::test
