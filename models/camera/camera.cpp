@@ -168,8 +168,8 @@ void camera::run() {
         ++written_;
         add_busy_cycles(cycles_in(fi.ready - fi.start));
         if (trace::enabled(trace::kind::frame))
-            trace::global().add(trace::kind::frame, name(), "frame " + std::to_string(n), fi.start, fi.ready,
-                                {{"buffer", hex(fi.address)}});
+            trace::global().add(trace::kind::frame, name(), "frame " + std::to_string(n), fi.start,
+                                fi.ready, {{"buffer", hex(fi.address)}});
         regs_["ISR"].value |= INT_FRAME_READY;
         update_irq();
         ready_event_.notify();

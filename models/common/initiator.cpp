@@ -85,8 +85,9 @@ tlm::tlm_response_status initiator_port::try_issue(tlm::tlm_command cmd, uint64_
     owner_.count_transaction(len);
     bus_cycles_ += owner_.cycles_in(completion - start);
     if (trace::enabled(trace::kind::bus))
-        trace::global().add(trace::kind::bus, track_, cmd == tlm::TLM_READ_COMMAND ? "read" : "write", start,
-                            completion, {{"addr", hex(addr)}, {"len", std::to_string(len)}});
+        trace::global().add(trace::kind::bus, track_,
+                            cmd == tlm::TLM_READ_COMMAND ? "read" : "write", start, completion,
+                            {{"addr", hex(addr)}, {"len", std::to_string(len)}});
     if (reason) *reason = info.message;
     return trans.get_response_status();
 }

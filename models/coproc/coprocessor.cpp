@@ -62,7 +62,8 @@ void coprocessor::send(uint32_t data, bool end, uint64_t at) {
     count_transaction();
     ++calls_;
     if (trace::enabled(trace::kind::call))
-        trace::global().add(trace::kind::call, name(), call_name_, cycles(call_start_), cycles(out_free_));
+        trace::global().add(trace::kind::call, name(), call_name_, cycles(call_start_),
+                            cycles(out_free_));
     call_name_ = nullptr;
 }
 

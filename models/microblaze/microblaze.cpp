@@ -481,7 +481,8 @@ span_record microblaze::end_span() {
     s.end_cycle = cycle();
     ++spans_closed_;
     if (trace::enabled(trace::kind::stage))
-        trace::global().add(trace::kind::stage, name(), s.name, cycles(s.start_cycle), cycles(s.end_cycle));
+        trace::global().add(trace::kind::stage, name(), s.name, cycles(s.start_cycle),
+                            cycles(s.end_cycle));
     return s;
 }
 

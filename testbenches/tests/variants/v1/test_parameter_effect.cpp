@@ -174,8 +174,7 @@ std::string run_with(const std::vector<std::string>& sets,
             auto s = streams::open_stream("synthetic", so);
             for (streams::frame f; s->next(f);) frames.push_back(std::move(f));
         }
-        return describe(
-            testbench::run_variant("v1", reg, p, algorithm ? frames : default_frames));
+        return describe(testbench::run_variant("v1", reg, p, algorithm ? frames : default_frames));
     } catch (const config::error& e) {
         return std::string("config_error ") + e.what();
     }
