@@ -1,4 +1,4 @@
-lnt_add_gtest(dsp48e1 LABEL models
+lnt_add_gtest(dsp48e1 LABEL models SYSTEMC
               SOURCES test_dsp48e1.cpp test_dsp48e1_cycle.cpp test_dsp48e1_eval.cpp
               LIBS lnt_models)
 
@@ -8,11 +8,11 @@ include(${PROJECT_SOURCE_DIR}/cmake/verilator_dsp48e1.cmake)
 set(configs ${CMAKE_CURRENT_SOURCE_DIR}/oracle_configs.txt)
 lnt_dsp48e1_oracle(dsp48e1_oracle CONFIGS ${configs})
 if(dsp48e1_oracle_MISSING)
-    lnt_add_gtest(dsp48e1_diff LABEL models SOURCES test_dsp48e1_diff.cpp LIBS lnt_models)
+    lnt_add_gtest(dsp48e1_diff LABEL models SYSTEMC SOURCES test_dsp48e1_diff.cpp LIBS lnt_models)
     target_compile_definitions(test_dsp48e1_diff PRIVATE
         LNT_DSP48E1_ORACLE_MISSING="${dsp48e1_oracle_MISSING}")
 else()
-    lnt_add_gtest(dsp48e1_diff LABEL models SOURCES test_dsp48e1_diff.cpp
+    lnt_add_gtest(dsp48e1_diff LABEL models SYSTEMC SOURCES test_dsp48e1_diff.cpp
                   LIBS lnt_models dsp48e1_oracle)
 endif()
 target_compile_definitions(test_dsp48e1_diff PRIVATE LNT_DSP48E1_CONFIGS="${configs}")
