@@ -1215,7 +1215,7 @@ int params(const options& o) {
 int map(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
-    std::vector<std::string> targets;
+    std::vector<testbench::fault_target> targets;
     const variants::address_map m = testbench::declare_parameters(o.variant, reg, p, &targets);
     std::printf("address map of %s (region, base, size, crossbar slave port):\n",
                 o.variant.c_str());
@@ -1223,9 +1223,14 @@ int map(const options& o) {
         std::printf("  %-18s 0x%08llx  %10llu  s%u\n", r.name.c_str(),
                     static_cast<unsigned long long>(r.base),
                     static_cast<unsigned long long>(r.size), r.slave);
-    std::printf("memories, mailboxes and FSL links (flip:MEMORY:..., mailbox:NAME@N, "
-                "fsl:LINK[:BIT]@N):\n");
-    for (const std::string& t : targets) std::printf("  %s\n", t.c_str());
+    std::printf("memories with their sizes, mailboxes and FSL links (flip:MEMORY:BYTE:..., "
+                "mailbox:NAME@N, fsl:LINK[:BIT]@N):\n");
+    for (const testbench::fault_target& t : targets)
+        if (t.bytes)
+            std::printf("  %s  %llu bytes\n", t.name.c_str(),
+                        static_cast<unsigned long long>(t.bytes));
+        else
+            std::printf("  %s\n", t.name.c_str());
     return 0;
 }
 

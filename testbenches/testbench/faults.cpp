@@ -87,12 +87,13 @@ fault_spec parse_fault(const std::string& text) {
     return f;
 }
 
-std::vector<std::string> fault_targets() {
-    std::vector<std::string> out;
+std::vector<fault_target> fault_targets() {
+    std::vector<fault_target> out;
     for (models::component* c : models::component::all())
-        if (dynamic_cast<models::memory*>(c) || dynamic_cast<models::mailbox*>(c) ||
-            dynamic_cast<models::fsl_link*>(c))
-            out.push_back(c->name());
+        if (auto* mem = dynamic_cast<models::memory*>(c))
+            out.push_back({c->name(), mem->size()});
+        else if (dynamic_cast<models::mailbox*>(c) || dynamic_cast<models::fsl_link*>(c))
+            out.push_back({c->name(), 0});
     return out;
 }
 

@@ -44,7 +44,11 @@ struct fault_record {
 void plant_faults(variants::variant& v, const std::vector<fault_spec>& faults,
                   std::vector<fault_record>& records);
 
-// The memories, mailboxes and FSL links of the elaborated design that faults can name.
-std::vector<std::string> fault_targets();
+// A memory, mailbox or FSL link of the elaborated design that faults can name.
+struct fault_target {
+    std::string name;
+    uint64_t bytes = 0; // a memory's size (flip's BYTE is below it); 0 for a mailbox or link
+};
+std::vector<fault_target> fault_targets();
 
 } // namespace lnt::testbench

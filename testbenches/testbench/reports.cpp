@@ -167,6 +167,7 @@ nlohmann::json summary_json(const std::vector<variant_run>& runs) {
             {"outcome", run.outcome},
             {"first_difference", run.mismatches.empty() ? "" : run.mismatches[0]},
             {"mismatched_frames", run.mismatches.size()},
+            {"wrong_mask_pixels", run.wrong_mask_pixels},
             {"detection", run.detection},
             {"faults", faults},
             {"steady_state_fps", median_gap > 0 ? run.clock_mhz * 1e6 / median_gap : 0.0},
@@ -175,6 +176,7 @@ nlohmann::json summary_json(const std::vector<variant_run>& runs) {
             {"frame_latency", latency.to_json(run.clock_mhz)},
             {"processing_latency", processing.to_json(run.clock_mhz)},
             {"deadline_misses", missed},
+            {"end_cycle", run.end_cycle},
             {"simulation_wall_s", run.wall_s}};
         for (const auto& [s, st] : per_stage)
             v["stages"]["S" + std::to_string(s)] = st.to_json(run.clock_mhz);

@@ -53,6 +53,15 @@ std::string lut_difference(const char* stage, const char* what,
     return {};
 }
 
+// Mask pixels of the variant's mask that are not golden's (a pixel either mask lacks counts).
+std::size_t wrong_mask_pixels(const std::vector<uint8_t>& mask,
+                              const std::vector<uint8_t>& golden) {
+    const std::size_t n = std::min(mask.size(), golden.size());
+    std::size_t wrong = std::max(mask.size(), golden.size()) - n;
+    for (std::size_t i = 0; i < n; ++i) wrong += mask[i] != golden[i];
+    return wrong;
+}
+
 // What moved through the memories against golden, in pipeline order; empty when identical.
 std::string check_frame(const frame_result& g, const variants::frame_observation& o,
                         uint32_t depth) {
@@ -85,11 +94,9 @@ std::string check_frame(const frame_result& g, const variants::frame_observation
             ", golden " + std::to_string(g.horizon);
     if (d.empty()) {
         d = first_difference("S10", "mask byte", o.mask, g.mask.px);
-        if (!d.empty()) {
-            std::size_t n = 0;
-            for (std::size_t i = 0; i < g.mask.px.size(); ++i) n += g.mask.px[i] != o.mask.value[i];
-            d += " (" + std::to_string(n) + " pixels differ)";
-        }
+        if (!d.empty())
+            d += " (" + std::to_string(wrong_mask_pixels(o.mask.value, g.mask.px)) +
+                 " pixels differ)";
     }
     return d;
 }
@@ -108,7 +115,7 @@ std::unique_ptr<variants::variant> elaborate(const std::string& name, config::re
 } // namespace
 
 variants::address_map declare_parameters(const std::string& variant, config::registry& reg,
-                                         const lnt_params& p, std::vector<std::string>* targets) {
+                                         const lnt_params& p, std::vector<fault_target>* targets) {
     const std::unique_ptr<variants::variant> v = elaborate(variant, reg, p);
     if (targets) *targets = fault_targets();
     return v->distribution().map();
@@ -196,6 +203,7 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         v.horizon = o.horizon_at_pu0.value;
         v.timing = dist.log.frame(n);
         const std::string diff = check_frame(g, o, dist.log.frame(n).hist_depth);
+        run.wrong_mask_pixels += wrong_mask_pixels(o.mask.value, g.mask.px);
         if (!diff.empty())
             run.mismatches.push_back("frame " + std::to_string(n) + " (" + v.source + "): " + diff);
         in_flight.erase(it);

@@ -44,6 +44,9 @@ struct variant_run {
     // Frames where something the units moved or produced differs from golden: the first
     // difference, naming frame, stage, memory and address.
     std::vector<std::string> mismatches;
+    // Mask pixels that differ from golden's, summed over the processed frames (a silent data
+    // corruption's visible damage; 0 when only intermediate results differ).
+    uint64_t wrong_mask_pixels = 0;
     // masked: every output identical to golden; sdc: an output differs and no unit noticed
     // (mismatches.front() names the first); detected: a unit raised an error or the run hung
     // (`detection` says which and why).
@@ -54,10 +57,10 @@ struct variant_run {
 
 // Elaborates `variant` without running it, so that its parameters are declared in `reg`
 // (`lnt-sim params`) and checked; returns its address map and, in `targets`, the memories and
-// mailboxes faults can name (`lnt-sim map`).
+// mailboxes faults can name with the memories' sizes (`lnt-sim map`).
 variants::address_map declare_parameters(const std::string& variant, config::registry& reg,
                                          const lnt_params& p,
-                                         std::vector<std::string>* targets = nullptr);
+                                         std::vector<fault_target>* targets = nullptr);
 
 // The SystemC variants this build has (the variant registry's names).
 const std::vector<std::string>& simulated_variants();

@@ -1108,7 +1108,7 @@ TEST(Faults, InjectClassifiesTheOutcomeAndExitsByIt) {
     const result m = lnt_sim({"map", "--variant", "v1"});
     EXPECT_EQ(m.code, 0) << describe(m);
     EXPECT_TRUE(mentions_all(m.out, {"ddr                0x80000000", "mb_pu0_pu1.s0", "pu0_intc",
-                                     "\n  v1.pu1.lmb\n", "\n  v1.mb_pu0_pu1\n"}))
+                                     "\n  v1.pu1.lmb  65536 bytes\n", "\n  v1.mb_pu0_pu1\n"}))
         << m.out;
 }
 
