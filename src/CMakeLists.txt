@@ -36,8 +36,8 @@ endif()
 # checks for signals and counts CPUs with cli/interrupt.cpp and cli/children.cpp, which the
 # lnt-sim executable brings.
 add_library(lnt_sweep STATIC
-    sweep/cache.cpp sweep/pareto.cpp sweep/plan.cpp sweep/results.cpp sweep/runner.cpp
-    sweep/sweep.cpp)
+    sweep/cache.cpp sweep/campaign.cpp sweep/pareto.cpp sweep/plan.cpp sweep/results.cpp
+    sweep/runner.cpp sweep/sweep.cpp)
 target_link_libraries(lnt_sweep PUBLIC lnt_report nlohmann_json::nlohmann_json)
 target_compile_definitions(lnt_sweep PRIVATE LNT_SIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(lnt-sim PRIVATE lnt_sweep)

@@ -148,6 +148,17 @@ sweep_options parse_options(const std::vector<std::string>& args) {
             if (!o.pareto.empty()) throw usage_error("--pareto given twice: use OBJ1,OBJ2");
             for (const std::string& c : split(value(), ',')) o.pareto.push_back(parse_objective(c));
             if (o.pareto.size() < 2) throw usage_error("--pareto needs two objectives or more");
+        } else if (a == "--campaign")
+            o.campaign =
+                int(whole_number(a, value(), 1, 1000000, "a number of upsets >= 1 (a variant)"));
+        else if (a == "--targets") {
+            if (!o.targets.empty()) throw usage_error("--targets given twice: use MEM1,MEM2");
+            for (const std::string& t : split(value(), ',')) {
+                if (t.empty()) throw usage_error("--targets: an empty memory name");
+                if (std::find(o.targets.begin(), o.targets.end(), t) != o.targets.end())
+                    throw usage_error("--targets: '" + t + "' is named twice");
+                o.targets.push_back(t);
+            }
         } else
             throw usage_error("unknown option '" + a + "' for 'sweep'");
     }
@@ -157,7 +168,17 @@ sweep_options parse_options(const std::vector<std::string>& args) {
         throw usage_error("--random draws the --range parameters: give at least one");
     if (!o.random_points && !o.ranges.empty())
         throw usage_error("--range is drawn by --random N: give it");
-    if (seed_given && !o.random_points) throw usage_error("--seed seeds --random: give it");
+    if (o.campaign) {
+        if (o.targets.empty()) throw usage_error("--campaign N needs --targets MEM[,MEM...]");
+        if (!o.grid.empty() || o.random_points || !o.pareto.empty())
+            throw usage_error("--campaign runs upsets, not parameter points: leave out --grid, "
+                              "--random and --pareto");
+        if (!o.frames) o.frames = campaign_default_frames;
+        return o;
+    }
+    if (!o.targets.empty()) throw usage_error("--targets names what --campaign N hits: give it");
+    if (seed_given && !o.random_points)
+        throw usage_error("--seed seeds --random or --campaign: give one");
     return o;
 }
 
@@ -232,7 +253,7 @@ std::vector<point> expand(const sweep_options& o,
         std::vector<std::size_t> at(o.grid.size(), 0); // the odometer over the grid
         for (bool more = true; more;) {
             for (const std::vector<std::string>& draw : draws) {
-                point p{v, {}};
+                point p{v, {}, {}};
                 for (std::size_t g = 0; g < o.grid.size(); ++g)
                     if (d.count(o.grid[g].key))
                         p.sets.emplace_back(o.grid[g].key, o.grid[g].values[at[g]]);

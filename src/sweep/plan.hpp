@@ -46,7 +46,13 @@ struct sweep_options {
     int jobs = 0;   // 0: the CPUs this process may run on
     std::string out;
     std::vector<objective> pareto;
+    int campaign = 0;                 // --campaign N: upsets a variant (campaign.hpp)
+    std::vector<std::string> targets; // --targets: the memories they hit
 };
+
+// A campaign's frames a point unless --frames says otherwise: an upset's run repeats the whole
+// stream, and two frames let an upset in what a frame leaves for the next (the LUT) show.
+constexpr int campaign_default_frames = 2;
 
 sweep_options parse_options(const std::vector<std::string>& args);
 
@@ -62,6 +68,7 @@ using declared_params = std::map<std::string, param_decl>;
 struct point {
     std::string variant;
     std::vector<std::pair<std::string, std::string>> sets;
+    std::string inject; // a campaign's upset: its --inject FAULT; empty for none
 };
 
 // The swept keys, grid first, in the order given: results.csv's columns.

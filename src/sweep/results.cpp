@@ -90,7 +90,11 @@ std::string results_csv(const sweep_options& o, const std::vector<point_result>&
     const std::vector<std::string> keys = swept_keys(o);
     std::string csv = "variant";
     for (const std::string& k : keys) csv += "," + field(k);
+    // A campaign's point: its upset (none for a variant's reference run), whether it fired and
+    // the mask pixels it got wrong.
+    if (o.campaign) csv += ",inject";
     csv += ",status,exit_code,outcome";
+    if (o.campaign) csv += ",fault_fired,wrong_mask_pixels";
     for (const std::string& m : metrics) csv += "," + m;
     if (!pareto.empty()) csv += ",pareto";
     csv += ",error\n";
@@ -102,9 +106,17 @@ std::string results_csv(const sweep_options& o, const std::vector<point_result>&
                                           [&](const auto& s) { return s.first == k; });
             row += "," + (set == r.where.sets.end() ? std::string() : field(set->second));
         }
+        if (o.campaign) row += "," + field(r.where.inject);
         row += std::string(",") + (r.ok ? "ok" : "failed");
         row += "," + (r.ok ? std::to_string(r.exit_code) : std::string());
         row += "," + field(r.ok ? cell(at_path(r.summary, "outcome")) : std::string());
+        if (o.campaign) {
+            const nlohmann::json* faults = at_path(r.summary, "faults");
+            const bool one = r.ok && !r.where.inject.empty() && faults && faults->is_array() &&
+                             faults->size() == 1;
+            row += "," + (one ? cell(at_path((*faults)[0], "fired")) : std::string());
+            row += "," + (r.ok ? cell(at_path(r.summary, "wrong_mask_pixels")) : std::string());
+        }
         nlohmann::json scratch;
         for (const std::string& m : metrics)
             row += "," + field(r.ok ? cell(column_value(r.summary, m, scratch)) : std::string());
@@ -126,6 +138,7 @@ std::string results_jsonl(const std::vector<point_result>& results,
                             {"set", sets},
                             {"status", r.ok ? "ok" : "failed"},
                             {"key", r.key_hash}};
+        if (!r.where.inject.empty()) j["inject"] = r.where.inject;
         if (r.ok) {
             j["exit_code"] = r.exit_code;
             j["summary"] = r.summary;

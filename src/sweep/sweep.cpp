@@ -4,6 +4,7 @@
 #include "cli/interrupt.hpp"
 #include "report/report.hpp"
 #include "sweep/cache.hpp"
+#include "sweep/campaign.hpp"
 #include "sweep/pareto.hpp"
 #include "sweep/plan.hpp"
 #include "sweep/results.hpp"
@@ -32,6 +33,8 @@ const char* const usage_lines =
     R"(  lnt-sim sweep --variant VARIANT[,VARIANT...] [--grid KEY=A,B,...]...
                 [--random N [--seed S] --range KEY=LO:HI...] [--input SRC] [--frames N]
                 [-j N] [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
+  lnt-sim sweep --variant VARIANT[,VARIANT...] --campaign N --targets MEMORY[,MEMORY...]
+                [--seed S] [--input SRC] [--frames N] [-j N] --out DIR
 )";
 
 namespace {
@@ -157,15 +160,11 @@ class sweep_run {
           pool_(jobs_) {}
 
     int run() {
+        if (o_.campaign) return run_campaign();
         const auto start = std::chrono::steady_clock::now();
         learn_variants();
         points_ = expand(o_, declared_);
-        // The input is good: DIR is made (not before, so that bad input leaves nothing) and
-        // cleared of what a sweep killed outright left (its cache entries are whole: rename).
-        lock_.emplace(o_.out);
-        cache_.emplace(o_.out + "/cache");
-        fs::remove_all(work_);
-        fs::create_directories(work_);
+        open_out();
         results_.resize(points_.size());
         for (std::size_t i = 0; i < points_.size(); ++i) results_[i].where = points_[i];
         if (!run_points()) return interrupted();
@@ -202,14 +201,23 @@ class sweep_run {
     }
 
   private:
-    // Each variant's parameters and their types, from `lnt-sim params --variant V`: what the
-    // swept keys are checked against before any point runs.
-    void learn_variants() {
+    // The input is good: DIR is made (not before, so that bad input leaves nothing) and
+    // cleared of what a sweep killed outright left (its cache entries are whole: rename).
+    void open_out() {
+        lock_.emplace(o_.out);
+        cache_.emplace(o_.out + "/cache");
+        fs::remove_all(work_);
+        fs::create_directories(work_);
+    }
+
+    // What `lnt-sim COMMAND --variant V` prints for each variant (`what` it lists, for errors).
+    std::map<std::string, std::string> ask_each_variant(const char* command, const char* what) {
         const scratch_dir tmp;
+        std::map<std::string, std::string> printed;
         std::size_t next = 0;
         while (next < o_.variants.size() || pool_.running()) {
             while (next < o_.variants.size() && !pool_.full()) {
-                pool_.start(next, {{"params", "--variant", o_.variants[next]},
+                pool_.start(next, {{command, "--variant", o_.variants[next]},
                                    tmp.path() + "/" + std::to_string(next) + ".stdout",
                                    tmp.path() + "/" + std::to_string(next) + ".stderr"});
                 ++next;
@@ -222,12 +230,20 @@ class sweep_run {
                 const std::string why = first_error_line(out + ".stderr");
                 // Exit 2 is lnt-sim's usage error: an unknown variant.
                 if (e->exit_code == 2) throw usage_error("--variant " + v + ": " + why);
-                throw std::runtime_error("--variant " + v +
-                                         ": its parameters could not be listed (" +
+                throw std::runtime_error("--variant " + v + ": its " + what +
+                                         " could not be listed (" +
                                          how_it_ended(*e, out + ".stderr") + ")");
             }
-            declared_[v] = read_listing(read_text(out + ".stdout"));
+            printed[v] = read_text(out + ".stdout");
         }
+        return printed;
+    }
+
+    // Each variant's parameters and their types, from `lnt-sim params --variant V`: what the
+    // swept keys are checked against before any point runs.
+    void learn_variants() {
+        for (const auto& [v, listing] : ask_each_variant("params", "parameters"))
+            declared_[v] = read_listing(listing);
     }
 
     std::string params_key(const point& p) const {
@@ -237,11 +253,14 @@ class sweep_run {
     }
 
     std::string result_key(const point& p, const nlohmann::json& effective) const {
-        return canonical({{"variant", p.variant},
-                          {"parameters", effective},
-                          {"input", input_},
-                          {"frames", o_.frames ? nlohmann::json(o_.frames) : nlohmann::json("all")},
-                          {"version", version_}});
+        nlohmann::json d = {
+            {"variant", p.variant},
+            {"parameters", effective},
+            {"input", input_},
+            {"frames", o_.frames ? nlohmann::json(o_.frames) : nlohmann::json("all")},
+            {"version", version_}};
+        if (!p.inject.empty()) d["inject"] = p.inject;
+        return canonical(d);
     }
 
     void fail(std::size_t i, const std::string& why) {
@@ -287,6 +306,7 @@ class sweep_run {
         std::vector<std::string> args = {"run", "--variant", p.variant, "--input", o_.input};
         if (o_.frames) args.insert(args.end(), {"--frames", std::to_string(o_.frames)});
         for (const auto& [k, v] : p.sets) args.insert(args.end(), {"--set", k + "=" + v});
+        if (!p.inject.empty()) args.insert(args.end(), {"--inject", p.inject});
         args.insert(args.end(), {"--out", base});
         pool_.start(i, {args, base + ".stdout", base + ".stderr"});
     }
@@ -326,11 +346,11 @@ class sweep_run {
         for (const char* ext : {".stdout", ".stderr"}) fs::remove(base + ext);
     }
 
-    // Runs every point not in the cache; false when a signal stopped it (the running points
-    // then killed and reaped, the finished ones in the cache).
-    bool run_points() {
+    // Runs every point from `first` on not in the cache; false when a signal stopped it (the
+    // running points then killed and reaped, the finished ones in the cache).
+    bool run_points(std::size_t first = 0) {
         progress_bar progress(points_.size());
-        for (std::size_t next = 0;;) {
+        for (std::size_t next = first;;) {
             if (cli::interrupt_signal()) return false;
             while (!pool_.full() && next < points_.size()) take(next++);
             progress.show(done_, failed_, ran_, pool_.running());
@@ -339,6 +359,105 @@ class sweep_run {
             if (!e) return false;
             run_ended(*e);
         }
+    }
+
+    // --- a soft-error campaign (campaign.hpp) --------------------------------------------------
+
+    // Each variant's target memories from `lnt-sim map --variant V`, checked before any point.
+    void learn_targets() {
+        const std::map<std::string, std::string> maps = ask_each_variant("map", "memories");
+        for (const std::string& v : o_.variants)
+            targets_[v] = resolve_targets(o_.targets, o_.variants, v, read_memories(maps.at(v)));
+    }
+
+    void add_points(const std::vector<point>& more) {
+        for (const point& p : more) {
+            points_.push_back(p);
+            results_.emplace_back();
+            results_.back().where = p;
+        }
+    }
+
+    // Each variant's fault-free run (a point like the others, cached), whose length in PU
+    // cycles bounds its upsets' cycles; then the upsets, one point each.
+    int run_campaign() {
+        const auto start = std::chrono::steady_clock::now();
+        learn_targets();
+        open_out();
+        std::vector<point> references;
+        for (const std::string& v : o_.variants) references.push_back({v, {}, ""});
+        add_points(references);
+        if (!run_points()) return interrupted();
+        std::vector<point> upsets;
+        std::vector<std::string> memories; // each upset's
+        std::string lengths;
+        for (std::size_t i = 0; i < references.size(); ++i) {
+            const std::string& v = o_.variants[i];
+            if (!results_[i].ok)
+                throw std::runtime_error(v +
+                                         "'s fault-free run, which the campaign draws its "
+                                         "cycles from, failed: " +
+                                         results_[i].error);
+            const uint64_t cycles = results_[i].summary.value("end_cycle", uint64_t(0));
+            if (!cycles) throw std::runtime_error(v + "'s fault-free run reports no end_cycle");
+            for (const upset& u : draw_upsets(o_.seed, v, targets_.at(v), cycles, o_.campaign)) {
+                upsets.push_back({v, {}, inject_spec(u)});
+                memories.push_back(u.memory);
+            }
+            lengths += (lengths.empty() ? "" : ", ") + v + " " + std::to_string(cycles);
+        }
+        add_points(upsets);
+        if (!run_points(references.size())) return interrupted();
+        fs::remove_all(work_);
+
+        std::vector<upset_outcome> outcomes;
+        for (std::size_t i = 0; i < upsets.size(); ++i) {
+            const point_result& r = results_[references.size() + i];
+            upset_outcome u{r.where.variant, memories[i], "failed"};
+            if (r.ok) {
+                u.outcome = r.summary.value("outcome", std::string());
+                const nlohmann::json& f = r.summary.at("faults");
+                u.fired = f.size() == 1 && f[0].value("fired", false);
+                u.wrong_mask_pixels = r.summary.value("wrong_mask_pixels", uint64_t(0));
+            }
+            outcomes.push_back(u);
+        }
+        std::string what = "Soft-error campaign: " + std::to_string(o_.campaign) +
+                           " single-bit upsets a variant (seed " + std::to_string(o_.seed) +
+                           ") on " + o_.input + ", " + std::to_string(o_.frames) + " frame" +
+                           (o_.frames == 1 ? "" : "s") + " a run; targets:";
+        for (const std::string& v : o_.variants) {
+            std::string names;
+            for (const target_memory& t : targets_.at(v))
+                names += (names.empty() ? "" : ", ") + t.name;
+            what += " " + names + ";";
+        }
+        what.back() = '.';
+        what += " Fault-free runs (PU cycles, the upsets' range): " + lengths + ".";
+        const std::vector<campaign_row> rows = tabulate(o_.variants, targets_, outcomes);
+        const std::string md = campaign_md(rows, what);
+        report::write_text_atomic(o_.out + "/results.csv", results_csv(o_, results_, {}));
+        report::write_text_atomic(o_.out + "/results.jsonl", results_jsonl(results_, {}));
+        report::write_text_atomic(o_.out + "/campaign.csv", campaign_csv(rows));
+        report::write_text_atomic(o_.out + "/campaign.md", md);
+
+        std::string variants;
+        for (const std::string& v : o_.variants) variants += (variants.empty() ? "" : ", ") + v;
+        std::printf(
+            "lnt-sim sweep: campaign of %d upsets a variant on %s: %zu points (%zu "
+            "fault-free): %zu run, %zu from the cache, %zu failed; %.1f s, %d at a time\n\n",
+            o_.campaign, variants.c_str(), points_.size(), references.size(), ran_, from_cache_,
+            failed_,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), jobs_);
+        std::fputs(md.c_str(), stdout);
+        std::printf("\n  output: %s/campaign.csv, campaign.md, results.csv, results.jsonl\n",
+                    o_.out.c_str());
+        std::fflush(stdout);
+        if (!failed_) return 0;
+        std::fprintf(stderr,
+                     "lnt-sim: %zu of %zu points failed (their errors are in %s/results.csv)\n",
+                     failed_, points_.size(), o_.out.c_str());
+        return 1;
     }
 
     int interrupted() {
@@ -362,6 +481,7 @@ class sweep_run {
     std::optional<result_cache> cache_;
     process_pool pool_; // after lock_: an error kills and reaps the points before DIR is let go
     std::map<std::string, declared_params> declared_;
+    std::map<std::string, std::vector<target_memory>> targets_; // a campaign's, by variant
     std::vector<point> points_;
     std::vector<point_result> results_;
     std::size_t done_ = 0, failed_ = 0, ran_ = 0, from_cache_ = 0;
