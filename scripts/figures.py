@@ -8,7 +8,11 @@
                   a bar per stage), the paper's Figure 8, in ms at the clock summary.json gives;
   sweep directory (lnt-sim sweep --out DIR):
     pareto        the sweep's points on two columns of results.csv (default the ones --pareto
-                  used, else frame latency and achieved fps), the non-dominated ones marked.
+                  used, else frame latency and achieved fps), the non-dominated ones marked;
+    campaign      a soft-error campaign's (sweep --campaign, DIR/campaign.csv, instead of
+                  pareto): per variant and target memory the fractions of its upsets masked,
+                  sdc and detected as stacked bars, the 95 % interval of the vulnerable
+                  fraction (sdc + detected) at the masked bar's end, the upsets on the right.
 
 A variant appears because the run has it: nothing here names one.
 
@@ -131,6 +135,52 @@ def pareto_figure(sweep_dir, x_col, y_col, out):
     save(fig, out, "pareto")
 
 
+def campaign_figure(sweep_dir, out):
+    rows = list(csv.DictReader(open(os.path.join(sweep_dir, "campaign.csv"))))
+    variants = list(dict.fromkeys(r["variant"] for r in rows))
+    if not variants:
+        sys.exit("figures: campaign.csv has no row")
+    # A variant's memories top to bottom as the campaign lists them, its "all" row first.
+    per_variant = {v: [r for r in rows if r["variant"] == v] for v in variants}
+    for v in variants:
+        per_variant[v].sort(key=lambda r: r["memory"] != "all")
+    height = max(len(r) for r in per_variant.values())
+    fig, axes = plt.subplots(1, len(variants), figsize=(4.6 * len(variants), 0.32 * height + 1.8),
+                             squeeze=False)
+    parts = [("masked", "#59a14f"), ("sdc", "#e15759"), ("detected", "#f28e2b")]
+    for ax, v in zip(axes[0], variants):
+        mine = per_variant[v]
+        ys = range(len(mine))
+        left = [0.0] * len(mine)
+        for part, colour in parts:
+            widths = [number(r[f"{part}_fraction"]) or 0.0 for r in mine]
+            ax.barh(ys, widths, left=left, color=colour, label=part, height=0.7)
+            left = [a + b for a, b in zip(left, widths)]
+        # The masked fraction's interval is the vulnerable fraction's, mirrored.
+        for y, r in zip(ys, mine):
+            m, lo, hi = (number(r[f"masked_{k}"]) for k in ("fraction", "low", "high"))
+            if m is not None:
+                ax.errorbar(m, y, xerr=[[m - lo], [hi - m]], color="black", capsize=2,
+                            linewidth=0.8)
+            ax.text(1.02, y, r["upsets"], va="center", fontsize=7)
+        labels = [r["memory"].removeprefix(v + ".") for r in mine]
+        ax.set_yticks(list(ys), labels, fontsize=8)
+        if labels and labels[0] == "all":
+            ax.get_yticklabels()[0].set_fontweight("bold")
+        ax.invert_yaxis()
+        ax.set_xlim(0, 1.1)
+        ax.set_xticks([0, 0.25, 0.5, 0.75, 1.0])
+        ax.set_xlabel("fraction of the memory's upsets")
+        ax.set_title(f"{v} ({per_variant[v][0]['upsets']} upsets; count on the right)",
+                     fontsize=9)
+        ax.grid(axis="x", alpha=0.3)
+    axes[0][0].legend(loc="lower left", bbox_to_anchor=(0, 1.06), ncol=3, fontsize=8,
+                      frameon=False)
+    fig.suptitle("Soft-error campaign: outcome of single-bit upsets per memory", fontsize=10)
+    fig.tight_layout()
+    save(fig, out, "campaign")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("dir")
@@ -159,7 +209,9 @@ def main():
         stage_figure(summary, out)
         for name, v in summary["variants"].items():
             schedule_figure(a.dir, name, v.get("clock_mhz", 100.0), (first, last), out)
-    if os.path.exists(results_path):
+    if os.path.exists(os.path.join(a.dir, "campaign.csv")):
+        campaign_figure(a.dir, out)
+    elif os.path.exists(results_path):
         pareto_figure(a.dir, a.x or "frame_latency.mean_us", a.y or "achieved_fps", out)
 
 
