@@ -121,6 +121,8 @@ const std::string& usage_text() {
   lnt-sim sweep --variant VARIANT[,VARIANT...] [--grid KEY=A,B,...]...
                 [--random N [--seed S] --range KEY=LO:HI...] [--input SRC] [--frames N]
                 [-j N] [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
+  lnt-sim sweep --variant VARIANT[,VARIANT...] --campaign N --targets MEMORY[,MEMORY...]
+                [--seed S] [--input SRC] [--frames N] [-j N] --out DIR
   lnt-sim help [COMMAND]        (or lnt-sim COMMAND --help: every option described)
   lnt-sim --version
 
