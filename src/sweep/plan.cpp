@@ -207,6 +207,17 @@ sweep_options parse_options(const std::vector<std::string>& args) {
             o.sbatch_options.push_back(value());
             if (o.sbatch_options.back().empty())
                 throw usage_error("--slurm-opt '': expected an sbatch option");
+        } else if (a == "--campaign")
+            o.campaign =
+                int(whole_number(a, value(), 1, 1000000, "a number of upsets >= 1 (a variant)"));
+        else if (a == "--targets") {
+            if (!o.targets.empty()) throw usage_error("--targets given twice: use MEM1,MEM2");
+            for (const std::string& t : split(value(), ',')) {
+                if (t.empty()) throw usage_error("--targets: an empty memory name");
+                if (std::find(o.targets.begin(), o.targets.end(), t) != o.targets.end())
+                    throw usage_error("--targets: '" + t + "' is named twice");
+                o.targets.push_back(t);
+            }
         } else
             throw usage_error("unknown option '" + a + "' for 'sweep'");
     }
@@ -216,7 +227,6 @@ sweep_options parse_options(const std::vector<std::string>& args) {
         throw usage_error("--random draws the --range parameters: give at least one");
     if (!o.random_points && !o.ranges.empty())
         throw usage_error("--range is drawn by --random N: give it");
-    if (seed_given && !o.random_points) throw usage_error("--seed seeds --random: give it");
     if (input_given && keys.count(input_axis))
         throw usage_error("--input and --grid input=...: give the sources in one of them");
     const bool slurm = o.backend == sweep_options::backend_kind::slurm;
@@ -227,6 +237,17 @@ sweep_options parse_options(const std::vector<std::string>& args) {
         throw usage_error("--points-per-task is the Slurm backend's: give --backend slurm");
     if (!slurm && !o.sbatch_options.empty())
         throw usage_error("--slurm-opt is the Slurm backend's: give --backend slurm");
+    if (o.campaign) {
+        if (o.targets.empty()) throw usage_error("--campaign N needs --targets MEM[,MEM...]");
+        if (!o.grid.empty() || o.random_points || !o.pareto.empty())
+            throw usage_error("--campaign runs upsets, not parameter points: leave out --grid, "
+                              "--random and --pareto");
+        if (!o.frames) o.frames = campaign_default_frames;
+        return o;
+    }
+    if (!o.targets.empty()) throw usage_error("--targets names what --campaign N hits: give it");
+    if (seed_given && !o.random_points)
+        throw usage_error("--seed seeds --random or --campaign: give one");
     return o;
 }
 
@@ -303,7 +324,7 @@ std::vector<point> expand(const sweep_options& o,
         std::vector<std::size_t> at(o.grid.size(), 0); // the odometer over the grid
         for (bool more = true; more;) {
             for (const std::vector<std::string>& draw : draws) {
-                point p{v, {}};
+                point p{v, {}, {}};
                 for (std::size_t g = 0; g < o.grid.size(); ++g)
                     set_grid_value(p, o.grid[g], o.grid[g].values[at[g]], d);
                 for (std::size_t r = 0; r < o.ranges.size(); ++r)

@@ -59,7 +59,13 @@ struct sweep_options {
     enum class backend_kind { local, slurm } backend = backend_kind::local;
     int points_per_task = 0;                 // --points-per-task; 0: slurm.hpp's default
     std::vector<std::string> sbatch_options; // --slurm-opt, each one argument of sbatch
+    int campaign = 0;                        // --campaign N: upsets a variant (campaign.hpp)
+    std::vector<std::string> targets;        // --targets: the memories they hit
 };
+
+// A campaign's frames a point unless --frames says otherwise: an upset's run repeats the whole
+// stream, and two frames let an upset in what a frame leaves for the next (the LUT) show.
+constexpr int campaign_default_frames = 2;
 
 sweep_options parse_options(const std::vector<std::string>& args);
 
@@ -76,6 +82,7 @@ struct point {
     std::string variant;
     std::vector<std::pair<std::string, std::string>> sets;
     std::string input = {}; // --grid input=...: this point's source; empty: the sweep's --input
+    std::string inject;     // a campaign's upset: its --inject FAULT; empty for none
 };
 
 // The source a point reads.

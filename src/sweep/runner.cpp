@@ -89,11 +89,14 @@ std::string params_key(const run_context& c, const point& p) {
 }
 
 std::string result_key(const run_context& c, const point& p, const nlohmann::json& effective) {
-    return canonical({{"variant", p.variant},
-                      {"parameters", effective},
-                      {"input", c.input_identities.at(c.input_of(p))},
-                      {"frames", c.frames ? nlohmann::json(c.frames) : nlohmann::json("all")},
-                      {"version", c.version}});
+    nlohmann::json d = {{"variant", p.variant},
+                        {"parameters", effective},
+                        {"input", c.input_identities.at(c.input_of(p))},
+                        {"frames", c.frames ? nlohmann::json(c.frames) : nlohmann::json("all")},
+                        {"version", c.version}};
+    // A campaign's upset: only then, so that a sweep's points keep their keys.
+    if (!p.inject.empty()) d["inject"] = p.inject;
+    return canonical(d);
 }
 
 // A point's effective parameters are known once it ran (its summary lists them): then its
@@ -118,6 +121,7 @@ process_spec run_spec(const run_context& c, const point& p, const std::string& b
     std::vector<std::string> args = {"run", "--variant", p.variant, "--input", c.input_of(p)};
     if (c.frames) args.insert(args.end(), {"--frames", std::to_string(c.frames)});
     for (const auto& [k, v] : p.sets) args.insert(args.end(), {"--set", k + "=" + v});
+    if (!p.inject.empty()) args.insert(args.end(), {"--inject", p.inject});
     args.insert(args.end(), {"--out", base});
     return {args, base + ".stdout", base + ".stderr"};
 }

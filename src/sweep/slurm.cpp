@@ -246,6 +246,7 @@ slurm_run run_on_slurm(const sweep_options& o, const run_context& context,
             const point& p = points[todo[k]];
             nlohmann::json entry = {{"point", todo[k]}, {"variant", p.variant}, {"set", p.sets}};
             if (!p.input.empty()) entry["input"] = shared_path(p.input);
+            if (!p.inject.empty()) entry["inject"] = p.inject;
             batch.push_back(entry);
         }
         const nlohmann::json task = {{"version", task_context.version},
@@ -370,7 +371,8 @@ int slurm_task_command(const std::vector<std::string>& args) {
         std::vector<point> batch;
         std::vector<std::size_t> index;
         for (const nlohmann::json& p : task.at("points")) {
-            batch.push_back({p.at("variant"), p.at("set"), p.value("input", std::string())});
+            batch.push_back({p.at("variant"), p.at("set"), p.value("input", std::string()),
+                             p.value("inject", std::string())});
             index.push_back(p.at("point"));
         }
         // As many points at once as the CPUs Slurm gave the task (--cpus-per-task), else one.

@@ -122,6 +122,8 @@ const std::string& usage_text() {
                 [--random N [--seed S] --range KEY=LO:HI...] [--input SRC] [--frames N]
                 [-j N | --backend slurm [--points-per-task N] [--slurm-opt OPT]...]
                 [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
+  lnt-sim sweep --variant VARIANT[,VARIANT...] --campaign N --targets MEMORY[,MEMORY...]
+                [--seed S] [--input SRC] [--frames N] [-j N] --out DIR
   lnt-sim help [COMMAND]        (or lnt-sim COMMAND --help: every option described)
   lnt-sim --version
 
@@ -1213,7 +1215,7 @@ TEST(Faults, InjectClassifiesTheOutcomeAndExitsByIt) {
     const result m = lnt_sim({"map", "--variant", "v1"});
     EXPECT_EQ(m.code, 0) << describe(m);
     EXPECT_TRUE(mentions_all(m.out, {"ddr                0x80000000", "mb_pu0_pu1.s0", "pu0_intc",
-                                     "\n  v1.pu1.lmb\n", "\n  v1.mb_pu0_pu1\n"}))
+                                     "\n  v1.pu1.lmb  65536 bytes\n", "\n  v1.mb_pu0_pu1\n"}))
         << m.out;
 }
 
