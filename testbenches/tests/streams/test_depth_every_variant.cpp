@@ -44,7 +44,7 @@ TEST_P(depth_every_variant, s2_and_s5_per_iteration_grow_with_the_depth) {
         one[0].index = int(frames.size());
         frames.push_back(std::move(one[0]));
     }
-    const variant_run run = run_variant(GetParam(), reg, p, frames, false);
+    const variant_run run = run_variant(GetParam(), reg, p, frames);
     EXPECT_TRUE(run.mismatches.empty()) << join(run.mismatches);
     ASSERT_EQ(run.timing.size(), frames.size());
 
