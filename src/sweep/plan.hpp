@@ -82,7 +82,7 @@ struct point {
     std::string variant;
     std::vector<std::pair<std::string, std::string>> sets;
     std::string input = {}; // --grid input=...: this point's source; empty: the sweep's --input
-    std::string inject;     // a campaign's upset: its --inject FAULT; empty for none
+    std::string inject = {}; // a campaign's upset: its --inject FAULT; empty for none
 };
 
 // The source a point reads.

@@ -20,3 +20,6 @@ target_compile_definitions(test_dsp48e1_diff PRIVATE LNT_DSP48E1_CONFIGS="${conf
 # ns per slice::eval() for a few configurations (not a test: run it by hand, see the source).
 add_executable(dsp48e1_eval_bench dsp48e1_eval_bench.cpp)
 target_link_libraries(dsp48e1_eval_bench PRIVATE lnt_models)
+# Its entry is sc_main, called by libsystemc's main: link libsystemc even where nothing else
+# needs it (a Release build's --as-needed would drop it).
+target_link_options(dsp48e1_eval_bench PRIVATE "LINKER:--no-as-needed")

@@ -86,9 +86,8 @@ std::vector<config> configs() {
 
 } // namespace
 
-// sc_main, not main: the models pull in libsystemc, whose main calls it (an ASan build keeps
-// that reference where a Release build's linker drops the library).
-int sc_main(int argc, char** argv) {
+// sc_main, not main: the models pull in libsystemc, whose main calls sc_main.
+extern "C" int sc_main(int argc, char** argv) {
     const uint64_t calls = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 10000000;
     const int reps = argc > 2 ? std::atoi(argv[2]) : 5;
     const int only = argc > 3 ? std::atoi(argv[3]) : -1;
