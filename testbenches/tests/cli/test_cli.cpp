@@ -123,7 +123,8 @@ const std::string& usage_text() {
                 [-j N | --backend slurm [--points-per-task N] [--slurm-opt OPT]...]
                 [--pareto [max:]COLUMN,[max:]COLUMN...] --out DIR
   lnt-sim sweep --variant VARIANT[,VARIANT...] --campaign N --targets MEMORY[,MEMORY...]
-                [--seed S] [--input SRC] [--frames N] [-j N] --out DIR
+                [--seed S] [--input SRC] [--frames N]
+                [-j N | --backend slurm [--points-per-task N] [--slurm-opt OPT]...] --out DIR
   lnt-sim help [COMMAND]        (or lnt-sim COMMAND --help: every option described)
   lnt-sim --version
 
