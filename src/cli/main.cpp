@@ -872,8 +872,8 @@ auto golden_writer(quality_log& quality, double& golden_s, std::optional<frame_o
 // One process, golden or one simulated variant. With a variant, golden runs inside the
 // variant's pass: the testbench's golden results, on exactly the frames the variant processed
 // (the camera may drop some), are what the table shows, so golden is not computed twice. The
-// stream is read once; each frame's outputs are written when it completes; only its table line
-// and the variant's stage records stay.
+// stream is read once; each frame's outputs (its stages.csv and frames.csv rows included) are
+// written when it completes; only its table line and its mask's cycle stay.
 int run_one(const options& o) {
     config::registry reg;
     const lnt_params p = load_params(o, reg);
@@ -886,13 +886,15 @@ int run_one(const options& o) {
     if (o.variant == "golden") golden_out.emplace(o, "golden");
     const auto add_golden = golden_writer(quality, golden_s, golden_out);
 
-    std::vector<testbench::variant_run> runs;
+    std::optional<testbench::variant_run> simulated_run;
     std::optional<frame_outputs> variant_out;
+    std::optional<testbench::report_files> variant_reports;
     if (sims.empty()) {
         run_golden(p, *stream, frames_in, golden_s, add_golden, {});
     } else {
         const std::string& v = sims.front();
         variant_out.emplace(o, v);
+        variant_reports.emplace(variant_out->path("stages.csv"), variant_out->path("frames.csv"));
         // Frames between the stream and their completion, for the float reference, the ground
         // truth and the overlay: at most the camera's ring and the frame being captured. Frames
         // the camera dropped go when a later frame completes.
@@ -929,6 +931,10 @@ int run_one(const options& o) {
                 held.erase(it);
             });
         };
+        ro.keep_logs = false;
+        ro.on_log = [&](const testbench::variant_run& run, const testbench::frame_log& log) {
+            guarded([&] { variant_reports->add(run, log); });
+        };
         const auto next = [&](streams::frame& f) {
             return guarded([&] {
                 cli::throw_if_interrupted();
@@ -950,8 +956,7 @@ int run_one(const options& o) {
         cli::throw_if_interrupted(); // stopped with --inject: not an outcome to classify
         frames_in = r.frames_in;
         golden_s += r.golden_s;
-        report::write_text_atomic(variant_out->path("stages.csv"), testbench::stages_csv(r));
-        report::write_text_atomic(variant_out->path("frames.csv"), testbench::frames_csv(r));
+        variant_reports->close();
         report::write_text_atomic(variant_out->path("components.csv"),
                                   testbench::components_csv(r));
         if (o.trace) {
@@ -960,7 +965,7 @@ int run_one(const options& o) {
             if (!trace.flush())
                 throw std::runtime_error(variant_out->path("trace.json") + ": cannot write");
         }
-        runs.push_back(std::move(r));
+        simulated_run = std::move(r);
     }
     // The last point a signal stops the run: from here the outputs are moved into place and
     // the summaries written whatever comes (main then reports the signal).
@@ -972,14 +977,15 @@ int run_one(const options& o) {
 
     // The summary always describes this run (a golden-only run has no timed variant), so an
     // older variant's summary never outlives the run that replaced the output.
-    nlohmann::json summary = testbench::summary_json(runs);
+    nlohmann::json summary = {{"variants", nlohmann::json::array()}};
+    if (simulated_run) summary["variants"].push_back(variant_reports->summary(*simulated_run));
     summary["run"] = run_description(o, reg, *stream, frames_in);
     summary["golden"] = quality.to_json();
     std::map<std::string, std::string> mismatches;
-    for (const auto& r : runs)
-        for (const std::string& m : r.mismatches)
-            mismatches[r.variant] +=
-                "lnt-sim: " + r.variant + " differs from golden at " + m + "\n";
+    if (simulated_run)
+        for (const std::string& m : simulated_run->mismatches)
+            mismatches[simulated_run->variant] +=
+                "lnt-sim: " + simulated_run->variant + " differs from golden at " + m + "\n";
     return finish_run(o, summary, quality, golden_s, "", mismatches);
 }
 
@@ -1120,6 +1126,7 @@ int bench(const options& o) {
     } else {
         testbench::run_options ro;
         ro.keep_frames = false;
+        ro.keep_logs = false;
         ro.on_frame = [&](const testbench::variant_frame& v, const frame_result&) {
             for (uint8_t b : v.mask.px) navigable += b != 0;
         };

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 namespace lnt::testbench {
@@ -142,8 +144,8 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         return uint64_t(t.to_seconds() * 1e9 / period_ns + 0.5);
     };
 
-    // Wall time spent in the caller's `next` and on_frame: its work (reading the input,
-    // writing outputs), not the simulation's.
+    // Wall time spent in the caller's `next`, on_frame and on_log: its work (reading the
+    // input, writing outputs), not the simulation's.
     double caller_s = 0;
     // Frames between the camera and their check: at most the ring and the one being captured.
     std::map<int, streams::frame> in_flight;
@@ -170,6 +172,33 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     dist.camera.on_frame_ready([&](const models::frame_info& info) {
         dist.log.frame(int(info.index)).written_cycle = cycle_of(info.ready);
     });
+    // The units' log, frame by frame: what is handed over goes to on_log and, with keep_logs,
+    // into the run; the log then holds only the frames in flight.
+    std::size_t drops_handed = 0; // of the camera's dropped frames, in order
+    auto hand_over_through = [&](int last) {
+        std::map<int, frame_log> logs;
+        const std::vector<uint64_t>& drops = dist.camera.dropped_frames();
+        for (; drops_handed < drops.size() && int(drops[drops_handed]) <= last; ++drops_handed)
+            logs[int(drops[drops_handed])].dropped = true;
+        for (auto& [n, t] : dist.log.take_frames_through(last))
+            if (t.mask_cycle) logs[n].timing = t; // frames whose mask reached DDR
+        for (variants::stage_record& r : dist.log.take_records_through(last))
+            logs[r.frame].stages.push_back(std::move(r));
+        for (auto& [n, log] : logs) {
+            log.frame = n;
+            if (options.on_log) {
+                const auto callback_start = std::chrono::steady_clock::now();
+                options.on_log(run, log);
+                caller_s += seconds_since(callback_start);
+            }
+            if (!options.keep_logs) continue;
+            if (log.timing) run.timing.emplace(n, *log.timing);
+            for (variants::stage_record& r : log.stages) run.stages.push_back(std::move(r));
+        }
+    };
+    // The last frame completed, handed over when the next one is: the PS unit that reports
+    // the horizon may log it after PU0 has put the mask in DDR.
+    std::optional<int> completed;
     golden_model golden(p);
     std::size_t done = 0;
     double check_s = 0;  // wall time of the checks against golden, inside the simulation
@@ -206,7 +235,12 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
             caller_s += seconds_since(callback_start);
         }
         if (options.keep_frames) run.frames.push_back(std::move(v));
+        if (completed) hand_over_through(*completed);
+        completed = n;
         ++done;
+        if (options.on_held)
+            options.on_held({dist.log.records().size(), dist.log.frames().size(), in_flight.size(),
+                             run.frames.size(), run.stages.size(), run.timing.size()});
         if (options.progress) options.progress(int(done));
     };
 
@@ -232,9 +266,7 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     if (error.empty() && (!ended || done + run.dropped.size() != run.frames_in))
         error = variant + ": the simulation stopped after " + std::to_string(done) + " of " +
                 std::to_string(run.frames_in) + " frames: " + dist.log.describe_waits();
-    run.stages = dist.log.take_records();
-    for (const auto& [n, t] : dist.log.frames())
-        if (t.mask_cycle) run.timing.emplace(n, t); // frames whose mask reached DDR
+    hand_over_through(std::numeric_limits<int>::max()); // what is left, completed or not
     run.components = models::all_statistics();
     run.end_cycle = cycle_of(sc_core::sc_time_stamp());
     if (!error.empty()) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -54,9 +55,22 @@ class stage_log {
         return s.empty() ? "no unit is waiting" : s;
     }
     const std::vector<stage_record>& records() const { return records_; }
-    // Hands the records over (the log keeps none), at the end of a run.
-    std::vector<stage_record> take_records() { return std::move(records_); }
     const std::map<int, frame_timing>& frames() const { return frames_; }
+    // Hand over, and forget, what the log holds of frames up to `n` (records in the order they
+    // were logged): taken as frames complete, the log holds only the frames in flight.
+    std::vector<stage_record> take_records_through(int n) {
+        std::vector<stage_record> taken, kept;
+        for (stage_record& r : records_) (r.frame <= n ? taken : kept).push_back(std::move(r));
+        records_ = std::move(kept);
+        return taken;
+    }
+    std::map<int, frame_timing> take_frames_through(int n) {
+        std::map<int, frame_timing> taken;
+        const auto end = frames_.upper_bound(n);
+        taken.insert(std::make_move_iterator(frames_.begin()), std::make_move_iterator(end));
+        frames_.erase(frames_.begin(), end);
+        return taken;
+    }
 
   private:
     std::vector<stage_record> records_;

@@ -2,3 +2,6 @@ lnt_add_gtest(reports LABEL testbench SOURCES test_reports.cpp LIBS lnt_testbenc
 lnt_add_gtest(timing_regression LABEL testbench SOURCES test_timing_regression.cpp
     LIBS lnt_testbench lnt_report SYSTEMC)
 lnt_add_gtest(faults LABEL testbench SOURCES test_faults.cpp LIBS lnt_testbench SYSTEMC)
+# Reports written as frames complete: the testbench's held state stays bounded (issue 11).
+lnt_add_gtest(streamed_reports LABEL testbench SOURCES test_streamed_reports.cpp
+    LIBS lnt_testbench lnt_report SYSTEMC)
