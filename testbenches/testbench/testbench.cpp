@@ -139,9 +139,12 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     run.variant = variant;
     run.clock_mhz = dist.pu0.clock_mhz();
     run.frame_period_us = dist.camera.frame_period().to_seconds() * 1e6;
-    const double period_ns = dist.pu0.clock_period().to_seconds() * 1e9;
+    // The nearest PU0 cycle (a half rounds up), in integers: exact over all of sc_time's 64
+    // bits, where a double's 53 could round a time within a few ps of a half cycle the wrong
+    // way past about 10^11 cycles (10,000 V1 frames are 7 x 10^11).
+    const uint64_t period = dist.pu0.clock_period().value();
     auto cycle_of = [&](const sc_core::sc_time& t) {
-        return uint64_t(t.to_seconds() * 1e9 / period_ns + 0.5);
+        return t.value() / period + (t.value() % period * 2 >= period);
     };
 
     // Wall time spent in the caller's `next`, on_frame and on_log: its work (reading the
