@@ -5,7 +5,8 @@ DIR/soak-cycles.png and DIR/soak-weights.png.
 
 Checks, per run:
   rss      resident memory at the end is at most 10 % above what it was once 500 frames were
-           written (the start of the steady state; a fifth of the frames for shorter runs);
+           written (the start of the steady state; a fifth of the frames for shorter runs); the
+           growth per 1,000 frames fitted over the steady state is shown;
   counters every frame's cycle counts are positive and below 2^63, frames are written in order
            (the camera's frame-ready cycles increase), each mask after its frame;
   weights  every used LUT model's weight is in 1..w_cap (lnt.w_cap, 32768 by default);
@@ -51,7 +52,11 @@ def check_rss(run):
         return True, f"not judged: no samples past frame {mark}"
     start, end = steady[0][1], samples[-1][1]
     ok = end <= start * 1.10
-    return ok, f"{start / 1024:.0f} MB at frame {steady[0][0]} -> {end / 1024:.0f} MB at the end"
+    # What is left growing, if anything: the fitted slope over the steady state.
+    frames = np.array([float(s[0]) for s in steady])
+    slope = np.polyfit(frames, np.array([float(s[1]) for s in steady]), 1)[0] if np.ptp(frames) else 0
+    return ok, (f"{start / 1024:.1f} MB at frame {steady[0][0]} -> {end / 1024:.1f} MB at the end "
+                f"({100 * (end - start) / start:+.1f} %; {slope * 1000 / 1024:+.2f} MB per 1,000 frames)")
 
 
 def check_counters(run):
