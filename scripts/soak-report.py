@@ -4,9 +4,10 @@ frames.jsonl and, for a simulated variant, frames.csv) and writes DIR/soak.md, D
 DIR/soak-cycles.png and DIR/soak-weights.png.
 
 Checks, per run:
-  rss      resident memory at the end is at most 10 % above what it was once 500 frames were
-           written (the start of the steady state; a fifth of the frames for shorter runs); the
-           growth per 1,000 frames fitted over the steady state is shown;
+  rss      resident memory at the end of the steady state is at most 10 % above its start (the
+           steady state: from 500 frames written, a fifth of a shorter run's, to the last one;
+           start and end: the medians of its first and last tenth of samples); its peak and
+           the growth per 1,000 frames fitted over it are shown;
   counters every frame's cycle counts are positive and below 2^63, frames are written in order
            (the camera's frame-ready cycles increase), each mask after its frame;
   weights  every used LUT model's weight is in 1..w_cap (lnt.w_cap, 32768 by default);
@@ -45,18 +46,27 @@ def check_rss(run):
     samples = [s for s in run["rss"] if s[1] > 0]
     if not samples:
         return False, "no RSS sample"
-    # The steady state: once 500 frames (or a fifth of a shorter run's) are written.
-    mark = max(1, min(500, samples[-1][0] // 5))
-    steady = [s for s in samples if s[0] >= mark]
+    # The steady state: once 500 frames (or a fifth of a shorter run's) are written, until the
+    # last one is (after it the process writes its summary and frees its model).
+    last = samples[-1][0]
+    mark = max(1, min(500, last // 5))
+    steady = [s for s in samples if mark <= s[0] < last]
     if len(steady) < 2:
-        return True, f"not judged: no samples past frame {mark}"
-    start, end = steady[0][1], samples[-1][1]
+        return True, f"not judged: no samples between frame {mark} and the last"
+    # Start and end: the medians of the steady state's first and last tenth of samples, as RSS
+    # moves with the input frames in flight (tens of MB under drop).
+    w = max(1, len(steady) // 10)
+    start = float(np.median([s[1] for s in steady[:w]]))
+    end = float(np.median([s[1] for s in steady[-w:]]))
+    peak = max(s[1] for s in steady)
     ok = end <= start * 1.10
     # What is left growing, if anything: the fitted slope over the steady state.
     frames = np.array([float(s[0]) for s in steady])
     slope = np.polyfit(frames, np.array([float(s[1]) for s in steady]), 1)[0] if np.ptp(frames) else 0
-    return ok, (f"{start / 1024:.1f} MB at frame {steady[0][0]} -> {end / 1024:.1f} MB at the end "
-                f"({100 * (end - start) / start:+.1f} %; {slope * 1000 / 1024:+.2f} MB per 1,000 frames)")
+    return ok, (f"{start / 1024:.1f} MB (frames {steady[0][0]}-{steady[w - 1][0]}) -> "
+                f"{end / 1024:.1f} MB (frames {steady[-w][0]}-{steady[-1][0]}), "
+                f"{100 * (end - start) / start:+.1f} %; peak {peak / 1024:.1f} MB; "
+                f"{slope * 1000 / 1024:+.2f} MB per 1,000 frames")
 
 
 def check_counters(run):
