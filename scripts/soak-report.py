@@ -148,27 +148,35 @@ def main():
 
     fig, ax = plt.subplots(figsize=(9, 4))
     for r in runs:
-        xs, ys = zip(*[(f, kb / 1024) for f, kb in r["rss"] if kb > 0])
-        ax.plot(xs, ys, label=r["name"])
-    ax.set(xlabel="frames written", ylabel="resident memory (MB)", title="Soak: memory")
+        # Against the stream's frame the run had reached (under drop, most are never written).
+        reached = [f["frame"] for f in r["frames"]]
+        xs, ys = zip(*[(reached[n - 1] if n else 0, kb / 1024) for n, kb in r["rss"] if kb > 0])
+        ax.plot(xs, ys, label=r["name"], linewidth=0.9)
+    ax.set(xlabel="stream frame (the last written)", ylabel="resident memory (MB)",
+           title="Soak: memory (the drop at the end: the process freeing its model)")
+    ax.set_ylim(bottom=0)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(a.dir, "soak-rss.png"), dpi=110)
 
     if fits:
-        fig, ax = plt.subplots(figsize=(9, 4))
-        for name, (n, y) in fits.items():
-            ax.plot(n, y / 1e5, ".", markersize=1.5, label=name)
-        ax.set(xlabel="frame", ylabel="processing (ms at 100 MHz)", title="Soak: cycles a frame")
-        ax.legend(fontsize=8, markerscale=6)
+        # A panel a run: overlaid, the later runs' points hide the earlier ones'.
+        fig, axes = plt.subplots(len(fits), 1, figsize=(9, 1.2 + 1.8 * len(fits)), sharex=True,
+                                 squeeze=False)
+        for ax, (name, (n, y)) in zip(axes[:, 0], fits.items()):
+            ax.plot(n, y / 1e5, ".", markersize=1.5)
+            ax.set_title(name, fontsize=9)
+            ax.set_ylabel("ms at 100 MHz", fontsize=8)
+        axes[-1, 0].set_xlabel("stream frame")
+        fig.suptitle("Soak: processing cycles a frame (past the LUT's warm-up)")
         fig.tight_layout()
         fig.savefig(os.path.join(a.dir, "soak-cycles.png"), dpi=110)
 
     fig, ax = plt.subplots(figsize=(9, 4))
     for r in runs:
         tot = [sum(int(m["w"]) for m in (f.get("lut") or []) if m) for f in r["frames"]]
-        ax.plot(range(len(tot)), tot, label=r["name"], linewidth=0.8)
-    ax.set(xlabel="frame", ylabel="sum of LUT weights", title="Soak: LUT weights")
+        ax.plot([f["frame"] for f in r["frames"]], tot, label=r["name"], linewidth=0.8)
+    ax.set(xlabel="stream frame", ylabel="sum of LUT weights", title="Soak: LUT weights")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(a.dir, "soak-weights.png"), dpi=110)
