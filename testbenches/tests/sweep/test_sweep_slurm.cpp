@@ -199,6 +199,53 @@ TEST(SweepSlurm, GivesTheLocalBackendsResultsByteForByte) {
     EXPECT_EQ(squeue(dir), "") << "a job of the sweep is still queued";
 }
 
+// A soft-error campaign and a sweep over inputs are points like a grid's: on Slurm they give
+// the local backend's bytes (campaign.csv and campaign.md too), each point its own --inject or
+// --input on the node.
+TEST(SweepSlurm, CampaignsAndInputGridsGiveTheLocalBackendsResults) {
+    SKIP_UNLESS_SLURM();
+    const temp_dir dir;
+    const std::vector<std::string> campaign = {
+        "sweep", "--variant", "v1", "--frames", "1", "--campaign", "4", "--targets", "m,ba"};
+    std::vector<std::string> on_slurm = campaign, local = campaign;
+    on_slurm.insert(on_slurm.end(), {"--backend", "slurm", "--slurm-opt", job_name_option(dir),
+                                     "--out", dir / "c-slurm"});
+    local.insert(local.end(), {"-j", "2", "--out", dir / "c-local"});
+    const result s = lnt_sim(on_slurm);
+    ASSERT_EQ(s.code, 0) << describe(s);
+    EXPECT_NE(s.out.find("5 points (1 fault-free): 5 run, 0 from the cache, 0 failed"),
+              std::string::npos)
+        << describe(s);
+    const result l = lnt_sim(local);
+    ASSERT_EQ(l.code, 0) << describe(l);
+    for (const std::string f : {"campaign.csv", "campaign.md", "results.csv", "results.jsonl"})
+        EXPECT_EQ(read_file(dir / "c-slurm/" + f), read_file(dir / "c-local/" + f)) << f;
+    const std::vector<std::string> rows = lines_of(read_file(dir / "c-slurm/results.csv"));
+    ASSERT_EQ(rows.size(), 6u);
+    for (std::size_t i = 2; i < rows.size(); ++i)
+        EXPECT_NE(rows[i].find(",flip:v1."), std::string::npos) << "upset " << i - 2 << " ran "
+                                                                << "without its fault";
+
+    const std::vector<std::string> depths = {"--grid",
+                                             "input=synthetic:1:depth=16,synthetic:1:depth=64"};
+    std::vector<std::string> depth_slurm = {"sweep", "--variant", "v1", "--frames", "1"},
+                             depth_local = depth_slurm;
+    depth_slurm.insert(depth_slurm.end(), depths.begin(), depths.end());
+    depth_local.insert(depth_local.end(), depths.begin(), depths.end());
+    depth_slurm.insert(depth_slurm.end(), {"--backend", "slurm", "--slurm-opt",
+                                           job_name_option(dir), "--out", dir / "d-slurm"});
+    depth_local.insert(depth_local.end(), {"-j", "2", "--out", dir / "d-local"});
+    const result ds = lnt_sim(depth_slurm);
+    ASSERT_EQ(ds.code, 0) << describe(ds);
+    const result dl = lnt_sim(depth_local);
+    ASSERT_EQ(dl.code, 0) << describe(dl);
+    const std::string csv = read_file(dir / "d-slurm/results.csv");
+    EXPECT_EQ(csv, read_file(dir / "d-local/results.csv"));
+    EXPECT_EQ(read_file(dir / "d-slurm/results.jsonl"), read_file(dir / "d-local/results.jsonl"));
+    EXPECT_NE(csv.find("synthetic:1:depth=64"), std::string::npos) << csv;
+    EXPECT_EQ(squeue(dir), "") << "a job of the sweep is still queued";
+}
+
 // A local sweep of half the grid, then the whole grid on Slurm: only the other half is
 // submitted (one task a point here), the cached results are not touched, and every row is ok.
 TEST(SweepSlurm, AfterAPartialLocalSweepRunsOnlyTheMissingPoints) {
