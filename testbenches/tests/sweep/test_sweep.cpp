@@ -1,6 +1,7 @@
 // lnt-sim sweep as users run it: the real binary, 2-frame V1 points on the synthetic input,
 // its exit code and output lines, DIR/results.csv and results.jsonl checked against each
 // point's own `lnt-sim run`, the cache across reruns, a sweep killed and resumed.
+#include "support/run_process.hpp"
 #include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -29,44 +30,14 @@ struct temp_dir : lnt::test::temp_dir {
     temp_dir() : lnt::test::temp_dir("lnt_sweep") {}
 };
 
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-    return lines;
-}
-
-std::string shell_quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-struct result {
-    int code = -1;
-    std::string out, err;
-};
-
-std::string describe(const result& r) {
-    return "exit " + std::to_string(r.code) + "\n--- stdout:\n" + r.out + "--- stderr:\n" + r.err;
-}
+using lnt::test::describe;
+using lnt::test::lines_of;
+using lnt::test::read_file;
+using lnt::test::shell_quote;
+using result = lnt::test::command_result;
 
 result lnt_sim(const std::vector<std::string>& args) {
-    const temp_dir io;
-    std::string cmd = shell_quote(LNT_SIM_BINARY);
-    for (const std::string& a : args) cmd += " " + shell_quote(a);
-    cmd += " >" + shell_quote(io / "out") + " 2>" + shell_quote(io / "err") + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = read_file(io / "out");
-    r.err = read_file(io / "err");
-    return r;
+    return lnt::test::run_command(LNT_SIM_BINARY, args);
 }
 
 // A sweep of 2-frame V1 points on the synthetic input, `more` its plan and options.

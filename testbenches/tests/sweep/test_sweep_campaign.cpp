@@ -3,6 +3,7 @@
 // its size), the Wilson intervals and the table, in-process; then the real binary: a small
 // campaign whose table is its points' outcomes, bad input before any point, single upsets whose
 // outcome follows from when their memory is used, and the campaign figure.
+#include "support/run_process.hpp"
 #include "support/temp_dir.hpp"
 #include "sweep/campaign.hpp"
 #include "sweep/plan.hpp"
@@ -279,45 +280,13 @@ struct temp_dir : lnt::test::temp_dir {
     temp_dir() : lnt::test::temp_dir("lnt_campaign") {}
 };
 
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using lnt::test::describe;
+using lnt::test::lines_of;
+using lnt::test::read_file;
+using lnt::test::shell_quote;
+using result = lnt::test::command_result;
 
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-    return lines;
-}
-
-std::string shell_quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-struct result {
-    int code = -1;
-    std::string out, err;
-};
-
-std::string describe(const result& r) {
-    return "exit " + std::to_string(r.code) + "\n--- stdout:\n" + r.out + "--- stderr:\n" + r.err;
-}
-
-result run_command(const std::string& program, const std::vector<std::string>& args) {
-    const temp_dir io;
-    std::string cmd = shell_quote(program);
-    for (const std::string& a : args) cmd += " " + shell_quote(a);
-    cmd += " >" + shell_quote(io / "out") + " 2>" + shell_quote(io / "err") + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = read_file(io / "out");
-    r.err = read_file(io / "err");
-    return r;
-}
+using lnt::test::run_command;
 
 result lnt_sim(const std::vector<std::string>& args) {
     return run_command(LNT_SIM_BINARY, args);

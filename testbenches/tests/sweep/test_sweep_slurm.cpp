@@ -4,6 +4,7 @@
 // that cannot write its log; SIGTERM cancelling the array. The usage errors need no Slurm.
 // Where Slurm cannot run (not root, not installed), the fixture says why in
 // LNT_SLURM_DIR/unavailable and the Slurm cases skip with that reason.
+#include "support/run_process.hpp"
 #include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -31,46 +32,16 @@ struct temp_dir : lnt::test::temp_dir {
 
 const std::string slurm_dir = LNT_SLURM_DIR;
 
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-    return lines;
-}
-
-std::string shell_quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-struct result {
-    int code = -1;
-    std::string out, err;
-};
-
-std::string describe(const result& r) {
-    return "exit " + std::to_string(r.code) + "\n--- stdout:\n" + r.out + "--- stderr:\n" + r.err;
-}
+using lnt::test::describe;
+using lnt::test::lines_of;
+using lnt::test::read_file;
+using lnt::test::shell_quote;
+using result = lnt::test::command_result;
 
 // lnt-sim with SLURM_CONF pointing at the fixture's cluster; `env` goes before the command.
 result lnt_sim(const std::vector<std::string>& args, const std::string& env = "") {
-    const temp_dir io;
-    std::string cmd = "SLURM_CONF=" + shell_quote(slurm_dir + "/slurm.conf") + " " + env + " " +
-                      shell_quote(LNT_SIM_BINARY);
-    for (const std::string& a : args) cmd += " " + shell_quote(a);
-    cmd += " >" + shell_quote(io / "out") + " 2>" + shell_quote(io / "err") + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = read_file(io / "out");
-    r.err = read_file(io / "err");
-    return r;
+    return lnt::test::run_command(
+        LNT_SIM_BINARY, args, "SLURM_CONF=" + shell_quote(slurm_dir + "/slurm.conf") + " " + env);
 }
 
 // 2-frame V1 points on the synthetic input.
