@@ -11,10 +11,11 @@ Checks, per run:
   counters every frame's cycle counts are positive and below 2^63, frames are written in order
            (the camera's frame-ready cycles increase), each mask after its frame;
   weights  every used LUT model's weight is in 1..w_cap (lnt.w_cap, 32768 by default);
-  drift    processing cycles a frame, fitted on what the data say drives them (histogram depth,
-           K-means iterations, horizon, LUT actions, models in the LUT and those times the rows
-           below the horizon) plus the frame number: the frame number's
-           share over the whole run is under 1 % of the mean (no drift the data do not explain).
+  drift    processing cycles a frame, fitted on the work the data gave it (frames.csv's work
+           columns: histogram depth and key comparisons, K-means iterations and their product with
+           the depth, horizon, scored pixels and model tests, LUT actions) plus the frame number:
+           the frame number's share over the whole run is under 1 % of the mean (no drift the
+           data do not explain); its standard error and the unexplained part are shown.
 
     scripts/soak-report.py DIR [--w-cap N]
 """
@@ -94,7 +95,31 @@ def check_weights(run, w_cap):
     return bad == 0, f"{bad} weights outside 1..{w_cap}"
 
 
-def drift(run):
+# What the data make a frame's stages do (frames.csv's work columns): S2's histogram depth and
+# key comparisons, S5's iterations (and their product with the depth: each iteration visits every
+# key), S9's horizon, S10's scored pixels and model tests, S8's LUT actions.
+WORK = ("hist_depth", "hist_probes", "kmeans_iters", "horizon", "pixels_scored", "model_tests",
+        "lut_update", "lut_addition", "lut_replacement", "lut_discard")
+
+
+def work_of(run, rows, golden):
+    """The work columns of `rows`: the run's own; for a run from before frames.csv had
+    hist_probes/pixels_scored/model_tests, golden's records of the same frames, which are the
+    run's only when it processed every frame (then its LUT went through the same updates)."""
+    if all(k in rows[0] for k in WORK):
+        return {k: np.array([float(r[k]) for r in rows]) for k in WORK}, "its own"
+    processed = sum(1 for r in run["csv"] if r["status"] == "processed")
+    if golden is None or processed != len(run["csv"]):
+        return None, None
+    by_frame = {f["frame"]: f for f in golden["frames"]}
+    out = {k: np.array([float(r[k]) for r in rows]) for k in WORK if k in rows[0]}
+    for k in WORK:
+        if k not in out:
+            out[k] = np.array([float(by_frame[int(r["frame"])][k]) for r in rows])
+    return out, "golden's (every frame processed)"
+
+
+def drift(run, golden):
     if run["csv"] is None:
         return True, "golden: no cycles", None
     rows = [r for r in run["csv"] if r["status"] == "processed" and r["roi_valid"] == "true"]
@@ -103,23 +128,23 @@ def drift(run):
     rows = rows[len(rows) // 20:]
     if len(rows) < 500:
         return True, f"not judged: {len(rows)} frames (500 needed for the fit)", None
+    work, source = work_of(run, rows, golden)
+    if work is None:
+        return False, "no work counts (frames.csv without model_tests, and no golden run of the same frames)", None
     y = np.array([float(r["processing_cycles"]) for r in rows])
     n = np.array([float(r["frame"]) for r in rows])
-    # Models in the LUT the frame scored with, by frame: S10's work is that times the rows below
-    # the horizon.
-    models = {f["frame"]: sum(1 for m in (f.get("lut") or []) if m) for f in run["frames"]}
-    cols = [np.ones_like(y)]
-    for key in ("hist_depth", "kmeans_iters", "horizon", "lut_update", "lut_addition",
-                "lut_replacement", "lut_discard"):
-        cols.append(np.array([float(r[key]) for r in rows]))
-    below = np.array([480.0 - 2 * float(r["horizon"]) for r in rows])
-    used = np.array([float(models.get(int(r["frame"]), 0)) for r in rows])
-    cols += [used, used * below]
-    cols.append(n)
+    cols = [np.ones_like(y)] + [work[k] for k in WORK] + [work["kmeans_iters"] * work["hist_depth"], n]
     x = np.stack(cols, axis=1)
     coef, *_ = np.linalg.lstsq(x, y, rcond=None)
-    share = coef[-1] * (n.max() - n.min()) / y.mean()
-    return abs(share) < 0.01, f"frame-number share {100 * share:+.3f} % of the mean", (n, y)
+    residual = y - x @ coef
+    span = n.max() - n.min()
+    share = coef[-1] * span / y.mean()
+    # The frame number's standard error, to tell a trend from the fit's noise.
+    sigma2 = residual @ residual / max(1, len(y) - x.shape[1])
+    error = np.sqrt(sigma2 * np.linalg.pinv(x.T @ x)[-1, -1]) * span / y.mean()
+    return abs(share) < 0.01, (f"frame-number share {100 * share:+.3f} % of the mean "
+                               f"(± {100 * error:.3f} %; the work, {source}, leaves "
+                               f"{100 * residual.std() / y.mean():.2f} % unexplained)"), (n, y)
 
 
 def main():
@@ -134,9 +159,10 @@ def main():
     lines = ["# Soak", "", "| run | frames | rss | counters | weights | drift |", "|---|---|---|---|---|---|"]
     failed = False
     fits = {}
+    golden = next((r for r in runs if r["csv"] is None), None)
     for r in runs:
         checks = [check_rss(r), check_counters(r), check_weights(r, a.w_cap)]
-        ok_d, text_d, fit = drift(r)
+        ok_d, text_d, fit = drift(r, golden)
         checks.append((ok_d, text_d))
         if fit is not None:
             fits[r["name"]] = fit

@@ -24,7 +24,7 @@ std::string fmt(const char* f, double v) {
 const char* const frames_header =
     "frame,written_cycle,start_cycle,mask_cycle,latency_cycles,latency_us,processing_cycles,"
     "processing_us,deadline_met,hist_depth,kmeans_iters,horizon,roi_valid,lut_update,lut_"
-    "addition,lut_replacement,lut_discard,status";
+    "addition,lut_replacement,lut_discard,hist_probes,pixels_scored,model_tests,status";
 
 // One frame's unit rows plus, where a stage ran on several units, its `all` row from the first
 // start to the last end; ordered by stage number, unit, `all` last (two records of one stage
@@ -137,7 +137,8 @@ void frame_reports::add(const variant_run& run, const frame_log& log) {
                      << (double(latency) <= period_cycles ? "true" : "false") << ',' << t.hist_depth
                      << ',' << t.kmeans_iters << ',' << t.horizon << ','
                      << (t.roi_valid ? "true" : "false") << ',' << t.lut.updates << ','
-                     << t.lut.additions << ',' << t.lut.replacements << ',' << t.lut.discards
+                     << t.lut.additions << ',' << t.lut.replacements << ',' << t.lut.discards << ','
+                     << t.hist_probes << ',' << t.pixels_scored << ',' << t.model_tests
                      << ",processed\n";
 }
 

@@ -231,7 +231,11 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
         v.mask.px = o.mask.value;
         v.lut = o.lut.value;
         v.horizon = o.horizon_at_pu0.value;
-        v.timing = dist.log.frame(n);
+        variants::frame_timing& timing = dist.log.frame(n);
+        timing.hist_probes = g.work.hist_probes;
+        timing.pixels_scored = g.work.pixels_scored;
+        timing.model_tests = g.work.model_tests;
+        v.timing = timing;
         const std::string diff = check_frame(g, o, dist.log.frame(n).hist_depth);
         run.wrong_mask_pixels += wrong_mask_pixels(o.mask.value, g.mask.px);
         if (!diff.empty())

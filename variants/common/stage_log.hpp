@@ -31,6 +31,10 @@ struct frame_timing {
     bool roi_valid = true;
     rgb3 roi_mean{}, roi_var{}; // as the unit computed them (S2, S3)
     lut_actions lut;
+    // The data's work on this frame, from the golden model the testbench runs on the same frames
+    // (the variant's results are checked identical to it, and its kernels' trip counts are the
+    // same data's): S2's key comparisons, S10's scored pixels and model tests.
+    uint64_t hist_probes = 0, pixels_scored = 0, model_tests = 0;
 };
 
 class stage_log {

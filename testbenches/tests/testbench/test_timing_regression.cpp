@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace lnt;
@@ -52,6 +53,35 @@ TEST_P(timing_regression, the_default_stream_matches_the_baseline) {
     EXPECT_EQ(c.beyond + c.missing, 0) << c.table;
     EXPECT_EQ(testbench::stages_csv(run), read_file(base + "stages.csv"));
     EXPECT_EQ(testbench::frames_csv(run), read_file(base + "frames.csv"));
+
+    // frames.csv's work columns are the data's: this test's own golden run of the frames, and
+    // S10 scores the full-resolution rows from twice the decimated horizon down.
+    std::istringstream csv(testbench::frames_csv(run));
+    std::string line;
+    std::getline(csv, line);
+    std::map<std::string, std::size_t> column;
+    {
+        std::istringstream header(line);
+        for (std::string name; std::getline(header, name, ',');)
+            column.emplace(name, column.size());
+    }
+    const lnt_params p;
+    std::size_t rows = 0;
+    while (std::getline(csv, line)) {
+        std::vector<std::string> cells;
+        std::istringstream row(line);
+        for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+        ASSERT_EQ(cells.size(), column.size()) << line;
+        const frame_result& g = golden.at(std::stoul(cells[column.at("frame")]));
+        const auto cell = [&](const char* name) { return std::stoull(cells[column.at(name)]); };
+        EXPECT_EQ(cell("hist_probes"), g.work.hist_probes) << line;
+        EXPECT_EQ(cell("model_tests"), g.work.model_tests) << line;
+        EXPECT_EQ(cell("pixels_scored"),
+                  uint64_t(p.height - 2 * cell("horizon")) * uint64_t(p.width))
+            << line;
+        ++rows;
+    }
+    EXPECT_EQ(rows, frames.size());
 }
 
 INSTANTIATE_TEST_SUITE_P(registered, timing_regression, ::testing::ValuesIn(registered()),
