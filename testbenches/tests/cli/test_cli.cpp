@@ -2,6 +2,7 @@
 // stderr, and the files it leaves behind. Errors must be one line on stderr starting with
 // "lnt-sim:", naming the input; usage errors exit 2 and print the usage after that line.
 #include "report/summary.hpp"
+#include "support/run_process.hpp"
 #include "support/temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -37,10 +38,11 @@ struct temp_dir : lnt::test::temp_dir {
     temp_dir() : lnt::test::temp_dir("lnt_cli") {}
 };
 
-std::string read_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using lnt::test::describe;
+using lnt::test::lines_of;
+using lnt::test::read_file;
+using lnt::test::shell_quote;
+using result = lnt::test::command_result;
 
 void write_file(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
@@ -48,42 +50,9 @@ void write_file(const std::string& path, const std::string& text) {
     ASSERT_TRUE(out.good()) << path;
 }
 
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-    return lines;
-}
-
-std::string shell_quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-struct result {
-    int code = -1;
-    std::string out, err;
-};
-
 // Runs lnt-sim with `args` in `cwd` (the test's own directory when empty).
 result lnt_sim(const std::vector<std::string>& args, const std::string& cwd = "") {
-    const temp_dir io;
-    std::string cmd;
-    if (!cwd.empty()) cmd = "cd " + shell_quote(cwd) + " && ";
-    cmd += shell_quote(LNT_SIM_BINARY);
-    for (const std::string& a : args) cmd += " " + shell_quote(a);
-    cmd += " >" + shell_quote(io / "out") + " 2>" + shell_quote(io / "err") + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = read_file(io / "out");
-    r.err = read_file(io / "err");
-    return r;
-}
-
-std::string describe(const result& r) {
-    return "exit " + std::to_string(r.code) + "\n--- stdout:\n" + r.out + "--- stderr:\n" + r.err;
+    return lnt::test::run_command(LNT_SIM_BINARY, args, "", cwd);
 }
 
 ::testing::AssertionResult mentions_all(const std::string& text,

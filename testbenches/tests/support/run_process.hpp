@@ -41,11 +41,13 @@ inline std::string describe(const command_result& r) {
     return "exit " + std::to_string(r.code) + "\n--- stdout:\n" + r.out + "--- stderr:\n" + r.err;
 }
 
-// `program args...` with no input, `env` (assignments such as "A=1 B=2") in its environment.
+// `program args...` with no input, `env` (assignments such as "A=1 B=2") in its environment,
+// in directory `cwd` (the test's own when empty).
 inline command_result run_command(const std::string& program, const std::vector<std::string>& args,
-                                  const std::string& env = "") {
+                                  const std::string& env = "", const std::string& cwd = "") {
     const temp_dir io("lnt_run");
-    std::string cmd = env.empty() ? "" : env + " ";
+    std::string cmd = cwd.empty() ? "" : "cd " + shell_quote(cwd) + " && ";
+    cmd += env.empty() ? "" : env + " ";
     cmd += shell_quote(program);
     for (const std::string& a : args) cmd += " " + shell_quote(a);
     cmd += " >" + shell_quote(io / "out") + " 2>" + shell_quote(io / "err") + " </dev/null";
