@@ -918,7 +918,7 @@ int run_one(const options& o) {
         variant_reports.emplace(variant_out->path("stages.csv"), variant_out->path("frames.csv"));
         // Frames between the stream and their completion, for the float reference, the ground
         // truth and the overlay: at most the camera's ring and the frame being captured. Frames
-        // the camera dropped go when a later frame completes.
+        // the camera dropped go as the testbench learns of them.
         std::map<int, streams::frame> held;
         // An input or output error inside the simulation is the run's own error: it must stop
         // the run as itself, not be classified as a fault the units detected.
@@ -951,6 +951,7 @@ int run_one(const options& o) {
                 held.erase(it);
             });
         };
+        ro.on_dropped = [&](int n) { held.erase(n); };
         ro.keep_logs = false;
         ro.on_log = [&](const testbench::variant_run& run, const testbench::frame_log& log) {
             guarded([&] { variant_reports->add(run, log); });

@@ -158,7 +158,16 @@ variant_run run_variant(const std::string& variant, config::registry& reg, const
     // Frames between the camera and their check: at most the ring and the one being captured.
     std::map<int, streams::frame> in_flight;
     bool ended = false;
+    std::size_t drops_released = 0; // of the camera's dropped frames
     dist.camera.set_source([&](uint64_t index, std::vector<uint8_t>& rgb) {
+        // Under `drop` the camera drops a frame right after taking it, about eleven for each
+        // that V1 processes: let go of them now, not when a later frame completes.
+        const std::vector<uint64_t>& dropped = dist.camera.dropped_frames();
+        for (; drops_released < dropped.size(); ++drops_released) {
+            const int d = int(dropped[drops_released]);
+            in_flight.erase(d);
+            if (options.on_dropped) options.on_dropped(d);
+        }
         streams::frame f;
         const auto next_start = std::chrono::steady_clock::now();
         const bool more = !ended && next(f);

@@ -100,6 +100,9 @@ struct run_options {
     // and frame period.
     std::function<void(const variant_run&, const frame_log&)> on_log;
     bool keep_logs = true; // keep every frame's log in variant_run::stages and ::timing
+    // A frame the camera dropped (policy `drop`), as soon as the testbench learns it (when the
+    // camera asks for the next frame): the caller can let go of it then.
+    std::function<void(int)> on_dropped;
     // Called as each frame completes with what the testbench still holds of the frames (the
     // check that it does not grow with the stream when nothing is kept).
     std::function<void(const held_state&)> on_held;

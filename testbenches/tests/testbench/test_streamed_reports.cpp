@@ -26,8 +26,9 @@ namespace {
 constexpr int ring_buffers = 3;
 
 // V1 on the default stream's first `count` frames, behind a ring of `ring_buffers` with
-// camera policy `policy`.
-testbench::variant_run run_v1(const std::string& policy, int count, testbench::run_options o) {
+// camera policy `policy`; `reads`, when given, counts the frames taken from the stream.
+testbench::variant_run run_v1(const std::string& policy, int count, testbench::run_options o,
+                              int* reads = nullptr) {
     config::registry reg;
     for (const std::string& s :
          {"v1.camera.policy=" + policy, "v1.camera.buffers=" + std::to_string(ring_buffers)})
@@ -37,7 +38,13 @@ testbench::variant_run run_v1(const std::string& policy, int count, testbench::r
     so.max_frames = count;
     const auto stream = streams::open_stream("synthetic", so);
     return testbench::run_variant(
-        "v1", reg, p, [&](streams::frame& f) { return stream->next(f); }, o);
+        "v1", reg, p,
+        [&](streams::frame& f) {
+            const bool more = stream->next(f);
+            if (more && reads) ++*reads;
+            return more;
+        },
+        o);
 }
 
 } // namespace
@@ -101,6 +108,25 @@ TEST(streamed_reports, equal_the_reports_of_the_kept_logs) {
     EXPECT_EQ(frames.str(), testbench::frames_csv(run));
     EXPECT_NE(frames.str().find(",dropped\n"), std::string::npos);
     EXPECT_EQ(streamed.summary(run), testbench::summary_json({run})["variants"][0]);
+}
+
+TEST(streamed_reports, a_dropped_frame_is_let_go_when_the_camera_asks_for_the_next) {
+    // Under drop V1 processes about one frame in eleven: holding the dropped ones until the next
+    // processed frame completes doubled a long run's memory.
+    int reads = 0;
+    std::vector<int> announced, reads_then;
+    testbench::run_options o;
+    o.keep_frames = false;
+    o.on_dropped = [&](int n) {
+        announced.push_back(n);
+        reads_then.push_back(reads);
+    };
+    const testbench::variant_run run = run_v1("drop", 40, o, &reads);
+    ASSERT_FALSE(run.dropped.empty()) << "the stream is too short for the camera to drop";
+    EXPECT_EQ(announced, run.dropped); // each once, in order
+    for (std::size_t k = 0; k < announced.size(); ++k)
+        EXPECT_EQ(reads_then[k], announced[k] + 1)
+            << "frame " << announced[k] << " was let go after " << reads_then[k] << " reads";
 }
 
 TEST(streamed_reports, a_file_that_cannot_be_written_is_named) {
