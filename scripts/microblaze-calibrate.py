@@ -1,0 +1,442 @@
+#!/usr/bin/python3
+"""Measures what the LNT kernels execute on a MicroBlaze, loop by loop, and sets it beside the
+model's instruction mixes (models/microblaze/loop_costs.cpp).
+
+The harness (models/microblaze/calibration/harness.cpp, the project's own src/lnt/kernels.hpp)
+is cross-compiled with the toolchain of scripts/microblaze-toolchain.sh for each PU option set
+below and run under qemu-microblazeel with `-singlestep -d nochain,exec`: one log line per
+executed instruction. Its marker nops cut the log at every ctx.loop() report and kernel call;
+the same harness built for the host prints the trips each report stands for. Per kernel, a least
+-squares fit over its calls of executed instructions (by class) against the trips of its loops
+and a constant (the call's own overhead) gives each loop's instructions per trip.
+
+Writes, in --out (default models/microblaze/calibration):
+  loop-costs.csv  per option set and loop (or merged loops): measured per trip, by class, and the
+                  model's mix (view accesses included), with the fit's residual
+Usage: scripts/microblaze-calibrate.py [--frames N] [--seed S] [--options NAME,...] [--out DIR]
+                                       [--work DIR]
+"""
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CALIBRATION = os.path.join(REPO, "models", "microblaze", "calibration")
+TARGET = "microblazeel-elf"
+
+# The PU options the firmware's PUs can have (models/microblaze parameters use_hw_mul,
+# use_barrel, use_div; multiply-high and pattern compare are compiler options the model has no
+# parameter for). "firmware" is the model's default PU; its mixes assume mulh for 64-bit
+# products ("mul, mulhu").
+OPTION_SETS = {
+    "firmware": ("barrel shifter, multiplier with multiply-high, no divider",
+                 ["-mxl-barrel-shift", "-mno-xl-soft-mul", "-mxl-multiply-high"]),
+    "divider": ("firmware + hardware divider (use_div = true)",
+                ["-mxl-barrel-shift", "-mno-xl-soft-mul", "-mxl-multiply-high",
+                 "-mno-xl-soft-div"]),
+    "no-multiply-high": ("firmware without multiply-high (64-bit products call __muldi3)",
+                         ["-mxl-barrel-shift", "-mno-xl-soft-mul"]),
+    "pattern-compare": ("firmware + pattern compare instructions",
+                        ["-mxl-barrel-shift", "-mno-xl-soft-mul", "-mxl-multiply-high",
+                         "-mxl-pattern-compare"]),
+}
+COMMON_FLAGS = ["-mcpu=v9.6", "-O2", "-std=c++17", "-fno-exceptions", "-fno-rtti"]
+
+CLASSES = ["alu", "load", "store", "mul", "bshift", "div", "branch_taken",
+           "branch_taken_unfilled", "branch_not_taken", "fsl_put", "fsl_get"]
+# Counted besides the classes (the slot's instruction is also counted in its own class).
+EXTRA = ["delay_slot", "delay_slot_nop"]
+COLUMNS = CLASSES + EXTRA
+COL = {c: i for i, c in enumerate(COLUMNS)}
+
+# Kernels by the first loop a call of theirs reports (src/lnt/kernels.hpp).
+KERNEL_OF_FIRST_LOOP = {
+    "decimate_vertical": "decimate_row", "roi_sum": "roi_mean", "hist_pixel": "build_histogram",
+    "roi_var": "roi_variance", "shift_stats": "shift_stats", "init_centroid": "initial_centroids",
+    "assign_entry": "kmeans", "cms_entry": "covariance_sums", "invert_model":
+    "invert_training_models", "slot_scan": "update_lut", "ground_pixel": "nonground_row_sum",
+    "horizon_row": "horizon_from_row_sums", "score_pixel": "score_row",
+}
+# Trip counts tied by the kernel's code, so that no fit can split them: one pixel of the
+# histogram is either found or new (hist_pixel = hist_found + hist_new).
+FOLDED = {"hist_pixel": ["hist_found", "hist_new"]}
+
+
+def die(message):
+    print(f"microblaze-calibrate: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+def run(cmd, **kw):
+    result = subprocess.run(cmd, capture_output=True, text=True, **kw)
+    if result.returncode != 0:
+        die(f"{' '.join(cmd[:3])}... failed (exit {result.returncode}): "
+            f"{(result.stderr or result.stdout).strip().splitlines()[-1:] or ''}")
+    return result.stdout
+
+
+def loop_names():
+    """The loops of src/lnt/loops.hpp, in the order of lnt::loop."""
+    text = open(os.path.join(REPO, "src", "lnt", "loops.hpp")).read()
+    body = re.search(r"enum class loop : uint8_t \{(.*?)\};", text, re.S).group(1)
+    body = re.sub(r"//[^\n]*", "", body)
+    return [n.strip() for n in body.split(",") if n.strip()]
+
+
+# ---- MicroBlaze instruction classes, from the disassembly ----------------------------------
+LOADS = {"lbu", "lbui", "lhu", "lhui", "lw", "lwi", "lbur", "lhur", "lwr", "lwx"}
+STORES = {"sb", "sbi", "sh", "shi", "sw", "swi", "sbr", "shr", "swr", "swx"}
+MULS = {"mul", "muli", "mulh", "mulhu", "mulhsu"}
+SHIFTS = {"bsrl", "bsra", "bsll", "bsrli", "bsrai", "bslli", "bsefi", "bsifi"}
+DIVS = {"idiv", "idivu"}
+COND = re.compile(r"^b(eq|ne|lt|le|gt|ge)(i)?(d)?$")
+UNCOND = re.compile(r"^br(a)?(l)?(i)?(d)?$")
+RETURNS = {"rtsd", "rtid", "rtbd", "rted"}  # all with a delay slot
+
+
+def classify(mnemonic, operands):
+    """(class, is_branch, is_conditional, has_delay_slot) of one instruction."""
+    if mnemonic in LOADS:
+        return "load", False, False, False
+    if mnemonic in STORES:
+        return "store", False, False, False
+    if mnemonic in MULS:
+        return "mul", False, False, False
+    if mnemonic in SHIFTS:
+        return "bshift", False, False, False
+    if mnemonic in DIVS:
+        return "div", False, False, False
+    if mnemonic.startswith(("put", "nput", "cput", "ncput", "tput")):
+        return "fsl_put", False, False, False
+    if mnemonic.startswith(("get", "nget", "cget", "ncget", "tget")):
+        return "fsl_get", False, False, False
+    m = COND.match(mnemonic)
+    if m:
+        return "branch", True, True, bool(m.group(3))
+    m = UNCOND.match(mnemonic)
+    if m or mnemonic in RETURNS:
+        return "branch", True, False, mnemonic in RETURNS or bool(m.group(4))
+    if mnemonic in ("brk", "brki"):
+        return "branch", True, False, False
+    if mnemonic.startswith("f") and mnemonic not in ("fsl",):
+        die(f"floating-point instruction '{mnemonic}' in the harness: not a class of the model")
+    return "alu", False, False, False
+
+
+def disassemble(objdump, elf):
+    """{address: (class, branch, conditional, delay_slot, is_nop)} of every instruction."""
+    table = {}
+    line_re = re.compile(r"^\s*([0-9a-f]+):\s+([0-9a-f]{8})\s+(\S+)\s*(.*)$")
+    for line in run([objdump, "-d", elf]).splitlines():
+        m = line_re.match(line)
+        if not m:
+            continue
+        word = int(m.group(2), 16)
+        cls, branch, cond, slot = classify(m.group(3), m.group(4))
+        table[int(m.group(1), 16)] = (cls, branch, cond, slot, word == 0x80000000)
+    return table
+
+
+def markers(nm, elf):
+    """{address: event}: 'begin', 'end' or a loop index, from the harness's marker symbols."""
+    events = {}
+    for line in run([nm, elf]).splitlines():
+        parts = line.split()
+        if len(parts) != 3:
+            continue
+        address, name = int(parts[0], 16), parts[2]
+        m = re.match(r"^lnt_mark_(\d+)_\d+$", name)
+        if m:
+            events[address] = int(m.group(1))
+        elif re.match(r"^lnt_call_begin_\d+$", name):
+            events[address] = "begin"
+        elif re.match(r"^lnt_call_end_\d+$", name):
+            events[address] = "end"
+    if not events:
+        die(f"{elf}: no marker symbols (lnt_mark_*): is it the calibration harness?")
+    return events
+
+
+def trace(qemu, elf, work, table, events):
+    """Runs the harness; returns (its output, [(event, counts of the segment before it)])."""
+    fifo = os.path.join(work, "exec.fifo")
+    if os.path.exists(fifo):
+        os.remove(fifo)
+    os.mkfifo(fifo)
+    out_path = os.path.join(work, "harness.out")
+    with open(out_path, "w") as out:
+        proc = subprocess.Popen([qemu, "-singlestep", "-d", "nochain,exec", "-D", fifo, elf],
+                                stdout=out, stderr=subprocess.PIPE, text=True)
+        segments = []
+        counts = [0] * len(COLUMNS)
+        pending = None  # the branch whose outcome the next instructions decide
+        slot_next = False
+        with open(fifo) as log:
+            for line in log:
+                if not line.startswith("Trace"):
+                    continue
+                pc = int(line[line.index("[") + 1:].split("/")[1], 16)
+                if pending is not None:
+                    branch_pc, has_slot, stage = pending
+                    if has_slot and stage == 0:
+                        pending = (branch_pc, has_slot, 1)
+                    else:
+                        fallthrough = branch_pc + (8 if has_slot else 4)
+                        if pc == fallthrough:
+                            counts[COL["branch_not_taken"]] += 1
+                        else:
+                            counts[COL["branch_taken" if has_slot
+                                       else "branch_taken_unfilled"]] += 1
+                        pending = None
+                event = events.get(pc)
+                if event is not None:
+                    segments.append((event, counts))
+                    counts = [0] * len(COLUMNS)
+                    continue
+                info = table.get(pc)
+                if info is None:
+                    die(f"executed address {pc:#x} is not in the disassembly of {elf}")
+                cls, branch, cond, slot, is_nop = info
+                if slot_next:
+                    counts[COL["delay_slot"]] += 1
+                    counts[COL["delay_slot_nop"]] += is_nop
+                    slot_next = False
+                if branch:
+                    if cond:
+                        pending = (pc, slot, 0)
+                    else:
+                        counts[COL["branch_taken" if slot else "branch_taken_unfilled"]] += 1
+                    slot_next = slot
+                else:
+                    counts[COL[cls]] += 1
+        _, err = proc.communicate()
+    if proc.returncode != 0:
+        die(f"{elf} under {qemu} exited {proc.returncode}: {err.strip()[-200:]}")
+    os.remove(fifo)
+    return open(out_path).read(), segments
+
+
+def host_events(output):
+    """The host harness's reports: [('begin'|'end'|loop index, trips)] and its digests."""
+    events, digests = [], []
+    for line in output.splitlines():
+        parts = line.split()
+        if parts[0] == "loop":
+            events.append((int(parts[1], 16), int(parts[2], 16)))
+        elif parts[0] in ("begin", "end"):
+            events.append((parts[0], 0))
+        elif parts[0] == "digest":
+            digests.append(line)
+    return events, digests
+
+
+def calls(host, segments, names):
+    """Per kernel: [(trips by loop name, measured counts)], one entry per call."""
+    if len(host) != len(segments):
+        die(f"the host run reports {len(host)} events, the MicroBlaze run {len(segments)}")
+    kernels = {}
+    i = 0
+    while i < len(host):
+        if host[i][0] != "begin" or segments[i][0] != "begin":
+            die(f"event {i}: expected a call's begin")
+        j = i + 1
+        trips, total = {}, np.zeros(len(COLUMNS))
+        while host[j][0] != "end":
+            event, n = host[j]
+            if segments[j][0] != event:
+                die(f"event {j}: the host reports {event}, the MicroBlaze run "
+                    f"{segments[j][0]}")
+            trips[names[event]] = trips.get(names[event], 0) + n
+            total += segments[j][1]
+            j += 1
+        if segments[j][0] != "end":
+            die(f"event {j}: expected a call's end")
+        total += segments[j][1]
+        first = names[host[i + 1][0]]
+        kernels.setdefault(KERNEL_OF_FIRST_LOOP[first], []).append((trips, total))
+        i = j + 1
+    return kernels
+
+
+def fit(kernel_calls):
+    """Least squares per kernel: [(term, loops, trips, per-trip counts, rms residual)].
+
+    A term is a loop, or loops whose trips are equal in every call (merged: their sum is what the
+    calls tell), or a loop folded into others (FOLDED). The constant is the call's overhead,
+    left out when some term's trips are the same in every call (then that term includes it).
+    """
+    loops = sorted({l for trips, _ in kernel_calls for l in trips})
+    x = {l: np.array([float(t.get(l, 0)) for t, _ in kernel_calls]) for l in loops}
+    terms = []  # (name, [loops], column)
+    for l in loops:
+        if l in FOLDED:
+            continue
+        folded = [f for f, into in FOLDED.items() if l in into and f in x]
+        members = [l] + folded
+        for name, group, column in terms:
+            if np.array_equal(column, x[l]):
+                group.extend(members)
+                break
+        else:
+            terms.append((l, members, x[l]))
+    terms = [(" + ".join(sorted(set(g), key=loops.index)), g, c) for _, g, c in terms]
+    exercised = [t for t in terms if t[2].any()]
+    y = np.array([m for _, m in kernel_calls])
+    constant_trips = any(np.all(c == c[0]) for _, _, c in exercised)
+    design = [c for _, _, c in exercised] + ([] if constant_trips else [np.ones(len(y))])
+    a = np.column_stack(design)
+    coef, _, rank, _ = np.linalg.lstsq(a, y, rcond=None)
+    identifiable = rank == a.shape[1]
+    residual = y - a @ coef
+    rms = float(np.sqrt(np.mean(residual.sum(axis=1) ** 2)))
+    rows = []
+    for k, (name, group, column) in enumerate(exercised):
+        rows.append((name, sorted(set(group), key=loops.index), int(column.sum()),
+                     coef[k] if identifiable else None, rms, constant_trips))
+    for name, group, column in terms:
+        if not column.any():
+            rows.append((name, group, 0, None, rms, constant_trips))
+    overhead = (None if constant_trips or not identifiable else
+                float(coef[len(exercised)][:len(CLASSES)].sum()))
+    return rows, overhead, len(y)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--frames", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--options", default=",".join(OPTION_SETS))
+    ap.add_argument("--out", default=CALIBRATION)
+    ap.add_argument("--work")
+    args = ap.parse_args()
+    if not 1 <= args.frames <= 100:
+        die(f"--frames must be 1..100 (got {args.frames})")
+    chosen = args.options.split(",")
+    for name in chosen:
+        if name not in OPTION_SETS:
+            die(f"--options: unknown option set '{name}' (known: {', '.join(OPTION_SETS)})")
+
+    found = subprocess.run([os.path.join(REPO, "scripts", "microblaze-toolchain.sh"),
+                            "--print-prefix"], capture_output=True, text=True)
+    prefix = found.stdout.strip()
+    if found.returncode != 0:
+        die(f"no MicroBlaze toolchain in {prefix}: run scripts/microblaze-toolchain.sh")
+    tool = lambda t: os.path.join(prefix, "bin", f"{TARGET}-{t}")
+    qemu = shutil.which("qemu-microblazeel")
+    if not qemu:
+        die("qemu-microblazeel not found: scripts/microblaze-toolchain.sh installs qemu-user")
+    gxx = os.environ.get("CXX_HOST", "g++")
+
+    work = args.work or tempfile.mkdtemp(prefix="lnt-mb-calibration-")
+    os.makedirs(work, exist_ok=True)
+    src = os.path.join(REPO, "src")
+    names = loop_names()
+
+    # 128-bit integers: the host's unless the cross compiler has none (then both use 64-bit).
+    predefined = run([tool("g++"), "-mcpu=v9.6", "-dM", "-E", "-x", "c++", os.devnull])
+    stand_in = "__SIZEOF_INT128__" not in predefined
+    same_math = ["-fwrapv"] + (["-DLNT_CALIBRATION_INT128_STAND_IN"] if stand_in else [])
+
+    # Host side: the input, the trips, the model's mixes.
+    make_input = os.path.join(work, "make_input")
+    run([gxx, "-std=c++17", "-O2", "-I", src, "-o", make_input,
+         os.path.join(CALIBRATION, "make_input.cpp"), os.path.join(src, "streams", "synthetic.cpp")])
+    blob = os.path.join(work, "input.bin")
+    run([make_input, str(args.seed), str(args.frames), blob])
+    host_harness = os.path.join(work, "harness-host")
+    run([gxx, "-std=c++17", "-O2", *same_math, "-I", src, "-o", host_harness,
+         os.path.join(CALIBRATION, "harness.cpp")])
+    host, host_digests = host_events(run([host_harness, blob]))
+    model_mix = os.path.join(work, "model_mix")
+    run([gxx, "-std=c++17", "-O1", "-I", src, "-I", REPO, "-o", model_mix,
+         os.path.join(CALIBRATION, "model_mix.cpp"),
+         os.path.join(REPO, "models", "microblaze", "loop_costs.cpp")])
+    model = {}
+    mix_lines = run([model_mix]).splitlines()
+    header = mix_lines[0].split(",")
+    for line in mix_lines[1:]:
+        fields = line.split(",")
+        model[fields[0]] = {c: int(v) for c, v in zip(header[2:], fields[2:])}
+
+    version = run([tool("g++"), "--version"]).splitlines()[0]
+    rows = []
+    for name in chosen:
+        description, flags = OPTION_SETS[name]
+        elf = os.path.join(work, f"harness-{name}.elf")
+        run([tool("g++"), *COMMON_FLAGS, *flags, *same_math, "-I", src, "-nostdlib",
+             "-Wl,--no-omagic", f'-DLNT_INPUT_FILE="{blob}"', "-o", elf,
+             os.path.join(CALIBRATION, "start.S"), os.path.join(CALIBRATION, "harness.cpp"),
+             os.path.join(CALIBRATION, "runtime.c"), os.path.join(CALIBRATION, "input.S"),
+             "-Wl,--start-group", "-lstdc++", "-lc", "-lm", "-lgcc", "-Wl,--end-group"])
+        table = disassemble(tool("objdump"), elf)
+        output, segments = trace(qemu, elf, work, table, markers(tool("nm"), elf))
+        _, mb_digests = host_events(output)
+        if mb_digests != host_digests:
+            differ = [h for h, m in zip(host_digests, mb_digests) if h != m][:3]
+            die(f"option set {name}: the MicroBlaze results differ from the host's ({differ})")
+        for kernel, kernel_calls in calls(host, segments, names).items():
+            fitted, overhead, n_calls = fit(kernel_calls)
+            for term, group, trips, per_trip, rms, includes_call in fitted:
+                model_per_trip = {c: sum(model[l][c] for l in group) for c in CLASSES}
+                rows.append((name, kernel, term, group, n_calls, trips, per_trip, rms,
+                             includes_call, overhead, model_per_trip))
+        print(f"microblaze-calibrate: {name}: {len(segments)} markers, "
+              f"{sum(sum(s[1][:len(CLASSES)]) for s in segments)} instructions")
+
+    write_csv(os.path.join(args.out, "loop-costs.csv"), rows, names, version, stand_in, args)
+
+
+def write_csv(path, rows, names, version, stand_in, args):
+    i128_loops = {"invert_model", "match_test", "refresh_inverse", "score_model"}
+    order = {n: i for i, n in enumerate(names)}
+    rows.sort(key=lambda r: (list(OPTION_SETS).index(r[0]), order[r[3][0]]))
+    lines = [
+        f"# MicroBlaze loop costs measured by scripts/microblaze-calibrate.py: {version}, "
+        f"{' '.join(COMMON_FLAGS)}; synthetic:{args.seed}, frames 0..{args.frames - 1} "
+        "(the ROI's crop, models/microblaze/calibration/make_input.cpp); counted by "
+        "qemu-microblazeel -singlestep -d nochain,exec",
+        "# measured_*: instructions per trip (least squares over the kernel's calls); "
+        "model_*: loop_costs.cpp's sequence per trip, view accesses included",
+    ]
+    header = ["options", "kernel", "term", "stage", "calls", "trips", "status",
+              "measured_instructions", "model_instructions"]
+    header += [f"measured_{c}" for c in COLUMNS] + [f"model_{c}" for c in CLASSES]
+    header += ["fit_rms_instructions", "call_overhead_instructions"]
+    lines.append(",".join(header))
+    stage = {n: None for n in names}
+    text = open(os.path.join(REPO, "src", "lnt", "loops.hpp")).read()
+    for m in re.finditer(r'\{loop::(\w+), "\w+", (\d+),', text):
+        stage[m.group(1)] = int(m.group(2))
+    for (options, kernel, term, group, n_calls, trips, per_trip, rms, includes_call, overhead,
+         model_per_trip) in rows:
+        if per_trip is None:
+            status = "not_exercised" if trips == 0 else "not_identifiable"
+        elif stand_in and i128_loops & set(group):
+            status = "int128_as_int64"
+        else:
+            status = "measured_with_call" if includes_call else "measured"
+        fmt = lambda v: "" if v is None else f"{v:.2f}"
+        measured = [None] * len(COLUMNS) if per_trip is None else list(per_trip)
+        fields = [options, kernel, term.replace(" + ", "+"), str(stage[group[0]]), str(n_calls),
+                  str(trips), status,
+                  fmt(None if per_trip is None else sum(per_trip[:len(CLASSES)])),
+                  str(sum(model_per_trip.values()))]
+        fields += [fmt(v) for v in measured] + [str(model_per_trip[c]) for c in CLASSES]
+        fields += [f"{rms:.2f}", fmt(overhead)]
+        lines.append(",".join(fields))
+    partial = path + ".partial"
+    with open(partial, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(partial, path)
+    print(f"microblaze-calibrate: wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
