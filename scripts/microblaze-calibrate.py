@@ -67,6 +67,10 @@ KERNEL_OF_FIRST_LOOP = {
 # Trip counts tied by the kernel's code, so that no fit can split them: one pixel of the
 # histogram is either found or new (hist_pixel = hist_found + hist_new).
 FOLDED = {"hist_pixel": ["hist_found", "hist_new"]}
+# update_lut reports slot_scan and match_test before their work, update_model after it: its
+# units are whole calls.
+WHOLE_CALL = {"update_lut"}
+LOOP_ORDER = {}  # loop name -> index in lnt::loop, filled by main()
 
 
 def die(message):
@@ -238,74 +242,128 @@ def host_events(output):
 
 
 def calls(host, segments, names):
-    """Per kernel: [(trips by loop name, measured counts)], one entry per call."""
+    """Per kernel, its calls: each a list of units (key, {loop: trips}, counts).
+
+    A unit is the code between two markers of a call: the segment ending at a loop's report
+    holds that loop's trips (its body ran before the report), keyed by the two markers' names.
+    A report right after another, with no instruction between them in any call (the kernel
+    reports several loops at once), adds its trips to the unit before it.
+    """
     if len(host) != len(segments):
         die(f"the host run reports {len(host)} events, the MicroBlaze run {len(segments)}")
-    kernels = {}
+    name = lambda e: names[e] if isinstance(e, int) else e
+    raw = []  # per call: [(previous marker, marker, trips, counts)]
     i = 0
     while i < len(host):
         if host[i][0] != "begin" or segments[i][0] != "begin":
             die(f"event {i}: expected a call's begin")
-        j = i + 1
-        trips, total = {}, np.zeros(len(COLUMNS))
-        while host[j][0] != "end":
+        units, j = [], i + 1
+        while True:
             event, n = host[j]
             if segments[j][0] != event:
-                die(f"event {j}: the host reports {event}, the MicroBlaze run "
-                    f"{segments[j][0]}")
-            trips[names[event]] = trips.get(names[event], 0) + n
-            total += segments[j][1]
+                die(f"event {j}: the host reports {name(event)}, the MicroBlaze run "
+                    f"{name(segments[j][0])}")
+            units.append((name(host[j - 1][0]), name(event), n, np.array(segments[j][1], float)))
+            if event == "end":
+                break
             j += 1
-        if segments[j][0] != "end":
-            die(f"event {j}: expected a call's end")
-        total += segments[j][1]
-        first = names[host[i + 1][0]]
-        kernels.setdefault(KERNEL_OF_FIRST_LOOP[first], []).append((trips, total))
+        raw.append(units)
         i = j + 1
+    largest = {}
+    for units in raw:
+        for prev, this, _, counts in units:
+            key = (prev, this)
+            largest[key] = max(largest.get(key, 0), counts[:len(CLASSES)].sum())
+    kernels = {}
+    for units in raw:
+        if units[0][1] == "end":
+            continue  # a call that reported nothing (update_lut without training models)
+        kernel = KERNEL_OF_FIRST_LOOP[units[0][1]]
+        joined = []
+        for prev, this, n, counts in units:
+            if this != "end" and prev not in ("begin", "end") and largest[(prev, this)] == 0:
+                key, trips, total = joined[-1]
+                trips[this] = trips.get(this, 0) + n
+                joined[-1] = (key, trips, total + counts)
+            else:
+                joined.append(((prev, this), {} if this == "end" else {this: n}, counts))
+        kernels.setdefault(kernel, []).append(joined)
     return kernels
 
 
-def fit(kernel_calls):
-    """Least squares per kernel: [(term, loops, trips, per-trip counts, rms residual)].
+def fit(kernel, kernel_calls):
+    """Least squares over a kernel's units: [(term, loops, trips, per-trip counts or None,
+    includes its unit's overhead)], the mean overhead per call, the rms residual.
 
-    A term is a loop, or loops whose trips are equal in every call (merged: their sum is what the
-    calls tell), or a loop folded into others (FOLDED). The constant is the call's overhead,
-    left out when some term's trips are the same in every call (then that term includes it).
+    Columns: each loop's trips, and a constant per unit key (the code around the loops). A term
+    is a loop, or loops with equal trips in every unit (only their sum is told), or a loop
+    folded into others (FOLDED). A key whose loops have the same trips in all its units has no
+    constant: its terms include that overhead. update_lut reports some loops inside others'
+    bodies, so its units are whole calls.
     """
-    loops = sorted({l for trips, _ in kernel_calls for l in trips})
-    x = {l: np.array([float(t.get(l, 0)) for t, _ in kernel_calls]) for l in loops}
-    terms = []  # (name, [loops], column)
-    for l in loops:
-        if l in FOLDED:
-            continue
-        folded = [f for f, into in FOLDED.items() if l in into and f in x]
-        members = [l] + folded
-        for name, group, column in terms:
+    if kernel in WHOLE_CALL:
+        merged = []
+        for units in kernel_calls:
+            trips, total = {}, 0
+            for _, t, counts in units:
+                for l, n in t.items():
+                    trips[l] = trips.get(l, 0) + n
+                total = total + counts
+            merged.append([(("begin", "end"), trips, total)])
+        kernel_calls = merged
+    units = [(c, u) for c, call in enumerate(kernel_calls) for u in call]
+    loops = sorted({l for _, (_, t, _) in units for l in t}, key=lambda l: LOOP_ORDER[l])
+    x = {l: np.array([float(t.get(l, 0)) for _, (_, t, _) in units]) for l in loops}
+    for f, into in FOLDED.items():  # f's trips are the sum of into's: f's cost goes to each
+        if f in x and all(i in x for i in into) and np.array_equal(x[f], sum(x[i] for i in into)):
+            del x[f]
+    terms = []  # ([loops], column)
+    for l in x:
+        for group, column in terms:
             if np.array_equal(column, x[l]):
-                group.extend(members)
+                group.append(l)
                 break
         else:
-            terms.append((l, members, x[l]))
-    terms = [(" + ".join(sorted(set(g), key=loops.index)), g, c) for _, g, c in terms]
-    exercised = [t for t in terms if t[2].any()]
-    y = np.array([m for _, m in kernel_calls])
-    constant_trips = any(np.all(c == c[0]) for _, _, c in exercised)
-    design = [c for _, _, c in exercised] + ([] if constant_trips else [np.ones(len(y))])
+            terms.append(([l], x[l]))
+    for f, into in FOLDED.items():
+        for group, _ in terms:
+            if f in loops and f not in x and set(group) & set(into):
+                group.append(f)
+    keys = sorted({k for _, (k, _, _) in units}, key=str)
+    rows_of = {k: [r for r, (_, (uk, _, _)) in enumerate(units) if uk == k] for k in keys}
+    with_constant, includes = [], set()
+    for k in keys:
+        live = [(g, c[rows_of[k]]) for g, c in terms if c[rows_of[k]].any()]
+        if live and all(np.all(c == c[0]) for _, c in live):
+            includes.update(tuple(g) for g, _ in live)
+        else:
+            with_constant.append(k)
+    exercised = [(g, c) for g, c in terms if c.any()]
+    design = [c for _, c in exercised]
+    for k in with_constant:
+        design.append(np.array([1.0 if uk == k else 0.0 for _, (uk, _, _) in units]))
     a = np.column_stack(design)
-    coef, _, rank, _ = np.linalg.lstsq(a, y, rcond=None)
-    identifiable = rank == a.shape[1]
-    residual = y - a @ coef
-    rms = float(np.sqrt(np.mean(residual.sum(axis=1) ** 2)))
+    y = np.array([counts for _, (_, _, counts) in units])
+    coef, _, _, _ = np.linalg.lstsq(a, y, rcond=None)
+    _, sv, vt = np.linalg.svd(a)
+    null = vt[int((sv > 1e-9 * sv[0]).sum()):]
+    residual = (y - a @ coef)[:, :len(CLASSES)].sum(axis=1)
+    rms = float(np.sqrt(np.mean(residual ** 2)))
     rows = []
-    for k, (name, group, column) in enumerate(exercised):
-        rows.append((name, sorted(set(group), key=loops.index), int(column.sum()),
-                     coef[k] if identifiable else None, rms, constant_trips))
-    for name, group, column in terms:
+    for j, (group, column) in enumerate(exercised):
+        identifiable = not null.size or np.abs(null[:, j]).max() < 1e-6
+        rows.append((sort_loops(group), int(column.sum()), coef[j] if identifiable else None,
+                     tuple(group) in includes))
+    for group, column in terms:
         if not column.any():
-            rows.append((name, group, 0, None, rms, constant_trips))
-    overhead = (None if constant_trips or not identifiable else
-                float(coef[len(exercised)][:len(CLASSES)].sum()))
-    return rows, overhead, len(y)
+            rows.append((sort_loops(group), 0, None, False))
+    consts = coef[len(exercised):, :len(CLASSES)].sum(axis=1)
+    per_call = sum(consts[i] * len(rows_of[k]) for i, k in enumerate(with_constant))
+    return rows, float(per_call) / len(kernel_calls), rms, len(kernel_calls)
+
+
+def sort_loops(group):
+    return sorted(set(group), key=lambda l: LOOP_ORDER[l])
 
 
 def main():
@@ -338,6 +396,7 @@ def main():
     os.makedirs(work, exist_ok=True)
     src = os.path.join(REPO, "src")
     names = loop_names()
+    LOOP_ORDER.update({n: i for i, n in enumerate(names)})
 
     # 128-bit integers: the host's unless the cross compiler has none (then both use 64-bit).
     predefined = run([tool("g++"), "-mcpu=v9.6", "-dM", "-E", "-x", "c++", os.devnull])
@@ -382,10 +441,10 @@ def main():
             differ = [h for h, m in zip(host_digests, mb_digests) if h != m][:3]
             die(f"option set {name}: the MicroBlaze results differ from the host's ({differ})")
         for kernel, kernel_calls in calls(host, segments, names).items():
-            fitted, overhead, n_calls = fit(kernel_calls)
-            for term, group, trips, per_trip, rms, includes_call in fitted:
+            fitted, overhead, rms, n_calls = fit(kernel, kernel_calls)
+            for group, trips, per_trip, includes_call in fitted:
                 model_per_trip = {c: sum(model[l][c] for l in group) for c in CLASSES}
-                rows.append((name, kernel, term, group, n_calls, trips, per_trip, rms,
+                rows.append((name, kernel, "+".join(group), group, n_calls, trips, per_trip, rms,
                              includes_call, overhead, model_per_trip))
         print(f"microblaze-calibrate: {name}: {len(segments)} markers, "
               f"{sum(sum(s[1][:len(CLASSES)]) for s in segments)} instructions")
@@ -424,7 +483,7 @@ def write_csv(path, rows, names, version, stand_in, args):
             status = "measured_with_call" if includes_call else "measured"
         fmt = lambda v: "" if v is None else f"{v:.2f}"
         measured = [None] * len(COLUMNS) if per_trip is None else list(per_trip)
-        fields = [options, kernel, term.replace(" + ", "+"), str(stage[group[0]]), str(n_calls),
+        fields = [options, kernel, term, str(stage[group[0]]), str(n_calls),
                   str(trips), status,
                   fmt(None if per_trip is None else sum(per_trip[:len(CLASSES)])),
                   str(sum(model_per_trip.values()))]

@@ -12,8 +12,8 @@
 //   the MicroBlaze run's markers stand for; QEMU's log has PCs, not values) and a digest of
 //   each stage's results, which the MicroBlaze run prints too: both must agree.
 //
-// Besides each frame's own calls, the fixed-size kernels (S1, S2 sums, S3, S9, S10) also run on
-// half their size, and S4/S5 with K - 1 and K + 1 centroids (results discarded): a loop whose
+// Besides each frame's own calls, the fixed-size kernels (S1, S2, S3, S9, S10) also run on half
+// their size, and S4/S5 with K - 1 and K + 1 centroids (results discarded): a loop whose
 // trip count never varies cannot be told from its call's overhead otherwise.
 //
 // Input: `lnt-calibration-input` blob (make_input.cpp): frames of W x H interleaved RGB whose
@@ -173,6 +173,15 @@ void run_frame(marking_ctx& ctx, const lnt::lnt_params& p, const uint8_t* frame,
     build_histogram(ctx, roi, n, p.shift, view<uint16_t>{keys.data()},
                     view<uint16_t>{counts.data()}, depth, probes);
     call_end();
+    {
+        std::vector<uint16_t> half_keys(keys.size()), half_counts(keys.size());
+        uint32_t half_depth = 0;
+        uint64_t half_probes = 0;
+        call_begin();
+        build_histogram(ctx, roi, n / 2, p.shift, view<uint16_t>{half_keys.data()},
+                        view<uint16_t>{half_counts.data()}, half_depth, half_probes);
+        call_end();
+    }
     digest d2;
     d2.add(mu).add(depth).add(probes);
     for (uint32_t e = 0; e < depth; ++e) d2.add(keys[e]).add(counts[e]);

@@ -32,7 +32,9 @@ int _kill(int pid, int sig) {
     errno = EINVAL;
     return -1;
 }
-int _getpid(void) { return 1; }
+int _getpid(void) {
+    return 1;
+}
 int _write(int fd, const void* buf, size_t n) {
     (void)fd;
     (void)buf;
