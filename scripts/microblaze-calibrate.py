@@ -432,8 +432,8 @@ def main():
         run([tool("g++"), *COMMON_FLAGS, *flags, *same_math, "-I", src, "-nostdlib",
              "-Wl,--no-omagic", f'-DLNT_INPUT_FILE="{blob}"', "-o", elf,
              os.path.join(CALIBRATION, "start.S"), os.path.join(CALIBRATION, "harness.cpp"),
-             os.path.join(CALIBRATION, "runtime.c"), os.path.join(CALIBRATION, "input.S"),
-             "-Wl,--start-group", "-lstdc++", "-lc", "-lm", "-lgcc", "-Wl,--end-group"])
+             os.path.join(CALIBRATION, "runtime.cpp"), os.path.join(CALIBRATION, "input.S"),
+             "-Wl,--start-group", "-lc", "-lm", "-lgcc", "-Wl,--end-group"])
         table = disassemble(tool("objdump"), elf)
         output, segments = trace(qemu, elf, work, table, markers(tool("nm"), elf))
         _, mb_digests = host_events(output)

@@ -8,10 +8,16 @@
 # when its stamp file matches the source package versions, configure flags and library flags
 # below; anything else (or no stamp: an interrupted build) rebuilds from scratch.
 #
-# The target libraries (libgcc, newlib, libstdc++) are built once, --disable-multilib, with
+# The target libraries (libgcc, newlib) are built once, --disable-multilib, with
 # LNT_MB_LIB_FLAGS: the firmware PU's options (barrel shifter, hardware multiplier without
 # multiply-high, no divider). A plain --disable-multilib libgcc would be soft-multiply, and its
-# 64-bit divide (K-means, S8) would then call __mulsi3.
+# 64-bit divide (K-means, S8) would then call __mulsi3. Of libstdc++ only the headers are
+# installed: the kernels use its templates (<vector>, <algorithm>), whose only library calls
+# are operator new/delete and the __throw_* hooks, which the calibration harness defines
+# (models/microblaze/calibration/runtime.cpp); building the library would double the time.
+#
+# A build interrupted after some steps resumes at the first step it has not finished when run
+# again with the same stamp (the scratch directory keeps its progress).
 #
 # Usage: scripts/microblaze-toolchain.sh [--print-prefix]
 #   --print-prefix  print the install prefix and exit 0 if the toolchain is there, 1 if not
@@ -33,6 +39,8 @@ die() {
 
 [[ $jobs =~ ^[1-9][0-9]*$ ]] || die "LNT_MB_JOBS must be a positive integer (got '$jobs')"
 
+# Bumped when the steps change (a stamp of another version rebuilds).
+recipe=2
 binutils_flags=(--target=$target --prefix="$prefix" --disable-nls --disable-werror --disable-gdb
     --disable-gdbserver --disable-sim --disable-gprofng --disable-plugins)
 # LTO, plugins, PCH and the runtime libraries the kernels do not use are left out: each would
@@ -49,6 +57,7 @@ apt_packages=(build-essential xz-utils patch texinfo bison flex libgmp-dev libmp
 package_version() { dpkg-query -W -f='${Version}' "$1" 2>/dev/null || true; }
 
 stamp_text() {
+    echo "recipe $recipe"
     echo "binutils-source $(package_version binutils-source)"
     echo "gcc-12-source $(package_version gcc-12-source)"
     echo "newlib-source $(package_version newlib-source)"
@@ -105,20 +114,28 @@ newlib_tar=$(source_tarball newlib-source '/usr/src/newlib/newlib-*.tar.xz')
 
 start=$SECONDS
 log_dir=$build_root/logs
-rm -rf "$prefix" "$build_root"
-mkdir -p "$build_root/src" "$log_dir" "$prefix"
+progress=$build_root/progress
+if [[ -f $progress ]] && [[ $(sed -n '/^done /!p' "$progress") == "$(stamp_text)" ]]; then
+    echo "microblaze-toolchain: resuming the build in $build_root"
+else
+    rm -rf "$prefix" "$build_root"
+    mkdir -p "$build_root/src" "$log_dir" "$prefix"
+    stamp_text >"$progress"
+fi
 export PATH=$prefix/bin:$PATH
 
 # Runs a build step quietly (niced: the lowest priority on a shared machine), its output in
-# logs/<name>.log; on failure the log's tail and its path.
+# logs/<name>.log; on failure the log's tail and its path. A step already done is skipped.
 step() {
     local name=$1
     shift
+    grep -qxF "done $name" "$progress" && return
     echo "microblaze-toolchain: $name ($((SECONDS - start)) s)"
     if ! nice -n 19 "$@" >"$log_dir/$name.log" 2>&1; then
         tail -n 30 "$log_dir/$name.log" >&2
         die "$name failed (log: $log_dir/$name.log)"
     fi
+    echo "done $name" >>"$progress"
 }
 
 step unpack-binutils tar -xJf "$binutils_tar" -C "$build_root/src"
@@ -132,6 +149,7 @@ step patch-gcc-gfdl patch -d "$gcc_src" -p2 -i "$gfdl_patch"
 
 b=$build_root/binutils g=$build_root/gcc n=$build_root/newlib
 mkdir -p "$b" "$g" "$n"
+cxx_headers=$g/$target/libstdc++-v3
 step configure-binutils env -C "$b" "$binutils_src/configure" "${binutils_flags[@]}"
 step build-binutils make -C "$b" -j"$jobs"
 step install-binutils make -C "$b" install
@@ -148,8 +166,11 @@ step configure-newlib env -C "$n" "$newlib_src/configure" "${newlib_flags[@]}" \
 step build-newlib make -C "$n" -j"$jobs"
 step install-newlib make -C "$n" install
 
-step build-libstdc++ make -C "$g" -j"$jobs" all-target-libstdc++-v3
-step install-libstdc++ make -C "$g" install-target-libstdc++-v3
+step configure-libstdc++ make -C "$g" configure-target-libstdc++-v3
+step build-libstdc++-headers make -C "$cxx_headers/include" -j"$jobs"
+step install-libstdc++-headers make -C "$cxx_headers/include" install
+step install-libsupc++-headers make -C "$cxx_headers/libsupc++" install-stdHEADERS \
+    install-bitsHEADERS
 
 stamp_text >"$stamp"
 rm -rf "$build_root"
