@@ -366,6 +366,92 @@ def sort_loops(group):
     return sorted(set(group), key=lambda l: LOOP_ORDER[l])
 
 
+def host_side(work, seed, frames, same_math):
+    """Builds the input and the host harness: (input path, host events, host digests)."""
+    gxx = os.environ.get("CXX_HOST", "g++")
+    src = os.path.join(REPO, "src")
+    make_input = os.path.join(work, "make_input")
+    run([gxx, "-std=c++17", "-O2", "-I", src, "-o", make_input,
+         os.path.join(CALIBRATION, "make_input.cpp"), os.path.join(src, "streams", "synthetic.cpp")])
+    blob = os.path.join(work, "input.bin")
+    run([make_input, str(seed), str(frames), blob])
+    host_harness = os.path.join(work, "harness-host")
+    run([gxx, "-std=c++17", "-O2", *same_math, "-I", src, "-o", host_harness,
+         os.path.join(CALIBRATION, "harness.cpp")])
+    host, digests = host_events(run([host_harness, blob]))
+    return blob, host, digests
+
+
+def model_mixes(work):
+    """loop_costs.cpp's sequences per loop and class (model_mix.cpp)."""
+    gxx = os.environ.get("CXX_HOST", "g++")
+    model_mix = os.path.join(work, "model_mix")
+    run([gxx, "-std=c++17", "-O1", "-I", os.path.join(REPO, "src"), "-I", REPO, "-o", model_mix,
+         os.path.join(CALIBRATION, "model_mix.cpp"),
+         os.path.join(REPO, "models", "microblaze", "loop_costs.cpp")])
+    lines = run([model_mix]).splitlines()
+    header = lines[0].split(",")
+    model = {}
+    for line in lines[1:]:
+        fields = line.split(",")
+        model[fields[0]] = {c: int(v) for c, v in zip(header[2:], fields[2:])}
+    return model
+
+
+# Loops that kernels.hpp reports right after another one, with nothing between (their bodies ran
+# before the first report): what the self-test's stand-in for the MicroBlaze run does with them.
+REPORTED_TOGETHER = {"hist_probe", "hist_found", "hist_new", "assign_centroid", "score_model"}
+
+
+def self_test(work):
+    """The attribution and fit on a stand-in for the MicroBlaze run whose costs are known.
+
+    The host harness's real event sequence (10 frames), with every segment's counts made up
+    from chosen per-trip costs by class and a chosen overhead per segment, must give back each
+    cost exactly (terms of merged loops: their sums; a term that includes its call's overhead:
+    cost + overhead / trips). Needs no cross toolchain.
+    """
+    names = loop_names()
+    LOOP_ORDER.update({n: i for i, n in enumerate(names)})
+    _, host, _ = host_side(work, 1, 10, ["-fwrapv"])
+    cost = {n: np.array([(7 * i + 3 * c) % 11 + 1 for c in range(len(COLUMNS))], float)
+            for i, n in enumerate(names)}
+    overhead = np.array([c % 3 + 2 for c in range(len(COLUMNS))], float)
+    segments, last_body = [], None
+    for event, trips in host:
+        counts = overhead.copy()
+        if isinstance(event, int):
+            if names[event] in REPORTED_TOGETHER:
+                segments[last_body][1][:] += cost[names[event]] * trips
+                counts[:] = 0
+            else:
+                counts += cost[names[event]] * trips
+                last_body = len(segments)
+        segments.append((event, counts))
+    checked, failures = 0, []
+    for kernel, kernel_calls in calls(host, segments, names).items():
+        fitted, _, rms, _ = fit(kernel, kernel_calls)
+        for group, trips, per_trip, includes_call in fitted:
+            if per_trip is None:
+                if trips:
+                    failures.append(f"{kernel}: {'+'.join(group)} not identified")
+                continue
+            expected = sum(cost[l] for l in group)
+            if kernel in WHOLE_CALL:  # each report's own segment overhead is in its loop's cost
+                reports = sum(1 for e, _ in host if isinstance(e, int) and names[e] in group)
+                expected = expected + overhead * reports / trips
+            elif includes_call:
+                units = sum(1 for call in kernel_calls for _, t, _ in call if set(t) & set(group))
+                expected = expected + overhead * units / trips
+            if not np.allclose(per_trip, expected, atol=1e-6):
+                failures.append(f"{kernel}: {'+'.join(group)} fitted {np.round(per_trip, 3)}, "
+                                f"made with {expected}")
+            checked += 1
+    if failures:
+        die("self-test: " + "; ".join(failures))
+    print(f"microblaze-calibrate: self-test: {checked} terms fitted back exactly")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=10)
@@ -373,6 +459,8 @@ def main():
     ap.add_argument("--options", default=",".join(OPTION_SETS))
     ap.add_argument("--out", default=CALIBRATION)
     ap.add_argument("--work")
+    ap.add_argument("--self-test", action="store_true",
+                    help="check the attribution and fit on made-up counts (no toolchain)")
     args = ap.parse_args()
     if not 1 <= args.frames <= 100:
         die(f"--frames must be 1..100 (got {args.frames})")
@@ -380,7 +468,19 @@ def main():
     for name in chosen:
         if name not in OPTION_SETS:
             die(f"--options: unknown option set '{name}' (known: {', '.join(OPTION_SETS)})")
+    work = args.work or tempfile.mkdtemp(prefix="lnt-mb-calibration-")
+    os.makedirs(work, exist_ok=True)
+    try:
+        if args.self_test:
+            self_test(work)
+        else:
+            calibrate(args, chosen, work)
+    finally:
+        if not args.work:
+            shutil.rmtree(work, ignore_errors=True)
 
+
+def calibrate(args, chosen, work):
     found = subprocess.run([os.path.join(REPO, "scripts", "microblaze-toolchain.sh"),
                             "--print-prefix"], capture_output=True, text=True)
     prefix = found.stdout.strip()
@@ -390,10 +490,6 @@ def main():
     qemu = shutil.which("qemu-microblazeel")
     if not qemu:
         die("qemu-microblazeel not found: scripts/microblaze-toolchain.sh installs qemu-user")
-    gxx = os.environ.get("CXX_HOST", "g++")
-
-    work = args.work or tempfile.mkdtemp(prefix="lnt-mb-calibration-")
-    os.makedirs(work, exist_ok=True)
     src = os.path.join(REPO, "src")
     names = loop_names()
     LOOP_ORDER.update({n: i for i, n in enumerate(names)})
@@ -402,32 +498,13 @@ def main():
     predefined = run([tool("g++"), "-mcpu=v9.6", "-dM", "-E", "-x", "c++", os.devnull])
     stand_in = "__SIZEOF_INT128__" not in predefined
     same_math = ["-fwrapv"] + (["-DLNT_CALIBRATION_INT128_STAND_IN"] if stand_in else [])
-
-    # Host side: the input, the trips, the model's mixes.
-    make_input = os.path.join(work, "make_input")
-    run([gxx, "-std=c++17", "-O2", "-I", src, "-o", make_input,
-         os.path.join(CALIBRATION, "make_input.cpp"), os.path.join(src, "streams", "synthetic.cpp")])
-    blob = os.path.join(work, "input.bin")
-    run([make_input, str(args.seed), str(args.frames), blob])
-    host_harness = os.path.join(work, "harness-host")
-    run([gxx, "-std=c++17", "-O2", *same_math, "-I", src, "-o", host_harness,
-         os.path.join(CALIBRATION, "harness.cpp")])
-    host, host_digests = host_events(run([host_harness, blob]))
-    model_mix = os.path.join(work, "model_mix")
-    run([gxx, "-std=c++17", "-O1", "-I", src, "-I", REPO, "-o", model_mix,
-         os.path.join(CALIBRATION, "model_mix.cpp"),
-         os.path.join(REPO, "models", "microblaze", "loop_costs.cpp")])
-    model = {}
-    mix_lines = run([model_mix]).splitlines()
-    header = mix_lines[0].split(",")
-    for line in mix_lines[1:]:
-        fields = line.split(",")
-        model[fields[0]] = {c: int(v) for c, v in zip(header[2:], fields[2:])}
+    blob, host, host_digests = host_side(work, args.seed, args.frames, same_math)
+    model = model_mixes(work)
 
     version = run([tool("g++"), "--version"]).splitlines()[0]
     rows = []
     for name in chosen:
-        description, flags = OPTION_SETS[name]
+        _, flags = OPTION_SETS[name]
         elf = os.path.join(work, f"harness-{name}.elf")
         run([tool("g++"), *COMMON_FLAGS, *flags, *same_math, "-I", src, "-nostdlib",
              "-Wl,--no-omagic", f'-DLNT_INPUT_FILE="{blob}"', "-o", elf,
@@ -447,8 +524,8 @@ def main():
                 rows.append((name, kernel, "+".join(group), group, n_calls, trips, per_trip, rms,
                              includes_call, overhead, model_per_trip))
         print(f"microblaze-calibrate: {name}: {len(segments)} markers, "
-              f"{sum(sum(s[1][:len(CLASSES)]) for s in segments)} instructions")
-
+              f"{int(sum(sum(s[1][:len(CLASSES)]) for s in segments))} instructions")
+    os.makedirs(args.out, exist_ok=True)
     write_csv(os.path.join(args.out, "loop-costs.csv"), rows, names, version, stand_in, args)
 
 

@@ -44,8 +44,10 @@ recipe=2
 binutils_flags=(--target=$target --prefix="$prefix" --disable-nls --disable-werror --disable-gdb
     --disable-gdbserver --disable-sim --disable-gprofng --disable-plugins)
 # LTO, plugins, PCH and the runtime libraries the kernels do not use are left out: each would
-# add minutes to a build on two cores.
-gcc_flags=(--target=$target --prefix="$prefix" --enable-languages=c,c++ --disable-multilib
+# add minutes to a build on two cores. GCC itself is compiled -O1 without debug information
+# (what it emits does not depend on that; its build takes much longer at the default -O2 -g).
+gcc_flags=(--target=$target --prefix="$prefix" CFLAGS="-O1 -g0" CXXFLAGS="-O1 -g0"
+    --enable-languages=c,c++ --disable-multilib
     --with-newlib --disable-nls --disable-shared --disable-threads --disable-lto --disable-plugin
     --disable-libssp --disable-libquadmath --disable-libgomp --disable-libatomic
     --disable-libstdcxx-pch --disable-libstdcxx-verbose --disable-werror)
@@ -85,7 +87,10 @@ install_missing_packages() {
     ((${#missing[@]} == 0)) && return
     echo "microblaze-toolchain: installing ${missing[*]}"
     local sudo_cmd=()
-    [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
+    if [[ $(id -u) -ne 0 ]]; then
+        command -v sudo >/dev/null || die "missing ${missing[*]}: install them (needs root or sudo)"
+        sudo_cmd=(sudo)
+    fi
     export DEBIAN_FRONTEND=noninteractive
     "${sudo_cmd[@]}" apt-get update -qq || die "apt-get update failed"
     "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" ||

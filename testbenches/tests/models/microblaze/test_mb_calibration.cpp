@@ -1,7 +1,8 @@
 // The MicroBlaze calibration table (models/microblaze/calibration/loop-costs.csv, written by
 // scripts/microblaze-calibrate.py from QEMU's counts of the cross-compiled kernels).
 //
-// Without the toolchain: the committed table is well formed, covers every loop of
+// Without the toolchain: the script's attribution and fit recover made-up costs exactly; the
+// committed table is well formed, covers every loop of
 // src/lnt/loops.hpp for every option set, its totals are the sums of its classes, and its
 // model columns are still the mixes of loop_costs.cpp (a changed mix needs a new calibration).
 // With it (scripts/microblaze-toolchain.sh has built it, qemu-microblazeel is there): the
@@ -138,6 +139,16 @@ TEST(mb_calibration, model_columns_are_the_loop_tables_sequences) {
         }
         EXPECT_EQ(number(row, "model_instructions"), total) << row.at("term");
     }
+}
+
+// The script's cutting of the log into loops and its fit, on counts made up from known costs
+// (scripts/microblaze-calibrate.py --self-test): needs only the host compiler.
+TEST(mb_calibration, attribution_and_fit_give_back_known_costs) {
+    const auto r = lnt::test::run_command(
+        "/usr/bin/python3",
+        {std::string(LNT_SOURCE_DIR) + "/scripts/microblaze-calibrate.py", "--self-test"});
+    ASSERT_EQ(r.code, 0) << lnt::test::describe(r);
+    EXPECT_NE(r.out.find("terms fitted back exactly"), std::string::npos) << r.out;
 }
 
 TEST(mb_calibration, recalibration_reproduces_the_firmware_rows) {
