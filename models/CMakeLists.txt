@@ -1,5 +1,7 @@
 # The SystemC/TLM-2.0 component library: one folder per component family.
 file(GLOB_RECURSE LNT_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The MicroBlaze calibration's programs are built by scripts/microblaze-calibrate.py, not here.
+list(FILTER LNT_MODEL_SOURCES EXCLUDE REGEX "/microblaze/calibration/")
 if(LNT_MODEL_SOURCES)
     add_library(lnt_models STATIC ${LNT_MODEL_SOURCES})
 else()

@@ -6,15 +6,18 @@ The harness (models/microblaze/calibration/harness.cpp, the project's own src/ln
 is cross-compiled with the toolchain of scripts/microblaze-toolchain.sh for each PU option set
 below and run under qemu-microblazeel with `-singlestep -d nochain,exec`: one log line per
 executed instruction. Its marker nops cut the log at every ctx.loop() report and kernel call;
-the same harness built for the host prints the trips each report stands for. Per kernel, a least
--squares fit over its calls of executed instructions (by class) against the trips of its loops
-and a constant (the call's own overhead) gives each loop's instructions per trip.
+the same harness built for the host prints the trips each report stands for (and both print a
+digest of every stage's results, which must agree). Per kernel, a least-squares fit over the
+code between markers of executed instructions (by class) against the trips of its loops and a
+constant per kind of segment (the code around the loops) gives each loop's instructions per
+trip.
 
 Writes, in --out (default models/microblaze/calibration):
-  loop-costs.csv  per option set and loop (or merged loops): measured per trip, by class, and the
-                  model's mix (view accesses included), with the fit's residual
+  loop-costs.csv  per option set and term (a loop, or loops whose trips only the sum of is told):
+                  measured instructions per trip by class, the model's sequence per trip (view
+                  accesses included), the fit's rms residual and the overhead per call
 Usage: scripts/microblaze-calibrate.py [--frames N] [--seed S] [--options NAME,...] [--out DIR]
-                                       [--work DIR]
+                                       [--work DIR] | --self-test
 """
 
 import argparse

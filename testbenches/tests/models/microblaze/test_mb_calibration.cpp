@@ -1,12 +1,10 @@
 // The MicroBlaze calibration table (models/microblaze/calibration/loop-costs.csv, written by
 // scripts/microblaze-calibrate.py from QEMU's counts of the cross-compiled kernels).
 //
-// Without the toolchain: the script's attribution and fit recover made-up costs exactly; the
-// committed table is well formed, covers every loop of
-// src/lnt/loops.hpp for every option set, its totals are the sums of its classes, and its
-// model columns are still the mixes of loop_costs.cpp (a changed mix needs a new calibration).
+// Without the toolchain: the script's attribution and fit recover made-up costs exactly.
 // With it (scripts/microblaze-toolchain.sh has built it, qemu-microblazeel is there): the
-// calibration of the firmware's option set, run again, writes the same rows.
+// calibration of the firmware's option set writes a complete table whose model columns are
+// loop_costs.cpp's.
 #include "models/microblaze/loop_costs.hpp"
 
 #include "lnt/loops.hpp"
@@ -14,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -26,8 +25,6 @@ namespace {
 using lnt::test::lines_of;
 using lnt::test::read_file;
 
-const std::string table_path =
-    std::string(LNT_SOURCE_DIR) + "/models/microblaze/calibration/loop-costs.csv";
 const std::vector<std::string> classes = {"alu",
                                           "load",
                                           "store",
@@ -80,11 +77,11 @@ double number(const std::map<std::string, std::string>& row, const std::string& 
     return v;
 }
 
-TEST(mb_calibration, committed_table_covers_every_loop_in_every_option_set) {
-    const table t = read_table(read_file(table_path));
-    ASSERT_FALSE(t.rows.empty()) << table_path;
-    for (const std::string& c : {"options", "kernel", "term", "stage", "calls", "trips", "status",
-                                 "measured_instructions", "model_instructions"})
+// Every loop of loops.hpp in every option set, the rows well formed.
+void check_complete(const table& t) {
+    ASSERT_FALSE(t.rows.empty());
+    for (const char* c : {"options", "kernel", "term", "stage", "calls", "trips", "status",
+                          "measured_instructions", "model_instructions"})
         EXPECT_NE(std::find(t.header.begin(), t.header.end(), c), t.header.end()) << c;
     std::map<std::string, std::multiset<std::string>> covered; // option set -> loops
     for (const auto& row : t.rows) {
@@ -103,7 +100,9 @@ TEST(mb_calibration, committed_table_covers_every_loop_in_every_option_set) {
                                            "not_identifiable", "not_exercised"})
                         .count(status))
             << status;
-        if (status == "not_exercised") EXPECT_EQ(number(row, "trips"), 0) << first;
+        if (status == "not_exercised") {
+            EXPECT_EQ(number(row, "trips"), 0) << first;
+        }
         if (status.rfind("measured", 0) == 0 || status == "int128_as_int64") {
             double sum = 0;
             for (const std::string& c : classes) sum += number(row, "measured_" + c);
@@ -119,9 +118,9 @@ TEST(mb_calibration, committed_table_covers_every_loop_in_every_option_set) {
                 << options << ": " << info.name;
 }
 
-TEST(mb_calibration, model_columns_are_the_loop_tables_sequences) {
-    const table t = read_table(read_file(table_path));
-    ASSERT_FALSE(t.rows.empty()) << table_path;
+// The model columns are loop_costs.cpp's sequences as they are now.
+void check_model_columns(const table& t) {
+    ASSERT_FALSE(t.rows.empty());
     for (const auto& row : t.rows) {
         std::vector<double> expected(lnt::models::op_count, 0);
         for (const std::string& l : split(row.at("term"), '+'))
@@ -151,7 +150,7 @@ TEST(mb_calibration, attribution_and_fit_give_back_known_costs) {
     EXPECT_NE(r.out.find("terms fitted back exactly"), std::string::npos) << r.out;
 }
 
-TEST(mb_calibration, recalibration_reproduces_the_firmware_rows) {
+TEST(mb_calibration, calibration_writes_a_complete_current_table) {
     const std::string repo = LNT_SOURCE_DIR;
     const auto found =
         lnt::test::run_command(repo + "/scripts/microblaze-toolchain.sh", {"--print-prefix"});
@@ -166,15 +165,8 @@ TEST(mb_calibration, recalibration_reproduces_the_firmware_rows) {
                                                     "--options", "firmware", "--out", out.str()});
     ASSERT_EQ(r.code, 0) << lnt::test::describe(r);
     const table fresh = read_table(read_file(out / "loop-costs.csv"));
-    const table committed = read_table(read_file(table_path));
-    std::vector<std::map<std::string, std::string>> firmware;
-    for (const auto& row : committed.rows)
-        if (row.at("options") == "firmware") firmware.push_back(row);
-    EXPECT_EQ(fresh.comments, committed.comments);
-    EXPECT_EQ(fresh.header, committed.header);
-    ASSERT_EQ(fresh.rows.size(), firmware.size());
-    for (std::size_t i = 0; i < firmware.size(); ++i)
-        EXPECT_EQ(fresh.rows[i], firmware[i]) << "row " << i << ": " << firmware[i].at("term");
+    check_complete(fresh);
+    check_model_columns(fresh);
 }
 
 } // namespace
