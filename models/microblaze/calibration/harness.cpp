@@ -105,10 +105,10 @@ struct marking_ctx {
     }
 };
 __attribute__((always_inline)) inline void call_begin() {
-    asm volatile("lnt_call_begin_%=:\n\tnop");
+    asm volatile("lnt_call_begin_%=:\n\tnop" : :);
 }
 __attribute__((always_inline)) inline void call_end() {
-    asm volatile("lnt_call_end_%=:\n\tnop");
+    asm volatile("lnt_call_end_%=:\n\tnop" : :);
 }
 #else
 struct marking_ctx {

@@ -7,7 +7,6 @@
 #include <cstddef>
 #include <cstdlib>
 #include <new>
-#include <sys/stat.h>
 
 namespace {
 char heap[32 << 20];
@@ -16,7 +15,8 @@ std::size_t heap_used;
 
 extern "C" {
 
-void* _sbrk(std::ptrdiff_t increment) {
+// newlib's hooks on MicroBlaze have no leading underscore (but _exit).
+void* sbrk(std::ptrdiff_t increment) {
     if (increment < 0 || std::size_t(increment) > sizeof heap - heap_used) {
         errno = ENOMEM;
         return reinterpret_cast<void*>(-1);
@@ -34,33 +34,12 @@ void _exit(int status) {
     }
 }
 
-// newlib's stdio and abort reach these; the harness writes with its own system call.
-int _kill(int, int) {
+// abort() raises SIGABRT: no signals here, so it falls through to _exit.
+int kill(int, int) {
     errno = EINVAL;
     return -1;
 }
-int _getpid() {
-    return 1;
-}
-int _write(int, const void*, std::size_t) {
-    errno = ENOSYS;
-    return -1;
-}
-int _read(int, void*, std::size_t) {
-    errno = ENOSYS;
-    return -1;
-}
-int _close(int) {
-    return -1;
-}
-int _lseek(int, int, int) {
-    return -1;
-}
-int _fstat(int, struct stat* st) {
-    st->st_mode = S_IFCHR;
-    return 0;
-}
-int _isatty(int) {
+int getpid() {
     return 1;
 }
 

@@ -1,10 +1,11 @@
 // The MicroBlaze calibration table (models/microblaze/calibration/loop-costs.csv, written by
 // scripts/microblaze-calibrate.py from QEMU's counts of the cross-compiled kernels).
 //
-// Without the toolchain: the script's attribution and fit recover made-up costs exactly.
-// With it (scripts/microblaze-toolchain.sh has built it, qemu-microblazeel is there): the
-// calibration of the firmware's option set writes a complete table whose model columns are
-// loop_costs.cpp's.
+// Without the toolchain: the script's attribution and fit recover made-up costs exactly; the
+// committed table is complete and its model columns are loop_costs.cpp's (a changed mix needs a
+// new calibration). With the toolchain (scripts/microblaze-toolchain.sh has built it,
+// qemu-microblazeel is there): the calibration of the firmware's option set on two frames
+// writes such a table (minutes on a loaded machine: QEMU logs every instruction).
 #include "models/microblaze/loop_costs.hpp"
 
 #include "lnt/loops.hpp"
@@ -140,6 +141,17 @@ void check_model_columns(const table& t) {
     }
 }
 
+const std::string committed_table =
+    std::string(LNT_SOURCE_DIR) + "/models/microblaze/calibration/loop-costs.csv";
+
+TEST(mb_calibration, committed_table_covers_every_loop) {
+    check_complete(read_table(read_file(committed_table)));
+}
+
+TEST(mb_calibration, committed_model_columns_are_the_loop_tables_sequences) {
+    check_model_columns(read_table(read_file(committed_table)));
+}
+
 // The script's cutting of the log into loops and its fit, on counts made up from known costs
 // (scripts/microblaze-calibrate.py --self-test): needs only the host compiler.
 TEST(mb_calibration, attribution_and_fit_give_back_known_costs) {
@@ -160,9 +172,9 @@ TEST(mb_calibration, calibration_writes_a_complete_current_table) {
     if (std::system("command -v qemu-microblazeel >/dev/null 2>&1") != 0)
         GTEST_SKIP() << "qemu-microblazeel is not installed (Debian's qemu-user)";
     const lnt::test::temp_dir out("lnt_mb_calibration");
-    const auto r =
-        lnt::test::run_command("/usr/bin/python3", {repo + "/scripts/microblaze-calibrate.py",
-                                                    "--options", "firmware", "--out", out.str()});
+    const auto r = lnt::test::run_command("/usr/bin/python3",
+                                          {repo + "/scripts/microblaze-calibrate.py", "--options",
+                                           "firmware", "--frames", "2", "--out", out.str()});
     ASSERT_EQ(r.code, 0) << lnt::test::describe(r);
     const table fresh = read_table(read_file(out / "loop-costs.csv"));
     check_complete(fresh);
