@@ -526,6 +526,11 @@ def calibrate(args, chosen, work):
                 model_per_trip = {c: sum(model[l][c] for l in group) for c in CLASSES}
                 rows.append((name, kernel, "+".join(group), group, n_calls, trips, per_trip, rms,
                              includes_call, overhead, model_per_trip))
+        covered = {l for row in rows if row[0] == name for l in row[3]}
+        for l in names:  # a loop reported only when it runs (halve_model) may not have run
+            if l not in covered:
+                rows.append((name, "", l, [l], 0, 0, None, 0.0, False, None,
+                             {c: model[l][c] for c in CLASSES}))
         print(f"microblaze-calibrate: {name}: {len(segments)} markers, "
               f"{int(sum(sum(s[1][:len(CLASSES)]) for s in segments))} instructions")
     os.makedirs(args.out, exist_ok=True)
