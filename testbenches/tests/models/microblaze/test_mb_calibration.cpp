@@ -144,17 +144,17 @@ void check_model_columns(const table& t) {
 const std::string committed_table =
     std::string(LNT_SOURCE_DIR) + "/models/microblaze/calibration/loop-costs.csv";
 
-TEST(mb_calibration, committed_table_covers_every_loop) {
+TEST(calibration, committed_table_covers_every_loop) {
     check_complete(read_table(read_file(committed_table)));
 }
 
-TEST(mb_calibration, committed_model_columns_are_the_loop_tables_sequences) {
+TEST(calibration, committed_model_columns_are_the_loop_tables_sequences) {
     check_model_columns(read_table(read_file(committed_table)));
 }
 
 // The script's cutting of the log into loops and its fit, on counts made up from known costs
 // (scripts/microblaze-calibrate.py --self-test): needs only the host compiler.
-TEST(mb_calibration, attribution_and_fit_give_back_known_costs) {
+TEST(calibration, attribution_and_fit_give_back_known_costs) {
     const auto r = lnt::test::run_command(
         "/usr/bin/python3",
         {std::string(LNT_SOURCE_DIR) + "/scripts/microblaze-calibrate.py", "--self-test"});
@@ -162,7 +162,7 @@ TEST(mb_calibration, attribution_and_fit_give_back_known_costs) {
     EXPECT_NE(r.out.find("terms fitted back exactly"), std::string::npos) << r.out;
 }
 
-TEST(mb_calibration, calibration_writes_a_complete_current_table) {
+TEST(calibration, calibration_writes_a_complete_current_table) {
     const std::string repo = LNT_SOURCE_DIR;
     const auto found =
         lnt::test::run_command(repo + "/scripts/microblaze-toolchain.sh", {"--print-prefix"});
