@@ -29,9 +29,11 @@ include(cmake/dependencies.cmake)
 include(cmake/testing.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+include(cmake/asan/asan.cmake)
 
 add_subdirectory(src)
 add_subdirectory(models)
 add_subdirectory(variants)
 add_subdirectory(testbenches)
 target_link_libraries(lnt-sim PRIVATE lnt_testbench)
+lnt_asan_link_fiber_stacks(${PROJECT_SOURCE_DIR})

@@ -1,5 +1,5 @@
 # Tests mirror the source layout: tests/<folder> covers src/<folder>, models/<family> and so on.
-foreach(dir config lnt streams report cli sweep testbench)
+foreach(dir config lnt streams report cli sweep testbench asan)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
         add_subdirectory(${dir})
     endif()

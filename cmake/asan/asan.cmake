@@ -1,0 +1,32 @@
+# CMAKE_BUILD_TYPE=Asan (AddressSanitizer + UndefinedBehaviorSanitizer): LNT_ASAN is set, and
+# lnt_asan_link_fiber_stacks(), called once every target exists, links
+# systemc_fiber_stacks.cpp (it corrects SystemC's stack-switch annotations; see its header)
+# into every executable. Other build types get neither.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" lnt_build_type)
+if(lnt_build_type STREQUAL "ASAN")
+    set(LNT_ASAN ON)
+    add_library(lnt_asan_fiber_stacks OBJECT ${CMAKE_CURRENT_LIST_DIR}/systemc_fiber_stacks.cpp)
+    # The hooks must not be instrumented: ASan would call them from within themselves.
+    target_compile_options(lnt_asan_fiber_stacks PRIVATE -fno-sanitize=all)
+    target_link_libraries(lnt_asan_fiber_stacks INTERFACE ${CMAKE_DL_LIBS} Threads::Threads)
+else()
+    set(LNT_ASAN OFF)
+endif()
+
+# Every executable defined in `dir` and below it.
+function(lnt_asan_link_fiber_stacks dir)
+    if(NOT LNT_ASAN)
+        return()
+    endif()
+    get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+    foreach(target ${targets})
+        get_target_property(type ${target} TYPE)
+        if(type STREQUAL "EXECUTABLE")
+            target_link_libraries(${target} PRIVATE lnt_asan_fiber_stacks)
+        endif()
+    endforeach()
+    get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+    foreach(subdir ${subdirs})
+        lnt_asan_link_fiber_stacks(${subdir})
+    endforeach()
+endfunction()

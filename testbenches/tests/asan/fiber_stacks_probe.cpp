@@ -1,0 +1,68 @@
+// The two situations in which SystemC's own stack-switch annotations leave AddressSanitizer on
+// the wrong stack (cmake/asan/systemc_fiber_stacks.cpp), each followed by a C++ throw and catch:
+//   probe main:   a thread terminates, then sc_main throws after the simulation;
+//   probe thread: two threads wake on one event; the first ends, and the kernel enters the
+//                 second straight from the dead one; the second throws.
+// Prints what it caught; any AddressSanitizer report is the test's failure.
+#include <systemc>
+
+#include <cstring>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+namespace {
+
+// Long enough that std::string allocates and the throw unwinds real frames.
+void throw_and_catch(const char* where) {
+    try {
+        throw std::runtime_error(std::string(where) + std::string(100, '.'));
+    } catch (const std::exception& e) {
+        std::cout << "caught on " << std::string(e.what()).substr(0, std::strlen(where)) << "\n";
+    }
+}
+
+struct two_threads : sc_core::sc_module {
+    SC_HAS_PROCESS(two_threads);
+    explicit two_threads(sc_core::sc_module_name name) : sc_module(name) {
+        SC_THREAD(one);
+        SC_THREAD(other);
+        tick.notify(10, sc_core::SC_NS);
+    }
+    void one() { wake_then_end_or_throw(); }
+    void other() { wake_then_end_or_throw(); }
+    void wake_then_end_or_throw() {
+        wait(tick);
+        if (!one_ended) {
+            one_ended = true;
+            return;
+        }
+        throw_and_catch("thread");
+    }
+    sc_core::sc_event tick;
+    bool one_ended = false;
+};
+
+struct one_thread : sc_core::sc_module {
+    SC_HAS_PROCESS(one_thread);
+    explicit one_thread(sc_core::sc_module_name name) : sc_module(name) { SC_THREAD(run); }
+    void run() { wait(10, sc_core::SC_NS); }
+};
+
+} // namespace
+
+int sc_main(int argc, char* argv[]) {
+    const std::string mode = argc == 2 ? argv[1] : "";
+    if (mode == "main") {
+        one_thread probe("probe");
+        sc_core::sc_start();
+        throw_and_catch("main");
+    } else if (mode == "thread") {
+        two_threads probe("probe");
+        sc_core::sc_start();
+    } else {
+        std::cerr << "usage: fiber_stacks_probe main|thread\n";
+        return 2;
+    }
+    return 0;
+}
