@@ -3,7 +3,8 @@
 # build-asan). A sanitizer report fails it even when the process that hit it was a child whose
 # exit code a test expected to be non-zero: every report goes to a file under DIR/sanitizer-logs
 # (ASAN_OPTIONS/UBSAN_OPTIONS log_path, inherited by the lnt-sim processes the tests start),
-# and any file there is a failure, printed.
+# and any file there is a failure, printed. The output ends with ctest's summary either way (CI
+# reads it there), and the exit status is non-zero on a report or a failed test.
 #   scripts/sanitize.sh [DIR] [ctest arguments...]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,17 +19,17 @@ mkdir -p "$logs"
 # detect_leaks=0: a hung run's firmware threads never unwind, by design, so their stacks leak.
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=0:log_path=$logs/asan"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
+ctest_log=$dir/sanitize-ctest.log
 status=0
-ctest --test-dir "$dir" -j"$(nproc)" --output-on-failure "$@" || status=$?
+ctest --test-dir "$dir" -j"$(nproc)" --output-on-failure "$@" | tee "$ctest_log" || status=$?
 if compgen -G "$logs/*" >/dev/null; then
-    echo "sanitize: sanitizer reports in $logs:" >&2
+    echo "sanitize: sanitizer reports in $logs:"
     for report in "$logs"/*; do
-        echo "== $report" >&2
-        head -n 60 "$report" >&2
+        echo "== $report"
+        head -n 60 "$report"
     done
+    echo "sanitize: $(find "$logs" -type f | wc -l) sanitizer report(s), listed above; ctest said:"
+    sed -n '/tests passed, /,$p' "$ctest_log"
     exit 1
-fi
-if ((status != 0)); then
-    echo "sanitize: tests failed under ASan + UBSan" >&2
 fi
 exit $status
