@@ -1,7 +1,8 @@
 # CMAKE_BUILD_TYPE=Asan (AddressSanitizer + UndefinedBehaviorSanitizer): LNT_ASAN is set, and
-# lnt_asan_link_fiber_stacks(), called once every target exists, links
-# systemc_fiber_stacks.cpp (it corrects SystemC's stack-switch annotations; see its header)
-# into every executable. Other build types get neither.
+# lnt_asan_setup(), called once every target exists, links systemc_fiber_stacks.cpp (it
+# corrects SystemC's stack-switch annotations; see its header) into every executable and leaves
+# the benchmark, which no test runs, out of `all` (build it with --target). Other build types
+# get none of this.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" lnt_build_type)
 if(lnt_build_type STREQUAL "ASAN")
     set(LNT_ASAN ON)
@@ -15,9 +16,6 @@ endif()
 
 # Every executable defined in `dir` and below it.
 function(lnt_asan_link_fiber_stacks dir)
-    if(NOT LNT_ASAN)
-        return()
-    endif()
     get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
     foreach(target ${targets})
         get_target_property(type ${target} TYPE)
@@ -29,4 +27,14 @@ function(lnt_asan_link_fiber_stacks dir)
     foreach(subdir ${subdirs})
         lnt_asan_link_fiber_stacks(${subdir})
     endforeach()
+endfunction()
+
+function(lnt_asan_setup)
+    if(NOT LNT_ASAN)
+        return()
+    endif()
+    lnt_asan_link_fiber_stacks(${PROJECT_SOURCE_DIR})
+    if(TARGET dsp48e1_eval_bench)
+        set_target_properties(dsp48e1_eval_bench PROPERTIES EXCLUDE_FROM_ALL ON)
+    endif()
 endfunction()
