@@ -27,9 +27,10 @@ endif()
 
 include(cmake/dependencies.cmake)
 include(cmake/testing.cmake)
-include(cmake/precompiled_headers.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+# After the options: the targets these define must have the same flags as the rest.
+include(cmake/precompiled_headers.cmake)
 include(cmake/asan/asan.cmake)
 
 add_subdirectory(src)

@@ -3,7 +3,10 @@
 //   probe main:   a thread terminates, then sc_main throws after the simulation;
 //   probe thread: two threads wake on one event; the first ends, and the kernel enters the
 //                 second straight from the dead one; the second throws.
+//   probe stacks N: N threads alive at once, each on a stack of its own (N beyond what
+//                 systemc_fiber_stacks.cpp can record stops the program, saying so).
 // Prints what it caught; any AddressSanitizer report is the test's failure.
+#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include <systemc>
 
 #include <cstring>
@@ -49,6 +52,16 @@ struct one_thread : sc_core::sc_module {
     void run() { wait(10, sc_core::SC_NS); }
 };
 
+struct many_threads : sc_core::sc_module {
+    many_threads(sc_core::sc_module_name name, int count) : sc_module(name) {
+        sc_core::sc_spawn_options options;
+        options.set_stack_size(64 * 1024);
+        for (int i = 0; i < count; ++i)
+            sc_core::sc_spawn([] { sc_core::wait(1, sc_core::SC_NS); },
+                              sc_core::sc_gen_unique_name("waiter"), &options);
+    }
+};
+
 } // namespace
 
 int sc_main(int argc, char* argv[]) {
@@ -60,8 +73,12 @@ int sc_main(int argc, char* argv[]) {
     } else if (mode == "thread") {
         two_threads probe("probe");
         sc_core::sc_start();
+    } else if (mode.rfind("stacks=", 0) == 0) {
+        many_threads probe("probe", std::stoi(mode.substr(7)));
+        sc_core::sc_start();
+        std::cout << "ran\n";
     } else {
-        std::cerr << "usage: fiber_stacks_probe main|thread\n";
+        std::cerr << "usage: fiber_stacks_probe main|thread|stacks=N\n";
         return 2;
     }
     return 0;
