@@ -51,9 +51,9 @@ struct stack_range {
 };
 
 // A hash table by stack bottom. A stack that SystemC frees and allocates again at the same
-// address keeps its slot, so the count is that of distinct stack addresses: a V1/V2/V3 run has a
-// few dozen (one per SC_THREAD and spawned thread, plus the simulation kernel's), a fault
-// campaign's short-lived spawned threads reuse freed memory.
+// address keeps its slot, so what counts is distinct stack addresses: `lnt-sim run --variant
+// v1`, `v2` or `v3` has 6 (counted with gdb at the end of 1-frame runs), and
+// short-lived spawned threads reuse freed memory. 3,072 leaves room for far larger systems.
 constexpr int table_bits = 12;
 constexpr std::size_t table_size = std::size_t{1} << table_bits;
 constexpr std::size_t max_stacks = table_size * 3 / 4; // keeps probe sequences short
