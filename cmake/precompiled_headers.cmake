@@ -33,6 +33,11 @@ function(lnt_library_precompiled_headers)
             target_precompile_headers(${library} REUSE_FROM lnt_models)
         endif()
     endforeach()
+    # Verilator's headers, included after SystemC's, take the oracle for a SystemC model (it is
+    # not one) and fail to compile: the oracle's test includes them before SystemC.
+    if(TARGET test_dsp48e1_diff)
+        set_target_properties(test_dsp48e1_diff PROPERTIES DISABLE_PRECOMPILE_HEADERS ON)
+    endif()
     target_link_libraries(lnt_sc_test_main PRIVATE nlohmann_json::nlohmann_json)
     target_precompile_headers(lnt_sc_test_main PRIVATE
         ${lnt_pch_systemc} ${lnt_pch_tests} ${lnt_pch_std})
