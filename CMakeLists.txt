@@ -29,8 +29,6 @@ include(cmake/dependencies.cmake)
 include(cmake/testing.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
-# After the options: the targets these define must have the same flags as the rest.
-include(cmake/precompiled_headers.cmake)
 include(cmake/asan/asan.cmake)
 
 add_subdirectory(src)
@@ -38,5 +36,4 @@ add_subdirectory(models)
 add_subdirectory(variants)
 add_subdirectory(testbenches)
 target_link_libraries(lnt-sim PRIVATE lnt_testbench)
-lnt_library_precompiled_headers()
 lnt_asan_setup()

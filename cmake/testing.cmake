@@ -12,7 +12,6 @@ include(GoogleTest)
 function(lnt_add_gtest name)
     cmake_parse_arguments(T "SYSTEMC" "LABEL" "SOURCES;LIBS;PROPERTIES" ${ARGN})
     add_executable(test_${name} ${T_SOURCES})
-    lnt_test_precompiled_headers(test_${name} "${T_SYSTEMC}")
     if(T_SYSTEMC)
         target_link_libraries(test_${name} PRIVATE lnt_sc_test_main ${T_LIBS})
         # sc_main lives in a static library that nothing references before libsystemc does.

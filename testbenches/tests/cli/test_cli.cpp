@@ -1602,6 +1602,14 @@ double cpu_seconds(pid_t pid) {
     return double(utime + stime) / double(sysconf(_SC_CLK_TCK));
 }
 
+// Whether `pid` has a handler for `sig` (its bit in SigCgt of /proc/PID/status).
+bool catches(pid_t pid, int sig) {
+    for (const std::string& line : lines_of(read_file("/proc/" + std::to_string(pid) + "/status")))
+        if (line.rfind("SigCgt:", 0) == 0)
+            return (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1) & 1) != 0;
+    return false;
+}
+
 // No process is left in the run's process group: the children lnt-sim started were killed
 // and reaped before it exited (an unreaped one would linger there, a zombie).
 void expect_no_process_left(pid_t group, const std::vector<long>& children) {
@@ -1709,9 +1717,13 @@ TEST(Signals, VariantAllKillsAndReapsItsChildren) {
 
 TEST(Signals, BenchStopsWithoutItsLine) {
     started_run run({"bench", "--variant", "v1", "--frames", "30"});
-    // bench writes nothing to watch: half a CPU second in, it is simulating (elaborating V1
-    // takes a fraction of that, the 30 frames a few seconds).
-    ASSERT_TRUE(run.wait_until([&] { return cpu_seconds(run.pid()) > 0.5; }))
+    // bench writes nothing to watch: half a CPU second after it installed its handlers, it is
+    // simulating (elaborating V1 takes a fraction of that, the 30 frames a few seconds). The
+    // start-up before the handlers takes a varying part of a second (most under ASan).
+    ASSERT_TRUE(run.wait_until([&] { return catches(run.pid(), SIGTERM); }))
+        << describe(run.finish());
+    const double handled_from = cpu_seconds(run.pid());
+    ASSERT_TRUE(run.wait_until([&] { return cpu_seconds(run.pid()) > handled_from + 0.5; }))
         << describe(run.finish());
     ASSERT_EQ(kill(run.pid(), SIGTERM), 0);
     expect_interrupted(run.finish(), SIGTERM, "lnt-sim: interrupted (SIGTERM)");

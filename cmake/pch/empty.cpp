@@ -1,1 +1,0 @@
-// The one source of lnt_test_pch, the target that holds the plain tests' precompiled header.
