@@ -17,8 +17,9 @@ logs=$(cd "$dir" && pwd)/sanitizer-logs
 rm -rf "$logs"
 mkdir -p "$logs"
 # detect_leaks=0: a hung run's firmware threads never unwind, by design, so their stacks leak.
-export ASAN_OPTIONS="detect_leaks=0:abort_on_error=0:log_path=$logs/asan"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$logs/ubsan"
+# log_exe_name: a report file says which program wrote it (asan.EXE.PID).
+export ASAN_OPTIONS="detect_leaks=0:abort_on_error=0:log_exe_name=1:log_path=$logs/asan"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_exe_name=1:log_path=$logs/ubsan"
 ctest_log=$dir/sanitize-ctest.log
 status=0
 ctest --test-dir "$dir" -j"$(nproc)" --output-on-failure "$@" | tee "$ctest_log" || status=$?
