@@ -6,6 +6,7 @@
 // new calibration). With the toolchain (scripts/microblaze-toolchain.sh has built it,
 // qemu-microblazeel is there): the calibration of the firmware's option set on two frames
 // writes such a table (minutes on a loaded machine: QEMU logs every instruction).
+#include "models/microblaze/instructions.hpp"
 #include "models/microblaze/loop_costs.hpp"
 
 #include "lnt/loops.hpp"
@@ -26,17 +27,13 @@ namespace {
 using lnt::test::lines_of;
 using lnt::test::read_file;
 
-const std::vector<std::string> classes = {"alu",
-                                          "load",
-                                          "store",
-                                          "mul",
-                                          "bshift",
-                                          "div",
-                                          "branch_taken",
-                                          "branch_taken_unfilled",
-                                          "branch_not_taken",
-                                          "fsl_put",
-                                          "fsl_get"};
+// The instruction classes of the table's columns: the model's own (instructions.hpp).
+const std::vector<std::string> classes = [] {
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i)
+        names.push_back(lnt::models::op_name(static_cast<lnt::models::op>(i)));
+    return names;
+}();
 
 std::vector<std::string> split(const std::string& s, char sep) {
     std::vector<std::string> parts;
