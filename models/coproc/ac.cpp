@@ -19,9 +19,6 @@ uint64_t lanes(const int32_t (&v)[4]) {
     for (unsigned i = 0; i < 4; ++i) bus |= dsp::bits(v[i], 12) << (12 * i);
     return bus;
 }
-int32_t lane(const dsp::outputs& o, unsigned i) {
-    return int32_t(dsp::sext(o.segment(four12, i), 12));
-}
 
 // Slice 1: |d_R| + |d_G| + |d_B| as s_R C + B (D +- A), the signs chosen by the lanes' sign bits.
 dsp::inputs l1_distance(int32_t dr, int32_t dg, int32_t db) {
@@ -46,7 +43,7 @@ struct candidate {
 } // namespace
 
 ac::ac(const sc_core::sc_module_name& name, const config::scope& params)
-    : coprocessor(name, params, slice_attributes()) {}
+    : clustering_coprocessor(name, params, slice_attributes()) {}
 
 std::vector<dsp48e1::attributes> ac::slice_attributes() {
     dsp::attributes simd;
@@ -60,16 +57,8 @@ std::vector<dsp48e1::attributes> ac::slice_attributes() {
 
 void ac::on_word(const fsl_word& w) {
     if (w.control) {
-        if (state_ != state::idle || opcode_of(w.data) != op_assign)
-            reject(w, "(expected assign when idle)");
-        const uint32_t depth = count_of(w.data);
-        if (depth < 1 || depth > max_depth)
-            throw protocol_error(std::string(name()) + ": assign depth " + std::to_string(depth) +
-                                 " is not in 1.." + std::to_string(max_depth));
-        begin_call("assign");
-        depth_ = depth;
+        depth_ = open_call(w, state_ == state::idle, op_assign, "assign");
         entry_ = 0;
-        loaded_ = 0;
         out_word_ = 0;
         out_ready_ = 0;
         state_ = state::config;
@@ -78,24 +67,13 @@ void ac::on_word(const fsl_word& w) {
     switch (state_) {
     case state::idle:
         reject(w, "(no assign in progress)");
-    case state::config: {
-        const unsigned k = w.data & 0x1f, bits = (w.data >> 8) & 0xf;
-        if (k < min_k || k > max_k || bits < 1 || bits > 8 || (w.data & ~0xf1fu))
-            throw protocol_error(std::string(name()) + ": config word K = " + std::to_string(k) +
-                                 ", bits = " + std::to_string(bits) + " (K 2..16, bits 1..8)");
-        k_ = k;
-        bits_ = bits;
+    case state::config:
+        take_config(w.data);
         state_ = state::centroids;
         return;
-    }
-    case state::centroids: {
-        // The channel bytes into the lanes of the centroid register (wiring).
-        const int32_t c[4] = {int32_t(w.data & 0xff), int32_t((w.data >> 8) & 0xff),
-                              int32_t((w.data >> 16) & 0xff), 0};
-        centroid_[loaded_] = lanes(c);
-        if (++loaded_ == k_) state_ = state::keys;
+    case state::centroids:
+        if (take_centroid(w.data)) state_ = state::keys;
         return;
-    }
     case state::keys: {
         uint64_t last_sub = cycle();
         for (unsigned half = 0; half < 2 && entry_ < depth_; ++half) {
@@ -111,20 +89,18 @@ void ac::on_word(const fsl_word& w) {
 }
 
 unsigned ac::assign(uint32_t key, uint64_t at, uint64_t& ready, uint64_t& last_sub) {
-    const uint32_t m = (1u << bits_) - 1;
-    const int32_t t[4] = {int32_t(key & m), int32_t((key >> bits_) & m),
-                          int32_t(key >> (2 * bits_)), 0};
-    const uint64_t t_lanes = lanes(t);
+    const uint64_t t_lanes = key_lanes(key);
     std::array<candidate, max_k> cand{};
-    for (unsigned k = 0; k < k_; ++k) {
+    for (unsigned k = 0; k < centroids(); ++k) {
         uint64_t r0 = 0, r1 = 0;
-        const dsp::outputs d = issue(sub, dsp::lanes_minus(t_lanes, centroid_[k]), at, r0);
+        const dsp::outputs d = issue(sub, dsp::lanes_minus(t_lanes, centroid(k)), at, r0);
         last_sub = r0 - latency(sub);
-        const dsp::outputs l = issue(l1, l1_distance(lane(d, 2), lane(d, 1), lane(d, 0)), r0, r1);
+        const dsp::outputs l = issue(
+            l1, l1_distance(dsp::lane_of(d, 2), dsp::lane_of(d, 1), dsp::lane_of(d, 0)), r0, r1);
         cand[k] = {int32_t(l.p_signed()), k, r1};
     }
     // The tournament: pairs of neighbours, four a CMP operation; an odd last one passes.
-    std::size_t n = k_;
+    std::size_t n = centroids();
     while (n > 1) {
         const std::size_t pairs = n / 2;
         std::array<candidate, max_k> next{};
@@ -143,7 +119,7 @@ unsigned ac::assign(uint32_t key, uint64_t at, uint64_t& ready, uint64_t& last_s
             const dsp::outputs o =
                 issue(cmp, dsp::lanes_minus(lanes(second), lanes(first)), when, r2);
             for (std::size_t j = 0; j < np; ++j) {
-                const bool second_nearer = lane(o, unsigned(j)) < 0;
+                const bool second_nearer = dsp::lane_of(o, unsigned(j)) < 0;
                 candidate win = cand[2 * (p0 + j) + (second_nearer ? 1 : 0)];
                 win.ready = r2;
                 next[p0 + j] = win;

@@ -46,26 +46,17 @@
 // span), so the in-order slices never delay one another.
 #pragma once
 
-#include "models/coproc/coprocessor.hpp"
+#include "models/coproc/clustering.hpp"
 
 #include <array>
 
 namespace lnt::models::coproc {
 
-class ac : public coprocessor {
+class ac : public clustering_coprocessor {
   public:
     static constexpr uint8_t op_assign = 1;
-    static constexpr unsigned min_k = 2, max_k = 16;
-    static constexpr uint32_t max_depth = 8192;
     static constexpr unsigned entries_per_result = 8; // 4-bit cluster indices
     static constexpr std::size_t sub = 0, l1 = 1, cmp = 2;
-
-    static constexpr uint32_t config_word(unsigned k, unsigned bits) {
-        return (uint32_t(bits) << 8) | uint32_t(k);
-    }
-    static constexpr uint32_t centroid_word(uint32_t r, uint32_t g, uint32_t b) {
-        return (r << 16) | (g << 8) | b;
-    }
 
     ac(const sc_core::sc_module_name& name, const config::scope& params);
     static std::vector<dsp48e1::attributes> slice_attributes();
@@ -82,9 +73,7 @@ class ac : public coprocessor {
 
     state state_ = state::idle;
     uint32_t depth_ = 0;
-    unsigned k_ = 0, bits_ = 0, loaded_ = 0;
-    std::array<uint64_t, max_k> centroid_{}; // A:B lanes: B, G, R in lanes 0, 1, 2
-    uint32_t entry_ = 0;                     // next entry of the call
+    uint32_t entry_ = 0; // next entry of the call
     uint32_t out_word_ = 0;
     uint64_t out_ready_ = 0;
 };

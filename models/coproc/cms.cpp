@@ -1,5 +1,7 @@
 #include "models/coproc/cms.hpp"
 
+#include "models/dsp48e1/four12.hpp"
+
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -18,12 +20,6 @@ constexpr bool diagonal(unsigned e) {
     return elem_a[e] == elem_b[e];
 }
 
-uint64_t lanes(const int32_t (&v)[4]) {
-    uint64_t bus = 0;
-    for (unsigned i = 0; i < 4; ++i) bus |= dsp::bits(v[i], 12) << (12 * i);
-    return bus;
-}
-
 dsp::inputs multiply(int64_t a, int64_t b, uint8_t z) {
     dsp::inputs op;
     op.a = uint32_t(dsp::bits(a, 30));
@@ -37,7 +33,7 @@ constexpr unsigned no_cluster = cms::max_k;
 } // namespace
 
 cms::cms(const sc_core::sc_module_name& name, const config::scope& params)
-    : coprocessor(name, params, slice_attributes()) {}
+    : clustering_coprocessor(name, params, slice_attributes()) {}
 
 std::vector<dsp48e1::attributes> cms::slice_attributes() {
     dsp::attributes simd;
@@ -50,16 +46,8 @@ std::vector<dsp48e1::attributes> cms::slice_attributes() {
 
 void cms::on_word(const fsl_word& w) {
     if (w.control) {
-        if (state_ != state::idle || opcode_of(w.data) != op_cms)
-            reject(w, "(expected cms when idle)");
-        const uint32_t depth = count_of(w.data);
-        if (depth < 1 || depth > max_depth)
-            throw protocol_error(std::string(name()) + ": cms depth " + std::to_string(depth) +
-                                 " is not in 1.." + std::to_string(max_depth));
-        begin_call("cms");
-        depth_ = depth;
+        depth_ = open_call(w, state_ == state::idle, op_cms, "cms");
         entry_ = 0;
-        loaded_ = 0;
         pair_n_ = 0;
         readout_ = 0;
         for (auto& p : partial_) p.fill(0); // clear_reg
@@ -72,23 +60,13 @@ void cms::on_word(const fsl_word& w) {
     switch (state_) {
     case state::idle:
         reject(w, "(no cms in progress)");
-    case state::config: {
-        const unsigned k = w.data & 0x1f, bits = (w.data >> 8) & 0xf;
-        if (k < min_k || k > max_k || bits < 1 || bits > 8 || (w.data & ~0xf1fu))
-            throw protocol_error(std::string(name()) + ": config word K = " + std::to_string(k) +
-                                 ", bits = " + std::to_string(bits) + " (K 2..16, bits 1..8)");
-        k_ = k;
-        bits_ = bits;
+    case state::config:
+        take_config(w.data);
         state_ = state::centroids;
         return;
-    }
-    case state::centroids: {
-        const int32_t c[4] = {int32_t(w.data & 0xff), int32_t((w.data >> 8) & 0xff),
-                              int32_t((w.data >> 16) & 0xff), 0};
-        centroid_[loaded_] = lanes(c);
-        if (++loaded_ == k_) state_ = state::clusters;
+    case state::centroids:
+        if (take_centroid(w.data)) state_ = state::clusters;
         return;
-    }
     case state::clusters:
         clusters_ = w.data;
         state_ = state::key;
@@ -106,36 +84,21 @@ void cms::on_word(const fsl_word& w) {
 }
 
 void cms::key_word(uint32_t data) {
-    const uint32_t m = (1u << bits_) - 1;
     pair_n_ = 0;
     uint64_t at = cycle();
     for (unsigned half = 0; half < 2 && entry_ < depth_; ++half) {
         const unsigned cluster = (clusters_ >> (4 * in_group())) & 0xf;
-        if (cluster >= k_)
+        if (cluster >= centroids())
             throw protocol_error(std::string(name()) + ": entry " + std::to_string(entry_) +
                                  " in cluster " + std::to_string(cluster) +
-                                 " of K = " + std::to_string(k_));
+                                 " of K = " + std::to_string(centroids()));
         const uint32_t key = (data >> (16 * half)) & 0xffff;
-        const int32_t t[4] = {int32_t(key & m), int32_t((key >> bits_) & m),
-                              int32_t(key >> (2 * bits_)), 0};
         uint64_t ready = 0;
-        const dsp::outputs d = issue(
-            sub,
-            [&] {
-                dsp::inputs op;
-                const uint64_t ab = centroid_[cluster];
-                op.a = uint32_t(ab >> 18);
-                op.b = uint32_t(ab & 0x3ffff);
-                op.c = lanes(t);
-                op.opmode = dsp::opmode::x_ab | dsp::opmode::z_c;
-                op.alumode = dsp::alumode::subtract;
-                return op;
-            }(),
-            at, ready);
+        const dsp::outputs d =
+            issue(sub, dsp::lanes_minus(key_lanes(key), centroid(cluster)), at, ready);
         pending& p = pair_[pair_n_++];
         p.cluster = cluster;
-        for (unsigned ch = 0; ch < 3; ++ch)
-            p.d[ch] = int32_t(dsp::sext(d.segment(four12, 2 - ch), 12));
+        for (unsigned ch = 0; ch < 3; ++ch) p.d[ch] = dsp::lane_of(d, 2 - ch);
         p.ready = ready;
         at = ready - latency(sub); // its issue cycle
         ++entry_;
@@ -198,8 +161,8 @@ void cms::readout(uint32_t w) {
         result[e] = uint32_t(o.p);
     }
     for (unsigned e = 0; e < elements; ++e)
-        send(result[e], k + 1 == k_ && e + 1 == elements, ready[e]);
-    if (readout_ == k_) state_ = state::idle;
+        send(result[e], k + 1 == centroids() && e + 1 == elements, ready[e]);
+    if (readout_ == centroids()) state_ = state::idle;
 }
 
 } // namespace lnt::models::coproc

@@ -47,29 +47,20 @@
 // leave one a cycle from there.
 #pragma once
 
-#include "models/coproc/coprocessor.hpp"
+#include "models/coproc/clustering.hpp"
 
 #include <array>
 
 namespace lnt::models::coproc {
 
-class cms : public coprocessor {
+class cms : public clustering_coprocessor {
   public:
     static constexpr uint8_t op_cms = 1;
-    static constexpr unsigned min_k = 2, max_k = 16;
-    static constexpr uint32_t max_depth = 8192;
     static constexpr unsigned entries_per_group = 8;
     static constexpr unsigned elements = 6; // [00, 01, 02, 11, 12, 22]
     static constexpr std::size_t sub = 0;
     static constexpr std::size_t prod(unsigned e) { return 1 + e; }
     static constexpr std::size_t macc(unsigned e) { return 1 + elements + e; }
-
-    static constexpr uint32_t config_word(unsigned k, unsigned bits) {
-        return (uint32_t(bits) << 8) | uint32_t(k);
-    }
-    static constexpr uint32_t centroid_word(uint32_t r, uint32_t g, uint32_t b) {
-        return (r << 16) | (g << 8) | b;
-    }
 
     cms(const sc_core::sc_module_name& name, const config::scope& params);
     static std::vector<dsp48e1::attributes> slice_attributes();
@@ -92,10 +83,8 @@ class cms : public coprocessor {
 
     state state_ = state::idle;
     uint32_t depth_ = 0;
-    unsigned k_ = 0, bits_ = 0, loaded_ = 0;
-    std::array<uint64_t, max_k> centroid_{}; // A:B lanes: B, G, R in lanes 0, 1, 2
-    uint32_t clusters_ = 0;                  // the group's cluster word
-    uint32_t entry_ = 0;                     // next entry whose key is expected
+    uint32_t clusters_ = 0; // the group's cluster word
+    uint32_t entry_ = 0;    // next entry whose key is expected
     std::array<pending, 2> pair_{};
     unsigned pair_n_ = 0;
     // Each MACC slice's partial sums: the registers (value, cycle it is final) and the

@@ -30,13 +30,10 @@ void hd::on_word(const fsl_word& w) {
         }
         if (op != op_row_sum) reject(w, "(expected set_stats or row_sum)");
         if (n == 0) throw protocol_error(std::string(name()) + ": row_sum of 0 columns");
-        if (!have_stats_) throw protocol_error(std::string(name()) + ": row_sum before set_stats");
+        if (!memo_.renewed())
+            throw protocol_error(std::string(name()) + ": row_sum before set_stats");
         begin_call("row_sum");
-        cols_ = n;
-        done_ = 0;
-        words_left_ = (3 * n + 3) / 4;
-        carry_ = 0;
-        carried_ = 0;
+        row_.start(n);
         count_ = 0;
         last_ready_ = 0;
         state_ = state::row;
@@ -49,19 +46,14 @@ void hd::on_word(const fsl_word& w) {
     if (state_ != state::row) reject(w, "(no command in progress)");
     // data_in holds four bytes; the pixels they complete issue their D operation one a cycle.
     const uint64_t ready = cycle();
-    const unsigned bytes = std::min(4u, 3 * (cols_ - done_) - carried_);
     uint64_t last_issue = ready;
-    for (unsigned k = 0; k < bytes; ++k) {
-        carry_ |= ((w.data >> (8 * k)) & 0xff) << (8 * carried_);
-        if (++carried_ < 3) continue;
+    const bool last = row_.take(w.data, [&](uint32_t, uint32_t r, uint32_t g, uint32_t b) {
         const uint64_t at = std::max(ready, next_d_);
-        pixel(carry_ & 0xff, (carry_ >> 8) & 0xff, carry_ >> 16, at);
+        pixel(r, g, b, at);
         last_issue = at;
-        carry_ = 0;
-        carried_ = 0;
-    }
+    });
     busy_until(last_issue);
-    if (--words_left_ > 0) return;
+    if (!last) return;
     // The counter loaded the last g at last_ready_; data_out takes it on the next edge.
     state_ = state::idle;
     send(count_, true, last_ready_ + 1);
@@ -70,38 +62,28 @@ void hd::on_word(const fsl_word& w) {
 void hd::stats_word(uint32_t data) {
     stats_[stats_got_++] = data;
     if (stats_got_ < stats_words) return;
-    shift_ = pending_shift_;
     const uint32_t mu = stats_[0];
     if (mu >> 24)
         throw protocol_error(std::string(name()) + ": set_stats mu' word has bits above 23");
     regs_ = dsp48e1::hd_registers::load(
         {int32_t(mu & 0xff), int32_t((mu >> 8) & 0xff), int32_t((mu >> 16) & 0xff)},
         {int32_t(stats_[1]), int32_t(stats_[2]), int32_t(stats_[3])});
-    have_stats_ = true;
-    // A new generation of the simulator's cache.
-    cache_.resize(std::size_t(1) << (3 * (8 - shift_)));
-    if (++generation_ >= (1u << 31)) {
-        std::fill(cache_.begin(), cache_.end(), 0u);
-        generation_ = 1;
-    }
+    memo_.renew(int(pending_shift_));
     state_ = state::idle;
 }
 
 void hd::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t at) {
     ++pixels_;
-    ++done_;
     next_d_ = at + 1;
-    r >>= shift_;
-    g >>= shift_;
-    b >>= shift_;
-    const unsigned bits = 8 - shift_;
-    uint32_t& entry = cache_[(r << (2 * bits)) | (g << bits) | b];
-    if ((entry >> 1) != generation_) {
-        entry = (generation_ << 1) | (dsp48e1::hd_not_ground(slices_, regs_, r, g, b, at) ? 1 : 0);
-    } else {
-        for (std::size_t k = 0; k < 4; ++k) count_ops(k, 1); // the subtract and three squares
-    }
-    count_ += entry & 1;
+    const bool not_ground = memo_.verdict(
+        r, g, b,
+        [&](uint32_t rs, uint32_t gs, uint32_t bs) {
+            return dsp48e1::hd_not_ground(slices_, regs_, rs, gs, bs, at);
+        },
+        [&] {
+            for (std::size_t k = 0; k < 4; ++k) count_ops(k, 1); // the subtract, three squares
+        });
+    count_ += not_ground ? 1 : 0;
     last_ready_ = at + latency(0) + latency(1);
 }
 

@@ -43,7 +43,9 @@
 // operations evaluated; the hardware's are `pixels` on each slice.
 #pragma once
 
+#include "models/common/colour_memo.hpp"
 #include "models/coproc/coprocessor.hpp"
+#include "models/coproc/packed_rgb.hpp"
 #include "models/dsp48e1/hd_datapath.hpp"
 
 #include <array>
@@ -67,24 +69,19 @@ class hd : public coprocessor {
     void pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t at);
 
     enum class state { idle, stats, row } state_ = state::idle;
-    unsigned shift_ = 0, pending_shift_ = 0;
+    unsigned pending_shift_ = 0;
     unsigned stats_got_ = 0;
     std::array<uint32_t, stats_words> stats_{};
-    bool have_stats_ = false;
     dsp48e1::hd_registers regs_; // mu'_k (D's A:B lanes), sigma^2'_k (the Q slices' C)
     dsp48e1::hd_slices slices_;  // D = slice 0, Q_k = slices 1-3
 
     // The row in progress.
-    uint32_t cols_ = 0, done_ = 0, words_left_ = 0;
-    uint32_t carry_ = 0;   // bytes of a pixel not yet complete
-    unsigned carried_ = 0; // how many
+    packed_rgb row_;
     uint32_t count_ = 0;
     uint64_t next_d_ = 0; // first cycle D can issue
     uint64_t last_ready_ = 0;
 
-    // The simulator's cache of g per shifted colour, valid for `generation_`.
-    std::vector<uint32_t> cache_; // generation << 1 | g
-    uint32_t generation_ = 0;
+    colour_memo memo_; // g per shifted colour for the loaded statistics; renewed: stats loaded
     uint64_t& pixels_;
 };
 

@@ -58,13 +58,10 @@ void scorer::on_word(const fsl_word& w) {
         }
         if (op != op_score_row) reject(w, "(expected load_models or score_row)");
         if (n == 0) throw protocol_error(std::string(name()) + ": score_row of 0 pixels");
-        if (!loaded_) throw protocol_error(std::string(name()) + ": score_row before load_models");
+        if (!memo_.renewed())
+            throw protocol_error(std::string(name()) + ": score_row before load_models");
         begin_call("score_row");
-        n_ = n;
-        done_ = 0;
-        words_left_ = (3 * n + 3) / 4;
-        carry_ = 0;
-        carried_ = 0;
+        row_.start(n);
         out_word_ = 0;
         out_final_ = 0;
         state_ = state::row;
@@ -76,18 +73,13 @@ void scorer::on_word(const fsl_word& w) {
     }
     if (state_ != state::row) reject(w, "(no command in progress)");
     const uint64_t ready = cycle();
-    const unsigned bytes = std::min(4u, 3 * (n_ - done_) - carried_);
     last_start_ = ready;
-    for (unsigned k = 0; k < bytes; ++k) {
-        carry_ |= ((w.data >> (8 * k)) & 0xff) << (8 * carried_);
-        if (++carried_ < 3) continue;
-        pixel(carry_ & 0xff, (carry_ >> 8) & 0xff, carry_ >> 16, ready);
-        carry_ = 0;
-        carried_ = 0;
-    }
+    const bool last = row_.take(w.data, [&](uint32_t index, uint32_t r, uint32_t g, uint32_t b) {
+        pixel(index, r, g, b, ready);
+    });
     // The last D operation reading data_in issues at last_start_.
     busy_until(last_start_);
-    if (--words_left_ == 0) state_ = state::idle;
+    if (last) state_ = state::idle;
 }
 
 void scorer::load_word(uint32_t data) {
@@ -123,17 +115,11 @@ void scorer::load_word(uint32_t data) {
             remembered_ops_.end(),
             {{D, on_pipe}, {D + 1, 6 * on_pipe}, {D + 2, 6 * on_pipe}, {D + 3, 7 * on_pipe}});
     }
-    shift_ = pending_shift_;
-    loaded_ = true;
-    cache_.resize(std::size_t(1) << (3 * (8 - shift_)));
-    if (++generation_ >= (1u << 31)) {
-        std::fill(cache_.begin(), cache_.end(), 0u);
-        generation_ = 1;
-    }
+    memo_.renew(int(pending_shift_));
     state_ = state::idle;
 }
 
-void scorer::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
+void scorer::pixel(uint32_t index, uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
     ++pixels_;
     const uint64_t c = (models_.size() + pipes() - 1) / pipes();
     uint64_t f = ready; // no model: the flag is 0 from the start
@@ -145,25 +131,20 @@ void scorer::pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
         slots_ += c;
         model_tests_ += models_.size();
         f = last_start_ + verdict_cycles();
-        r >>= shift_;
-        g >>= shift_;
-        b >>= shift_;
-        const unsigned bits = 8 - shift_;
-        uint32_t& entry = cache_[(r << (2 * bits)) | (g << bits) | b];
-        if ((entry >> 1) != generation_) {
-            entry = (generation_ << 1) | (evaluate(r, g, b, first) ? 1 : 0);
-        } else {
-            // A colour seen this frame: the same operations, remembered.
-            for (const auto& [slice, n] : remembered_ops_) count_ops(slice, n);
-        }
-        navigable = (entry & 1) != 0;
+        navigable = memo_.verdict(
+            r, g, b,
+            [&](uint32_t rs, uint32_t gs, uint32_t bs) { return evaluate(rs, gs, bs, first); },
+            [&] {
+                // A colour seen this frame: the same operations, remembered.
+                for (const auto& [slice, n] : remembered_ops_) count_ops(slice, n);
+            });
     }
-    const unsigned k = done_ % 4;
+    const unsigned k = index % 4;
     if (navigable) out_word_ |= 0xffu << (8 * k);
     out_final_ = std::max(out_final_, f);
-    ++done_;
-    if (k == 3 || done_ == n_) {
-        send(out_word_, done_ == n_, out_final_ + 1);
+    const bool last = index + 1 == row_.pixels();
+    if (k == 3 || last) {
+        send(out_word_, last, out_final_ + 1);
         out_word_ = 0;
         out_final_ = 0;
     }

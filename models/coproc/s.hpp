@@ -78,7 +78,9 @@
 // the slots run.
 #pragma once
 
+#include "models/common/colour_memo.hpp"
 #include "models/coproc/coprocessor.hpp"
+#include "models/coproc/packed_rgb.hpp"
 #include "models/dsp48e1/score_datapath.hpp"
 
 #include <array>
@@ -109,7 +111,8 @@ class scorer : public coprocessor {
     // A model's registers: mu_k in 12-bit lanes (D's A:B), A_lo_i, A_hi_i, K (patterns).
     using model = dsp48e1::score_registers;
     void load_word(uint32_t data);
-    void pixel(uint32_t r, uint32_t g, uint32_t b, uint64_t ready);
+    // Pixel `index` of the row, its word taken at `ready`.
+    void pixel(uint32_t index, uint32_t r, uint32_t g, uint32_t b, uint64_t ready);
     bool evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t first_slot);
 
     enum class state { idle, load, row } state_ = state::idle;
@@ -118,22 +121,17 @@ class scorer : public coprocessor {
     std::vector<model> models_, loading_;
     // Per slice, the operations of a pixel whose verdict is remembered (count_ops).
     std::vector<std::pair<std::size_t, uint64_t>> remembered_ops_;
-    unsigned shift_ = 0, pending_shift_ = 0, pending_m_ = 0, load_got_ = 0;
+    unsigned pending_shift_ = 0, pending_m_ = 0, load_got_ = 0;
     std::array<uint32_t, model_words> words_{};
-    bool loaded_ = false;
 
     // The row in progress.
-    uint32_t n_ = 0, done_ = 0, words_left_ = 0;
-    uint32_t carry_ = 0;
-    unsigned carried_ = 0;
+    packed_rgb row_;
     uint64_t next_slot_ = 0; // earliest start of the next pixel's first slot
     uint64_t last_start_ = 0;
     uint32_t out_word_ = 0;
     uint64_t out_final_ = 0; // the latest f of the word's pixels
 
-    // The simulator's cache of verdicts per shifted colour, valid for `generation_`.
-    std::vector<uint32_t> cache_; // generation << 1 | navigable
-    uint32_t generation_ = 0;
+    colour_memo memo_; // navigable per shifted colour for the loaded models; renewed: loaded
     uint64_t& pixels_;
     uint64_t& slots_;
     uint64_t& model_tests_;

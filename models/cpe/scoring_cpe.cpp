@@ -121,51 +121,39 @@ bram_port& scoring_cpe::buffer_port(int buf, const char* job) {
     return *buffer_ports_[buf];
 }
 
-void scoring_cpe::new_generation(std::vector<uint32_t>& cache, uint32_t& generation) const {
-    cache.resize(std::size_t(1) << (3 * key_bits(p_.shift)));
-    if (++generation >= (1u << 31)) {
-        std::fill(cache.begin(), cache.end(), 0u);
-        generation = 1;
-    }
-}
-
 bool scoring_cpe::ground_cached(std::size_t module, uint32_t r, uint32_t g, uint32_t b,
                                 uint64_t at) {
-    r >>= p_.shift;
-    g >>= p_.shift;
-    b >>= p_.shift;
-    uint32_t& entry = ground_cache_[pack_key(r, g, b, p_.shift)];
     hd_slices& s = hd_[module];
-    if ((entry >> 1) != ground_generation_) {
-        entry = (ground_generation_ << 1) | (hd_not_ground(s, hd_regs_, r, g, b, at) ? 1 : 0);
-    } else {
-        s.d->count(1); // the subtract and the three squares, remembered
-        for (auto* q : s.q) q->count(1);
-    }
-    return entry & 1;
+    return ground_memo_.verdict(
+        r, g, b,
+        [&](uint32_t rs, uint32_t gs, uint32_t bs) {
+            return hd_not_ground(s, hd_regs_, rs, gs, bs, at);
+        },
+        [&] {
+            s.d->count(1); // the subtract and the three squares, remembered
+            for (auto* q : s.q) q->count(1);
+        });
 }
 
 bool scoring_cpe::verdict_cached(std::size_t module, uint32_t r, uint32_t g, uint32_t b,
                                  uint64_t first) {
-    r >>= p_.shift;
-    g >>= p_.shift;
-    b >>= p_.shift;
-    uint32_t& entry = verdict_cache_[pack_key(r, g, b, p_.shift)];
     score_slices& s = score_[module];
-    if ((entry >> 1) != verdict_generation_) {
-        // Every model in its slot, all tested (no early exit), navigable when any accepts.
-        bool any = false;
-        const uint64_t px = four12_lanes(r, g, b);
-        for (std::size_t m = 0; m < models_.size(); ++m)
-            any = score_model_accepts(s, models_[m], px, first + m * score_slices::ii) || any;
-        entry = (verdict_generation_ << 1) | (any ? 1 : 0);
-    } else {
-        s.d->count(score_slices::ops[0] * models_.size());
-        s.e->count(score_slices::ops[1] * models_.size());
-        s.l->count(score_slices::ops[2] * models_.size());
-        s.h->count(score_slices::ops[3] * models_.size());
-    }
-    return entry & 1;
+    return verdict_memo_.verdict(
+        r, g, b,
+        [&](uint32_t rs, uint32_t gs, uint32_t bs) {
+            // Every model in its slot, all tested (no early exit), navigable when any accepts.
+            bool any = false;
+            const uint64_t px = four12_lanes(rs, gs, bs);
+            for (std::size_t m = 0; m < models_.size(); ++m)
+                any = score_model_accepts(s, models_[m], px, first + m * score_slices::ii) || any;
+            return any;
+        },
+        [&] {
+            s.d->count(score_slices::ops[0] * models_.size());
+            s.e->count(score_slices::ops[1] * models_.size());
+            s.l->count(score_slices::ops[2] * models_.size());
+            s.h->count(score_slices::ops[3] * models_.size());
+        });
 }
 
 uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_s,
@@ -177,11 +165,11 @@ uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_
                                     std::to_string(sub) + ", not 0.." + std::to_string(subs - 1));
     begin_job(start);
     const delay_meter delays{&in, row_sums_own_};
-    if (ground_generation_ == 0 || mu_s != hd_mu_ || var_s != hd_var_) {
+    if (!ground_memo_.renewed() || mu_s != hd_mu_ || var_s != hd_var_) {
         hd_regs_ = hd_registers::load(mu_s, var_s);
         hd_mu_ = mu_s;
         hd_var_ = var_s;
-        new_generation(ground_cache_, ground_generation_);
+        ground_memo_.renew(p_.shift);
     }
     const int first = sub * sub_rows, rows = std::min(sub_rows, p_.dec_height() - first);
     const uint64_t row_bytes = uint64_t(p_.dec_width()) * 3;
@@ -344,7 +332,7 @@ uint64_t scoring_cpe::load_models(uint64_t start) {
         models_.push_back(score_registers::load(m, p_.th_score));
     }
     loaded_ = true;
-    new_generation(verdict_cache_, verdict_generation_);
+    verdict_memo_.renew(p_.shift);
     note_stall(delays.waited());
     end_job("load_models", last + 1);
     return last + 1;

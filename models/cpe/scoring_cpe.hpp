@@ -14,12 +14,14 @@
 //
 // Simulation: a pixel's ground test (for the job's statistics) and its verdict (for the loaded
 // models) are pure functions of its shifted colour, so the element computes them through the
-// slices on a colour's first sight and remembers them (the simulator's cache, as V2's HD and S
-// do); every pixel is still scheduled and its slice operations counted (`timed_slice::count`).
+// slices on a colour's first sight and remembers them (models/common/colour_memo.hpp, as V2's HD
+// and S do); every pixel is still scheduled and its slice operations counted
+// (`timed_slice::count`).
 #pragma once
 
 #include "lnt/kernels.hpp"
 #include "lnt/params.hpp"
+#include "models/common/colour_memo.hpp"
 #include "models/cpe/processing_element.hpp"
 #include "models/dsp48e1/four12.hpp"
 #include "models/dsp48e1/hd_datapath.hpp"
@@ -82,7 +84,6 @@ class scoring_cpe : public processing_element {
   private:
     bool ground_cached(std::size_t module, uint32_t r, uint32_t g, uint32_t b, uint64_t at);
     bool verdict_cached(std::size_t module, uint32_t r, uint32_t g, uint32_t b, uint64_t first);
-    void new_generation(std::vector<uint32_t>& cache, uint32_t& generation) const;
     bram_port& buffer_port(int buf, const char* job);
 
     lnt_params p_;
@@ -106,9 +107,9 @@ class scoring_cpe : public processing_element {
     std::vector<score_registers> models_;
     bool loaded_ = false;
 
-    // The simulator's caches, per shifted colour: generation << 1 | result.
-    std::vector<uint32_t> ground_cache_, verdict_cache_;
-    uint32_t ground_generation_ = 0, verdict_generation_ = 0;
+    // The simulator's memos per shifted colour: g for the loaded statistics, the verdict for
+    // the loaded models.
+    colour_memo ground_memo_, verdict_memo_;
     // score_strip's scratch: each pixel's final cycle, the K writes' cycles.
     std::vector<uint64_t> final_at_, k_writes_;
 
