@@ -12,6 +12,7 @@ cdma::cdma(const sc_core::sc_module_name& name, const config::scope& params)
     : component(name, params), regs_(std::string(this->name())), irq_raised_(counter("irq_raised")),
       register_accesses_(counter("register_accesses")), bursts_(counter("bursts")),
       bytes_copied_(counter("bytes_copied")) {
+    m_axi.trace_channels_apart(); // the read and write channels overlap
     burst_beats_ = static_cast<unsigned>(params.get_int(
         "burst_beats", 16, 2, 256,
         "beats per burst (timing-facts: CDMA burst lengths 2-256, DataMover; 16 default)"));

@@ -40,7 +40,7 @@ void timeline::resume_at(const sc_core::sc_time& t) {
 
 initiator_port::initiator_port(const char* name, component& owner)
     : socket(name), owner_(owner), name_(name), track_(std::string(owner.name()) + "." + name),
-      bus_cycles_(owner.counter(name_ + ".bus_cycles")) {
+      read_track_(track_), write_track_(track_), bus_cycles_(owner.counter(name_ + ".bus_cycles")) {
     apply_global_quantum(owner.params().reg());
     socket.register_invalidate_direct_mem_ptr(this, &initiator_port::invalidate_direct_mem_ptr);
 }
@@ -85,7 +85,8 @@ tlm::tlm_response_status initiator_port::try_issue(tlm::tlm_command cmd, uint64_
     owner_.count_transaction(len);
     bus_cycles_ += owner_.cycles_in(completion - start);
     if (trace::enabled(trace::kind::bus))
-        trace::global().add(trace::kind::bus, track_,
+        trace::global().add(trace::kind::bus,
+                            cmd == tlm::TLM_READ_COMMAND ? read_track_ : write_track_,
                             cmd == tlm::TLM_READ_COMMAND ? "read" : "write", start, completion,
                             {{"addr", hex(addr)}, {"len", std::to_string(len)}});
     if (reason) *reason = info.message;

@@ -97,6 +97,14 @@ class initiator_port {
     void enable_dmi(bool on) { dmi_enabled_ = on; }
     uint64_t dmi_hits() const { return dmi_hits_; }
 
+    // Trace reads and writes on tracks of their own (`<port>.read`, `<port>.write`): for an
+    // owner that overlaps the two channels (the CDMA), whose spans would otherwise cross on
+    // one track.
+    void trace_channels_apart() {
+        read_track_ = track_ + ".read";
+        write_track_ = track_ + ".write";
+    }
+
     // Debug transport (no timing, no statistics); throws bus_error if the target serves fewer
     // bytes than asked.
     void debug_read(uint64_t addr, void* data, unsigned len);
@@ -113,7 +121,8 @@ class initiator_port {
     component& owner_;
     std::string name_;
     std::string track_;
-    uint64_t& bus_cycles_; // owner's `<port>.bus_cycles`, looked up once
+    std::string read_track_, write_track_; // track_, or its .read / .write
+    uint64_t& bus_cycles_;                 // owner's `<port>.bus_cycles`, looked up once
     timeline own_time_;
     bool dmi_enabled_ = false;
     // One payload for every transaction of this port (a port has one in flight at a time):

@@ -33,7 +33,9 @@ constexpr unsigned no_cluster = cms::max_k;
 } // namespace
 
 cms::cms(const sc_core::sc_module_name& name, const config::scope& params)
-    : clustering_coprocessor(name, params, slice_attributes()) {}
+    : clustering_coprocessor(name, params, slice_attributes()) {
+    require_preg("the CMS co-processor's MACC slices");
+}
 
 std::vector<dsp48e1::attributes> cms::slice_attributes() {
     dsp::attributes simd;

@@ -9,16 +9,16 @@ namespace lnt::models::coproc {
 
 coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scope& params,
                          const std::vector<dsp48e1::attributes>& slices)
-    : component(name, params), words_in_(counter("words_in")), words_out_(counter("words_out")),
-      idle_cycles_(counter("idle_cycles")), out_stall_(counter("fsl_out_stall_cycles")),
-      cycles_in_(clock_period()) {
+    : component(name, params), regs_(params.sub("dsp")), words_in_(counter("words_in")),
+      words_out_(counter("words_out")), idle_cycles_(counter("idle_cycles")),
+      out_stall_(counter("fsl_out_stall_cycles")), cycles_in_(clock_period()) {
     in_ = std::make_unique<fsl_link>("fsl_in", params.sub("fsl_in"));
     out_ = std::make_unique<fsl_link>("fsl_out", params.sub("fsl_out"));
-    const dsp48e1::pipeline_registers regs(params.sub("dsp"));
+    out_depth_key_ = params.sub("fsl_out").key("depth");
     slices_.reserve(slices.size());
     for (std::size_t i = 0; i < slices.size(); ++i) {
         const std::string dsp_name = "dsp" + std::to_string(i);
-        slices_.emplace_back(regs.apply(slices[i]), counter(dsp_name + ".ops"));
+        slices_.emplace_back(regs_.apply(slices[i]), counter(dsp_name + ".ops"));
         utilisation_.push_back(&counter(dsp_name + ".utilisation_permille"));
     }
     in_->attach_reader([this] { take(); });
@@ -47,6 +47,15 @@ void coprocessor::busy_until(uint64_t c) {
 }
 
 void coprocessor::send(uint32_t data, bool end, uint64_t at) {
+    // The model cannot stall the FSM on a full data_out FIFO (it runs in the PU's thread, ahead
+    // of the gets that would free a slot): a depth below what the firmware leaves waiting is
+    // a configuration this model does not cover, and says which parameter.
+    if (out_->size() >= out_->depth())
+        throw config::error(out_depth_key_ + " = " + std::to_string(out_->depth()) +
+                            ": more results of " + name() +
+                            " wait for the PU than its data_out FIFO holds (the firmware gets "
+                            "them later), and this model cannot stall a co-processor on a full "
+                            "FIFO: use a deeper FIFO");
     const uint64_t want = std::max(at, out_free_);
     const uint64_t sent = cycles_in_(out_->offer({data, end}, cycles(want)));
     out_stall_ += sent - want;

@@ -53,8 +53,9 @@ class protocol_error : public std::logic_error {
 class coprocessor : public component {
   public:
     // `params`: clock_mhz, `fsl_in.*` and `fsl_out.*` (the two links' parameters), and the
-    // pipeline registers `dsp.areg` (AREG and BREG), `dsp.creg`, `dsp.mreg`, `dsp.preg`, shared
-    // by all of this co-processor's slices; `slices` gives each slice's other attributes.
+    // pipeline registers `dsp.areg` (AREG and BREG), `dsp.creg`, `dsp.mreg`, `dsp.preg`,
+    // `dsp.ctrlreg` (dsp48e1::pipeline_registers), shared by all of this co-processor's slices;
+    // `slices` gives each slice's other attributes.
     coprocessor(const sc_core::sc_module_name& name, const config::scope& params,
                 const std::vector<dsp48e1::attributes>& slices);
 
@@ -106,6 +107,9 @@ class coprocessor : public component {
     // data_out still holds the previous word or the output FIFO has no slot. The output path
     // is its own: the FSM goes on latching input words meanwhile.
     void send(uint32_t data, bool end, uint64_t at);
+    // For a co-processor whose `slices` accumulate in P: refuses PREG = 0 at construction,
+    // naming the parameter (the slice model would only fail at the first such operation).
+    void require_preg(const char* slices) const { regs_.require_preg(slices); }
     // Marks the start of a call (the command word latched now).
     void begin_call(const char* what);
     // Operand words expected by the current command (for the protocol errors' messages).
@@ -115,6 +119,8 @@ class coprocessor : public component {
     void take();
 
     std::unique_ptr<fsl_link> in_, out_;
+    std::string out_depth_key_;
+    dsp48e1::pipeline_registers regs_;
     std::vector<dsp48e1::timed_slice> slices_;
     std::vector<uint64_t*> utilisation_; // per slice: operations per 1000 busy cycles
     uint64_t cycle_ = 0;

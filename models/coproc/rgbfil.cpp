@@ -38,7 +38,9 @@ constexpr struct {
 rgbfil::rgbfil(const sc_core::sc_module_name& name, const config::scope& params)
     : coprocessor(name, params, {slice_attributes()}), first_(operation(first)),
       accumulate_(operation(accumulate)), rounded_(operation(with_c, (uint64_t{128} << 24) | 128)) {
-} // C: the rounding, per lane
+    // C: the rounding, per lane.
+    require_preg("the RGBfil co-processor's tap chains");
+}
 
 dsp48e1::attributes rgbfil::slice_attributes() {
     dsp48e1::attributes a;

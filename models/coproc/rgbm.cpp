@@ -14,7 +14,9 @@ constexpr uint32_t max_pixels = 0xffffff; // the command's count field
 } // namespace
 
 rgbm::rgbm(const sc_core::sc_module_name& name, const config::scope& params)
-    : coprocessor(name, params, {slice_attributes(), slice_attributes(), slice_attributes()}) {}
+    : coprocessor(name, params, {slice_attributes(), slice_attributes(), slice_attributes()}) {
+    require_preg("the RGBM co-processor's channel sums");
+}
 
 dsp48e1::attributes rgbm::slice_attributes() {
     dsp48e1::attributes a;

@@ -24,7 +24,9 @@ uint64_t lanes12(const std::array<uint32_t, 4>& v) {
 
 rgbv::rgbv(const sc_core::sc_module_name& name, const config::scope& params)
     : coprocessor(name, params,
-                  {sub_attributes(), macc_attributes(), macc_attributes(), macc_attributes()}) {}
+                  {sub_attributes(), macc_attributes(), macc_attributes(), macc_attributes()}) {
+    require_preg("the RGBV co-processor's MACC slices");
+}
 
 dsp48e1::attributes rgbv::sub_attributes() {
     dsp48e1::attributes a;

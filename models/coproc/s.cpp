@@ -20,9 +20,7 @@ scorer::scorer(const sc_core::sc_module_name& name, const config::scope& params)
     : coprocessor(name, params, slice_attributes(pipes_of(params))), lD_(latency(0)),
       lE_(latency(1)), lL_(latency(2)), lH_(latency(3)), pixels_(counter("pixels")),
       slots_(counter("slots")), model_tests_(counter("model_tests")) {
-    if (lL_ < 1)
-        throw std::invalid_argument(std::string(this->name()) +
-                                    ": the L slice needs a pipeline register (PREG)");
+    require_preg("the S co-processor's L and H slices");
 }
 
 std::vector<dsp48e1::attributes> scorer::slice_attributes(unsigned pipes) {

@@ -10,7 +10,8 @@ namespace lnt::models::cpe {
 
 processing_element::processing_element(const sc_core::sc_module_name& name,
                                        const config::scope& params)
-    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")), jobs_(&counter("jobs")) {}
+    : component(name, params), regs_(params.sub("dsp")), idle_cycles_(counter("idle_cycles")),
+      jobs_(&counter("jobs")) {}
 
 void processing_element::run(std::function<void()> fsm) {
     if (fsm_) throw std::logic_error(std::string(name()) + ": control FSM already given");

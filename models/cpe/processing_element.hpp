@@ -65,6 +65,9 @@ class processing_element : public component {
   protected:
     // A slice with `a`'s attributes and this element's pipeline registers; returns its index.
     std::size_t add_slice(const dsp48e1::attributes& a);
+    // For an element whose `slices` accumulate in P: refuses PREG = 0 at construction, naming
+    // the parameter.
+    void require_preg(const char* slices) const { regs_.require_preg(slices); }
     dsp48e1::timed_slice& slice(std::size_t i) { return slices_.at(i); }
     // A port on `mem`: parameters `port.<name>.width_bytes` (default `width`) and
     // `port.<name>.latency_cycles` (default `latency`); `why` says where the defaults come

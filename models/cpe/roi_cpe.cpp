@@ -120,6 +120,7 @@ roi_cpe::roi_cpe(const sc_core::sc_module_name& name, const config::scope& param
         "DSP48E1 slices of the wide multiplier for S7 and S8, each one 24x17-bit partial "
         "product a cycle (estimate: our design)"));
     min_tree_cycles_ = ceil_log2(unsigned(p.k));
+    require_preg("CPE1's mean, variance, K-means and CMS accumulators");
 
     for (auto& s : mean_) s = add_slice(adder());
     var_sub_ = add_slice(dsp::four12_subtract_attributes());

@@ -109,9 +109,7 @@ scoring_cpe::scoring_cpe(const sc_core::sc_module_name& name, const config::scop
         score_.push_back(
             {&slice(idx[i]), &slice(idx[i + 1]), &slice(idx[i + 2]), &slice(idx[i + 3])});
     // L and H accumulate through P's feedback (Z = P), which needs the P register.
-    if (score_[0].l->core().attr().preg == 0)
-        throw config::error(params.sub("dsp").key("preg") +
-                            " = 0: the scoring modules' L and H slices accumulate in P");
+    require_preg("the scoring modules' L and H slices");
 }
 
 bram_port& scoring_cpe::buffer_port(int buf, const char* job) {
@@ -180,8 +178,8 @@ uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_
     // bytes split over words, the row's count.
     struct module_state {
         uint64_t pos = 0, stop = 0;
-        uint64_t last_issue = 0, last_use = 0, next_d = 0, last_d = 0, row_start = 0;
-        bool issued = false;
+        uint64_t last_issue = 0, last_use = 0, next_d = 0, last_d = 0, first_d = 0;
+        bool issued = false, begun = false; // begun: the row's first D issued
         uint32_t carry = 0, count = 0;
         unsigned carried = 0;
     };
@@ -196,6 +194,7 @@ uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_
             s.pos = uint64_t(g + j) * row_bytes;
             s.stop = s.pos + row_bytes;
             s.count = 0;
+            s.begun = false;
             s.carried = 0;
             s.carry = 0;
             most = std::max(most, in.words(s.pos, row_bytes));
@@ -209,7 +208,6 @@ uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_
                 uint64_t ask = std::max(start, s.last_use >= latency ? s.last_use - latency : 0);
                 if (s.issued) ask = std::max(ask, s.last_issue + 1);
                 const uint64_t issue = in.access(ask);
-                if (w == 0) s.row_start = issue;
                 s.last_issue = issue;
                 s.issued = true;
                 const uint64_t ready = issue + latency;
@@ -220,6 +218,8 @@ uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_
                     s.carry |= uint32_t(bytes[k]) << (8 * s.carried);
                     if (++s.carried < 3) continue;
                     const uint64_t at = std::max(ready, s.next_d);
+                    if (!s.begun) s.first_d = at;
+                    s.begun = true;
                     s.count += ground_cached(std::size_t(j), s.carry & 0xff, (s.carry >> 8) & 0xff,
                                              s.carry >> 16, at)
                                    ? 1
@@ -239,9 +239,11 @@ uint64_t scoring_cpe::row_sums(uint64_t start, int buf, int sub, const rgb3& mu_
             const uint64_t at = s.last_d + lD + lQ + 1;
             const uint64_t written = row_sums_own_->write(uint64_t(first + g + j) * 4, s.count, at);
             end = std::max(end, written + 1);
+            // The row's span: its D operations, first to last. (The drain to the write
+            // overlaps the module's next row, and spans on one track must nest.)
             if (trace::enabled(trace::kind::module))
                 module_span("hd" + std::to_string(j), "row " + std::to_string(first + g + j),
-                            s.row_start, written + 1);
+                            s.first_d, s.last_d + 1);
         }
     }
     hd_pixels_ += uint64_t(rows) * uint64_t(p_.dec_width());

@@ -8,16 +8,27 @@
 #include "models/dsp48e1/dsp48e1.hpp"
 
 #include <cstdint>
+#include <string>
 
 namespace lnt::models::dsp48e1 {
 
 // The pipeline registers a datapath's slices share: `<dsp>.areg` (AREG and BREG), `.creg`,
-// `.mreg` (only where a slice multiplies) and `.preg`, each 0 or 1 (default 1).
+// `.mreg` (only where a slice multiplies), `.preg` and `.ctrlreg` (OPMODEREG, ALUMODEREG,
+// INMODEREG, CARRYINSELREG, CARRYINREG), each 0 or 1 (default 1). The FSM presents an
+// operation's controls with its operands, so a slice's latency is its longest path to P,
+// controls included (attributes::latency): removing AREG alone leaves it as long as OPMODE's
+// path, and shortens nothing until `ctrlreg` = 0 too.
 struct pipeline_registers {
     explicit pipeline_registers(const config::scope& dsp);
     // `a` with these registers, validated (throws `illegal` naming the attribute).
     attributes apply(attributes a) const;
-    unsigned areg = 1, creg = 1, mreg = 1, preg = 1;
+    // For slices that accumulate in P (OPMODE Z = P): throws config::error naming `.preg`
+    // when it is 0; `slices` says which (e.g. "the S co-processor's L and H slices").
+    void require_preg(const std::string& slices) const;
+    unsigned areg = 1, creg = 1, mreg = 1, preg = 1, ctrlreg = 1;
+
+  private:
+    std::string preg_key_;
 };
 
 class timed_slice {

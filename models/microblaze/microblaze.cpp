@@ -446,6 +446,7 @@ void microblaze::waited(const sc_core::sc_time& from) {
 
 uint64_t microblaze::wait_interrupt() {
     time_.sync();
+    end_cycles_ = cycle(); // a firmware that waits for work forever ends here, if nothing comes
     const sc_core::sc_time from = time_.now();
     const auto level = [&] { return irq.size() > 0 && irq->read(); };
     while (!irq_pending_ && !level()) {
@@ -463,6 +464,7 @@ uint64_t microblaze::wait_interrupt() {
 
 void microblaze::wait_event(const sc_core::sc_event& e) {
     time_.sync();
+    end_cycles_ = cycle();
     const sc_core::sc_time from = time_.now();
     sc_core::wait(e);
     waited(from);

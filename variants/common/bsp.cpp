@@ -169,16 +169,17 @@ uint32_t mailbox_end::expect_buffer(uint32_t tag, uint32_t buffers) {
     return w;
 }
 
-// A span on the mailbox's track: who sent or received which word, waiting included.
+// A span on this end's track of the mailbox (`<mailbox>.<pu>`: the two ends' waits overlap,
+// and spans on one track must nest): which word was sent or received, waiting included.
 void mailbox_end::trace_word(const char* what, uint32_t word, const sc_core::sc_time& start) const {
     if (!models::trace::enabled(models::trace::kind::mailbox)) return;
     char text[48];
     std::snprintf(text, sizeof text, "%s %s 0x%08x", board_.pu.basename(), what, word);
-    models::trace::global().add(
-        models::trace::kind::mailbox,
-        std::string(board_.pu.name()).substr(0, std::string(board_.pu.name()).rfind('.') + 1) +
-            name_,
-        text, start, board_.pu.now());
+    const std::string pu = board_.pu.name();
+    models::trace::global().add(models::trace::kind::mailbox,
+                                pu.substr(0, pu.rfind('.') + 1) + name_ + "." +
+                                    board_.pu.basename(),
+                                text, start, board_.pu.now());
 }
 
 // ---- Local memory layout ----------------------------------------------------------------------

@@ -868,9 +868,11 @@ TEST(Variants, RunV1WritesItsReportsAndCompareJudgesThem) {
     for (const auto& e : trace["traceEvents"])
         if (e["ph"] == "M" && e["name"] == "thread_name")
             tracks.insert(e["args"]["name"].get<std::string>());
-    for (const char* t : {"v1.pu0", "v1.pu1", "v1.pu2", "v1.cdma", "v1.mb_pu0_pu1"})
+    for (const char* t :
+         {"v1.pu0", "v1.pu1", "v1.pu2", "v1.cdma", "v1.mb_pu0_pu1.pu0", "v1.mb_pu0_pu1.pu1"})
         EXPECT_EQ(tracks.count(t), 1u) << t;
-    EXPECT_EQ(tracks.count("v1.cdma.m_axi"), 0u) << "bus transactions: --trace-level all only";
+    for (const char* t : {"v1.cdma.m_axi.read", "v1.cdma.m_axi.write", "v1.pu0.M_AXI_DP"})
+        EXPECT_EQ(tracks.count(t), 0u) << t << ": bus transactions are --trace-level all's only";
 
     // The same run again compares equal and writes the same trace, byte for byte; a slower PU0
     // is flagged, and passes a loose tolerance.

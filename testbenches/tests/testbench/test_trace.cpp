@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <sstream>
@@ -184,4 +185,65 @@ TEST(trace_run, a_v1_run_holds_a_batch_at_most_frame_after_frame) {
     }
     EXPECT_LE(trace::global().peak_buffered_events(), trace::recorder::batch_events);
     EXPECT_GT(buf.bytes, written.back() * 60);
+}
+
+// Spans on one track must nest or be disjoint (Perfetto and chrome://tracing draw a track's
+// spans as a stack): a variant's full trace of one frame, every kind, holds no two spans on a
+// track that partly overlap. Units whose activities overlap in time keep them on tracks of
+// their own (a mailbox's two ends, the CDMA's read and write channels).
+namespace {
+void expect_spans_nest(const std::string& variant) {
+    std::ostringstream out;
+    trace::global().open(out, trace::level::all);
+    streams::stream_options so;
+    so.max_frames = 1;
+    const auto stream = streams::open_stream("synthetic", so);
+    config::registry reg;
+    testbench::run_options ro;
+    const testbench::variant_run run = testbench::run_variant(
+        variant, reg, lnt_params{}, [&](streams::frame& f) { return stream->next(f); }, ro);
+    trace::global().close();
+    EXPECT_TRUE(run.mismatches.empty());
+    const nlohmann::json doc = nlohmann::json::parse(out.str());
+    std::map<int, std::string> track_name;
+    std::map<int, std::vector<std::pair<double, double>>> spans; // per tid: start, end (µs)
+    for (const auto& e : doc.at("traceEvents")) {
+        if (e.at("ph") == "M" && e.at("name") == "thread_name")
+            track_name[e.at("tid").get<int>()] = e.at("args").at("name").get<std::string>();
+        if (e.at("ph") != "X") continue;
+        const double ts = e.at("ts").get<double>();
+        spans[e.at("tid").get<int>()].push_back({ts, ts + e.at("dur").get<double>()});
+    }
+    ASSERT_GT(spans.size(), 10u);
+    const double eps = 1e-6; // 1 ps: the µs figures' rounding
+    for (auto& [tid, list] : spans) {
+        std::sort(list.begin(), list.end(), [](const auto& a, const auto& b) {
+            return a.first < b.first || (a.first == b.first && a.second > b.second);
+        });
+        std::vector<std::pair<double, double>> open; // the spans enclosing the current one
+        std::size_t crossings = 0;
+        for (const auto& s : list) {
+            while (!open.empty() && open.back().second <= s.first + eps) open.pop_back();
+            if (!open.empty() && s.second > open.back().second + eps) {
+                if (crossings++ == 0)
+                    ADD_FAILURE() << variant << " track " << track_name[tid] << ": ["
+                                  << open.back().first << ", " << open.back().second << ") and ["
+                                  << s.first << ", " << s.second << ") partly overlap";
+                continue;
+            }
+            open.push_back(s);
+        }
+        EXPECT_EQ(crossings, 0u) << variant << " track " << track_name[tid];
+    }
+}
+} // namespace
+
+TEST(trace_run, v1_spans_on_a_track_nest) {
+    expect_spans_nest("v1");
+}
+TEST(trace_run, v2_spans_on_a_track_nest) {
+    expect_spans_nest("v2");
+}
+TEST(trace_run, v3_spans_on_a_track_nest) {
+    expect_spans_nest("v3");
 }

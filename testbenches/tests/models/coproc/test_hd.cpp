@@ -194,7 +194,7 @@ TEST(hd, back_to_back_puts_are_slice_bound_and_stall_the_writer) {
 }
 
 TEST(hd, back_to_back_schedule_holds_without_the_input_registers) {
-    back_to_back({{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}});
+    back_to_back({{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}, {"cp.dsp.ctrlreg", "0"}});
 }
 
 TEST(hd, row_sum_before_set_stats_is_a_protocol_error) {

@@ -146,7 +146,8 @@ TEST(rgbfil, back_to_back_puts_are_slice_bound_and_stall_the_writer) {
 }
 
 TEST(rgbfil, back_to_back_schedule_holds_without_the_input_registers) {
-    back_to_back({{"cp.dsp.areg", "0"}}); // latency 1: PREG only
+    // Latency 1 (PREG only): A:B, C and the controls all unregistered.
+    back_to_back({{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}, {"cp.dsp.ctrlreg", "0"}});
 }
 
 TEST(rgbfil, rejects_a_width_it_cannot_pack_and_data_without_a_command) {

@@ -216,7 +216,51 @@ TEST(rgbm, back_to_back_puts_never_stall_the_writer) {
 }
 
 TEST(rgbm, back_to_back_schedule_holds_without_the_input_registers) {
-    back_to_back({{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}});
+    back_to_back({{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}, {"cp.dsp.ctrlreg", "0"}});
+}
+
+// An add slice's paths to P (models/README.md, DSP48E1): A:B = AREG + PREG, C = CREG + PREG,
+// each control = its register + PREG; the latency is the longest, as the FSM presents an
+// operation's controls with its operands.
+TEST(rgbm, latency_is_the_longest_path_to_p_the_controls_included) {
+    const auto latency = [](std::initializer_list<std::pair<const char*, const char*>> sets) {
+        coproc_registry reg(sets);
+        rgbm cp("rgbm", reg.scope());
+        return cp.latency(0);
+    };
+    EXPECT_EQ(latency({}), 2u);
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"}}), 2u);                          // C, OPMODE: 2
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}}), 2u);    // OPMODE: 2
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"}, {"cp.dsp.ctrlreg", "0"}}), 2u); // C: 2
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}, {"cp.dsp.ctrlreg", "0"}}), 1u);
+}
+
+// The sums accumulate in P: PREG = 0 is refused before anything runs, naming the key.
+TEST(rgbm, preg_0_is_a_configuration_error_naming_the_key) {
+    coproc_registry reg({{"cp.dsp.preg", "0"}});
+    try {
+        rgbm cp("rgbm", reg.scope());
+        FAIL() << "constructed with PREG = 0";
+    } catch (const lnt::config::error& e) {
+        EXPECT_NE(std::string(e.what()).find("cp.dsp.preg = 0: the RGBM co-processor's"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
+// The firmware gets RGBM's three sums after the call; with room for two in data_out the third
+// cannot be sent, and the model (which cannot stall the FSM on a full FIFO) says which key.
+TEST(rgbm, an_output_fifo_shallower_than_a_calls_results_names_its_depth_key) {
+    coproc_registry reg({{"cp.fsl_out.depth", "2"}});
+    rgbm cp("rgbm", reg.scope());
+    try {
+        lnt::test::drive(cp, script(random_roi(8, 3), 0), 0);
+        FAIL() << "three results sent into a FIFO of two";
+    } catch (const lnt::config::error& e) {
+        EXPECT_NE(std::string(e.what()).find("cp.fsl_out.depth = 2: more results of rgbm wait"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 using lnt::models::coproc::protocol_error;

@@ -254,7 +254,28 @@ TEST(rgbv, back_to_back_puts_are_fsm_bound_and_stall_the_writer) {
 }
 
 TEST(rgbv, back_to_back_schedule_holds_without_the_input_and_multiplier_registers) {
-    back_to_back({{"cp.dsp.areg", "0"}, {"cp.dsp.mreg", "0"}});
+    back_to_back({{"cp.dsp.areg", "0"}, {"cp.dsp.mreg", "0"}, {"cp.dsp.ctrlreg", "0"}});
+}
+
+// A MACC slice's paths to P: A, B through the multiplier = AREG + MREG + PREG, INMODE =
+// INMODEREG + MREG + PREG, C = CREG + PREG, OPMODE = OPMODEREG + PREG; the latency is the
+// longest (the controls come with the operands).
+TEST(rgbv, macc_latency_is_the_longest_path_to_p_the_controls_included) {
+    const auto latency = [](std::initializer_list<std::pair<const char*, const char*>> sets) {
+        coproc_registry reg(sets);
+        rgbv cp("rgbv", reg.scope());
+        return cp.latency(1);
+    };
+    EXPECT_EQ(latency({}), 3u);
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"}}), 3u); // INMODE through MREG: 3
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"}, {"cp.dsp.ctrlreg", "0"}}), 2u);
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"}, {"cp.dsp.ctrlreg", "0"}, {"cp.dsp.mreg", "0"}}),
+              2u); // C: 2
+    EXPECT_EQ(latency({{"cp.dsp.areg", "0"},
+                       {"cp.dsp.ctrlreg", "0"},
+                       {"cp.dsp.mreg", "0"},
+                       {"cp.dsp.creg", "0"}}),
+              1u);
 }
 
 using lnt::models::coproc::protocol_error;

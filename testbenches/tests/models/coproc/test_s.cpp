@@ -427,7 +427,7 @@ TEST(s, back_to_back_puts_are_slot_bound_and_stall_the_writer) {
 }
 
 TEST(s, back_to_back_five_models_without_input_registers) {
-    back_to_back(5, {{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}});
+    back_to_back(5, {{"cp.dsp.areg", "0"}, {"cp.dsp.creg", "0"}, {"cp.dsp.ctrlreg", "0"}});
 }
 
 TEST(s, score_row_before_load_models_is_a_protocol_error) {

@@ -608,6 +608,7 @@ TEST(RoiCpeParameters, BadValuesNameTheKey) {
     expect_error({{"v3.cpe1.port.keys.width_bytes", "1"}}, p, "v3.cpe1.port.keys.width_bytes");
     expect_error({{"v3.cpe1.divider.cycles", "0"}}, p, "v3.cpe1.divider.cycles");
     expect_error({{"v3.cpe1.wide.slices", "40"}}, p, "v3.cpe1.wide.slices");
+    expect_error({{"v3.cpe1.dsp.preg", "0"}}, p, "v3.cpe1.dsp.preg = 0");
     lnt::lnt_params shallow = p;
     shallow.shift = 2;
     expect_error({}, shallow, "lnt.shift");

@@ -412,10 +412,13 @@ INSTANTIATE_TEST_SUITE_P(counts, score_modules, ::testing::Values("1", "2", "5",
 // Fewer pipeline registers shorten the slices' latencies (lD, lE, lL, lH, lQ) and so V and the
 // HD drain; the schedules above hold with them, and the results stay exact.
 TEST(scoring_cpe, fewer_pipeline_registers_keep_results_and_schedules) {
-    bench b({{"cpe.dsp.areg", "0"}, {"cpe.dsp.creg", "0"}, {"cpe.dsp.mreg", "0"}});
+    bench b({{"cpe.dsp.areg", "0"},
+             {"cpe.dsp.creg", "0"},
+             {"cpe.dsp.mreg", "0"},
+             {"cpe.dsp.ctrlreg", "0"}});
     std::mt19937 rng(12);
     const uint64_t L = 1, lD = b.lat(0), lQ = b.lat(1);
-    EXPECT_LT(lD + lQ, 5u); // shorter than the defaults' 2 + 3
+    EXPECT_EQ(lD + lQ, 2u); // PREG only, against the defaults' 2 + 3
     const auto px = random_bytes(std::size_t(sub_rows) * b.p.dec_width() * 3, rng);
     b.ma->poke(0, px.data(), px.size());
     const uint64_t s = 10;

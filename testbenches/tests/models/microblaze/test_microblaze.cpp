@@ -620,6 +620,19 @@ TEST(interrupt, wait_wakes_on_the_irq_input) {
     EXPECT_EQ(r.pu->stat("wait_cycles"), 230u);
 }
 
+// A firmware that waits for work forever (as the variants' do): `cycles` is where its last work
+// ended, the cycle it went to sleep, though the firmware never returns.
+TEST(interrupt, cycles_is_where_a_firmware_asleep_at_the_end_stopped) {
+    rig r;
+    r.pu->run([&](microblaze& m) {
+        m.charge_cycles(20);
+        m.wait_interrupt(); // none comes
+    });
+    sc_core::sc_start();
+    EXPECT_EQ(r.pu->stat("cycles"), 20u);
+    EXPECT_EQ(r.pu->stat("irq_waits"), 0u);
+}
+
 TEST(interrupt, a_raise_before_the_wait_is_latched) {
     rig r;
     sc_core::sc_spawn(
