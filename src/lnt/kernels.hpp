@@ -268,7 +268,7 @@ void invert_training_models(Ctx& ctx, std::vector<training_model>& models) {
 // lhs <= th * rhs, exactly, also when th * rhs would not fit in 127 bits (then it holds).
 inline bool le_scaled(i128 lhs, int64_t th, i128 rhs) {
     i128 scaled;
-    if (__builtin_mul_overflow(rhs, i128(th), &scaled)) return rhs > 0;
+    if (mul_overflow(rhs, i128(th), &scaled)) return rhs > 0;
     return lhs <= scaled;
 }
 

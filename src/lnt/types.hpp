@@ -6,10 +6,24 @@
 #include <string>
 #include <vector>
 
+#ifndef __SIZEOF_INT128__
+#include "lnt/int128.hpp"
+#endif
+
 namespace lnt {
 
-__extension__ typedef __int128 i128; // DCMS and the S7/S8 comparison sides need up to 127 bits
-__extension__ typedef unsigned __int128 u128;
+// DCMS and the S7/S8 comparison sides need up to 127 bits. The compiler's __int128 where it has
+// one; int128.hpp's class where not (MicroBlaze GCC), so that the firmware's code compiles as it
+// is. mul_overflow is __builtin_mul_overflow's role for either.
+#ifdef __SIZEOF_INT128__
+__extension__ typedef __int128 i128;
+__extension__ typedef unsigned __int128 u128; // host-only code (LUT words, the CPE models)
+inline bool mul_overflow(i128 a, i128 b, i128* result) {
+    return __builtin_mul_overflow(a, b, result);
+}
+#else
+using i128 = int128;
+#endif
 
 std::string to_decimal(i128 v);
 
