@@ -1,22 +1,29 @@
 #!/usr/bin/python3
-"""Measures what the LNT kernels execute on a MicroBlaze, loop by loop, and sets it beside the
-model's instruction mixes (models/microblaze/loop_costs.cpp).
+"""Measures what the LNT kernels execute on a MicroBlaze, loop by loop and stage by stage, for
+the model's instruction mixes (models/microblaze/loop_costs.cpp).
 
 The harness (models/microblaze/calibration/harness.cpp, the project's own src/lnt/kernels.hpp)
 is cross-compiled with the toolchain of scripts/microblaze-toolchain.sh for each PU option set
-below and run under qemu-microblazeel with `-singlestep -d nochain,exec`: one log line per
-executed instruction. Its marker nops cut the log at every ctx.loop() report and kernel call;
-the same harness built for the host prints the trips each report stands for (and both print a
-digest of every stage's results, which must agree). Per kernel, a least-squares fit over the
-code between markers of executed instructions (by class) against the trips of its loops and a
-constant per kind of segment (the code around the loops) gives each loop's instructions per
-trip.
+below and run under qemu-microblazeel with `-d nochain,exec,in_asm` on the calibration frames
+(the synthetic stream's and, where ../shared/data is there, a folder's first images): QEMU logs
+each translated block's instructions and every execution of a block, and trace_count.cpp
+counts the executed instructions by class between the harness's marker nops, which cut the
+run at every ctx.loop() report and kernel call. The same harness built for the host prints the
+trips each report stands for (and both print a digest of every stage's results, which must
+agree). Per kernel, a least-squares fit over the code between markers of executed instructions
+(by class) against the trips of its loops and a constant per kind of segment (the code around
+the loops) gives each loop's instructions per trip; a second one, over the calls, what each
+report of a loop costs besides its trips.
 
 Writes, in --out (default models/microblaze/calibration):
-  loop-costs.csv  per option set and term (a loop, or loops whose trips only the sum of is told):
-                  measured instructions per trip by class, the model's sequence per trip (view
-                  accesses included), the fit's rms residual and the overhead per call
-Usage: scripts/microblaze-calibrate.py [--frames N] [--seed S] [--options NAME,...] [--out DIR]
+  loop-costs.csv      per option set and term (a loop, or loops whose trips only the sum of is
+                      told): measured instructions per trip and per report by class, the fits'
+                      rms residuals and the overhead per call
+  stage-counts.csv    per option set, source, frame and stage: the executed instructions of the
+                      firmware's calls by class, and each loop's trips and reports in them
+  measured-mixes.inc  the firmware option set's mixes for loop_costs.cpp (C++ initializers)
+Usage: scripts/microblaze-calibrate.py [--frames N] [--seed S] [--shared-folder F]
+                                       [--shared-frames M] [--options NAME,...] [--out DIR]
                                        [--work DIR] | --self-test
 """
 
@@ -74,6 +81,7 @@ FOLDED = {"hist_pixel": ["hist_found", "hist_new"]}
 # units are whole calls.
 WHOLE_CALL = {"update_lut"}
 LOOP_ORDER = {}  # loop name -> index in lnt::loop, filled by main()
+STAGE = {}  # loop name -> its stage (lnt::loop_infos), filled by main()
 
 
 def die(message):
@@ -171,81 +179,70 @@ def markers(nm, elf):
     return events
 
 
-def trace(qemu, elf, work, table, events):
-    """Runs the harness; returns (its output, [(event, counts of the segment before it)])."""
+def trace(qemu, strip, elf, work, table, events, counter):
+    """Runs the harness; returns (its output, [(event, counts of the segment before it)]).
+
+    QEMU writes its log into a FIFO that trace_count.cpp reads (Python took minutes for it);
+    it runs a stripped copy of the ELF, whose log lines carry no symbol names.
+    """
+    table_path = os.path.join(work, "trace-table.txt")
+    code = lambda e: -1 if e == "begin" else (-2 if e == "end" else e)
+    with open(table_path, "w") as f:
+        for address, (cls, branch, cond, slot, is_nop) in sorted(table.items()):
+            if address in events:
+                f.write(f"{address:x} M {code(events[address])}\n")
+            elif branch:
+                f.write(f"{address:x} B {int(cond)} {int(slot)} {int(is_nop)}\n")
+            else:
+                f.write(f"{address:x} A {COL[cls]} {int(is_nop)}\n")
+    stripped = elf + ".stripped"
+    run([strip, "-o", stripped, elf])
     fifo = os.path.join(work, "exec.fifo")
     if os.path.exists(fifo):
         os.remove(fifo)
     os.mkfifo(fifo)
     out_path = os.path.join(work, "harness.out")
     with open(out_path, "w") as out:
-        proc = subprocess.Popen([qemu, "-singlestep", "-d", "nochain,exec", "-D", fifo, elf],
+        proc = subprocess.Popen([qemu, "-d", "nochain,exec,in_asm", "-D", fifo, stripped],
                                 stdout=out, stderr=subprocess.PIPE, text=True)
-        segments = []
-        counts = [0] * len(COLUMNS)
-        pending = None  # the branch whose outcome the next instructions decide
-        slot_next = False
-        with open(fifo) as log:
-            for line in log:
-                if not line.startswith("Trace"):
-                    continue
-                pc = int(line[line.index("[") + 1:].split("/")[1], 16)
-                if pending is not None:
-                    branch_pc, has_slot, stage = pending
-                    if has_slot and stage == 0:
-                        pending = (branch_pc, has_slot, 1)
-                    else:
-                        fallthrough = branch_pc + (8 if has_slot else 4)
-                        if pc == fallthrough:
-                            counts[COL["branch_not_taken"]] += 1
-                        else:
-                            counts[COL["branch_taken" if has_slot
-                                       else "branch_taken_unfilled"]] += 1
-                        pending = None
-                event = events.get(pc)
-                if event is not None:
-                    segments.append((event, counts))
-                    counts = [0] * len(COLUMNS)
-                    continue
-                info = table.get(pc)
-                if info is None:
-                    die(f"executed address {pc:#x} is not in the disassembly of {elf}")
-                cls, branch, cond, slot, is_nop = info
-                if slot_next:
-                    counts[COL["delay_slot"]] += 1
-                    counts[COL["delay_slot_nop"]] += is_nop
-                    slot_next = False
-                if branch:
-                    if cond:
-                        pending = (pc, slot, 0)
-                    else:
-                        counts[COL["branch_taken" if slot else "branch_taken_unfilled"]] += 1
-                    slot_next = slot
-                else:
-                    counts[COL[cls]] += 1
+        counted = subprocess.run([counter, table_path, fifo], capture_output=True, text=True)
         _, err = proc.communicate()
+    os.remove(fifo)
     if proc.returncode != 0:
         die(f"{elf} under {qemu} exited {proc.returncode}: {err.strip()[-200:]}")
-    os.remove(fifo)
+    if counted.returncode != 0:
+        die(f"trace_count on {elf}'s log failed: {counted.stderr.strip()[-200:]}")
+    event = lambda v: "begin" if v == -1 else ("end" if v == -2 else v)
+    segments = []
+    for line in counted.stdout.splitlines():
+        fields = [int(v) for v in line.split()]
+        segments.append((event(fields[0]), fields[1:]))
     return open(out_path).read(), segments
 
 
 def host_events(output):
-    """The host harness's reports: [('begin'|'end'|loop index, trips)] and its digests."""
-    events, digests = [], []
+    """The host harness's reports: [('begin'|'end'|loop index, trips)], its digests, and per
+    call (begin) its frame and whether only the calibration makes it."""
+    events, digests, call_info, frame = [], [], [], None
     for line in output.splitlines():
         parts = line.split()
         if parts[0] == "loop":
             events.append((int(parts[1], 16), int(parts[2], 16)))
-        elif parts[0] in ("begin", "end"):
-            events.append((parts[0], 0))
+        elif parts[0] == "begin":
+            events.append(("begin", 0))
+            call_info.append((frame, parts[1] == "1"))
+        elif parts[0] == "end":
+            events.append(("end", 0))
+        elif parts[0] == "frame":
+            frame = int(parts[1], 16)
         elif parts[0] == "digest":
             digests.append(line)
-    return events, digests
+    return events, digests, call_info
 
 
-def calls(host, segments, names):
-    """Per kernel, its calls: each a list of units (key, {loop: trips}, counts).
+def calls(host, segments, names, call_info=None):
+    """Per kernel, its calls: each a list of units (key, {loop: trips}, counts); and per call
+    (kernel, frame, calibration only, {loop: [trips, reports]}, counts of the whole call).
 
     A unit is the code between two markers of a call: the segment ending at a loop's report
     holds that loop's trips (its body ran before the report), keyed by the two markers' names.
@@ -277,12 +274,12 @@ def calls(host, segments, names):
         for prev, this, _, counts in units:
             key = (prev, this)
             largest[key] = max(largest.get(key, 0), counts[:len(CLASSES)].sum())
-    kernels = {}
-    for units in raw:
+    kernels, records = {}, []
+    for c, units in enumerate(raw):
         if units[0][1] == "end":
             continue  # a call that reported nothing (update_lut without training models)
         kernel = KERNEL_OF_FIRST_LOOP[units[0][1]]
-        joined = []
+        joined, reported = [], {}
         for prev, this, n, counts in units:
             if this != "end" and prev not in ("begin", "end") and largest[(prev, this)] == 0:
                 key, trips, total = joined[-1]
@@ -290,8 +287,14 @@ def calls(host, segments, names):
                 joined[-1] = (key, trips, total + counts)
             else:
                 joined.append(((prev, this), {} if this == "end" else {this: n}, counts))
+            if this != "end":
+                entry = reported.setdefault(this, [0, 0])
+                entry[0] += n
+                entry[1] += 1
         kernels.setdefault(kernel, []).append(joined)
-    return kernels
+        frame, only = call_info[c] if call_info else (None, False)
+        records.append((kernel, frame, only, reported, sum(u[2] for u in joined)))
+    return kernels, records
 
 
 def fit(kernel, kernel_calls):
@@ -369,36 +372,26 @@ def sort_loops(group):
     return sorted(set(group), key=lambda l: LOOP_ORDER[l])
 
 
-def host_side(work, seed, frames, same_math):
-    """Builds the input and the host harness: (input path, host events, host digests)."""
+def host_side(work, tag, source, frames):
+    """Builds the input of `frames` frames of `source` and the host harness, and runs it:
+    (input path, host events, host digests, per call (frame, calibration only), frame names)."""
     gxx = os.environ.get("CXX_HOST", "g++")
     src = os.path.join(REPO, "src")
     make_input = os.path.join(work, "make_input")
-    run([gxx, "-std=c++17", "-O2", "-I", src, "-o", make_input,
-         os.path.join(CALIBRATION, "make_input.cpp"), os.path.join(src, "streams", "synthetic.cpp")])
-    blob = os.path.join(work, "input.bin")
-    run([make_input, str(seed), str(frames), blob])
+    if not os.path.exists(make_input):
+        run([gxx, "-std=c++17", "-O1", "-I", src, "-I", "/usr/include/opencv4", "-o", make_input,
+             os.path.join(CALIBRATION, "make_input.cpp"),
+             os.path.join(src, "streams", "streams.cpp"),
+             os.path.join(src, "streams", "synthetic.cpp"),
+             *[f"-lopencv_{m}" for m in ("core", "imgproc", "imgcodecs", "videoio")]])
+    blob = os.path.join(work, f"input-{tag}.bin")
+    frame_names = run([make_input, source, str(frames), blob]).splitlines()
     host_harness = os.path.join(work, "harness-host")
-    run([gxx, "-std=c++17", "-O2", *same_math, "-I", src, "-o", host_harness,
-         os.path.join(CALIBRATION, "harness.cpp")])
-    host, digests = host_events(run([host_harness, blob]))
-    return blob, host, digests
-
-
-def model_mixes(work):
-    """loop_costs.cpp's sequences per loop and class (model_mix.cpp)."""
-    gxx = os.environ.get("CXX_HOST", "g++")
-    model_mix = os.path.join(work, "model_mix")
-    run([gxx, "-std=c++17", "-O1", "-I", os.path.join(REPO, "src"), "-I", REPO, "-o", model_mix,
-         os.path.join(CALIBRATION, "model_mix.cpp"),
-         os.path.join(REPO, "models", "microblaze", "loop_costs.cpp")])
-    lines = run([model_mix]).splitlines()
-    header = lines[0].split(",")
-    model = {}
-    for line in lines[1:]:
-        fields = line.split(",")
-        model[fields[0]] = {c: int(v) for c, v in zip(header[2:], fields[2:])}
-    return model
+    if not os.path.exists(host_harness):
+        run([gxx, "-std=c++17", "-O2", "-I", src, "-o", host_harness,
+             os.path.join(CALIBRATION, "harness.cpp")])
+    host, digests, call_info = host_events(run([host_harness, blob]))
+    return blob, host, digests, call_info, frame_names
 
 
 # Loops that kernels.hpp reports right after another one, with nothing between (their bodies ran
@@ -412,11 +405,12 @@ def self_test(work):
     The host harness's real event sequence (10 frames), with every segment's counts made up
     from chosen per-trip costs by class and a chosen overhead per segment, must give back each
     cost exactly (terms of merged loops: their sums; a term that includes its call's overhead:
-    cost + overhead / trips). Needs no cross toolchain.
+    cost + overhead / trips); where every loop of a kernel is reported once a call, the
+    overhead per report must account for every call's counts exactly. Needs no cross toolchain.
     """
     names = loop_names()
     LOOP_ORDER.update({n: i for i, n in enumerate(names)})
-    _, host, _ = host_side(work, 1, 10, ["-fwrapv"])
+    _, host, _, call_info, frame_names = host_side(work, "synthetic", "synthetic:1", 10)
     cost = {n: np.array([(7 * i + 3 * c) % 11 + 1 for c in range(len(COLUMNS))], float)
             for i, n in enumerate(names)}
     overhead = np.array([c % 3 + 2 for c in range(len(COLUMNS))], float)
@@ -432,8 +426,16 @@ def self_test(work):
                 last_body = len(segments)
         segments.append((event, counts))
     checked, failures = 0, []
-    for kernel, kernel_calls in calls(host, segments, names).items():
+    kernels, records = calls(host, segments, names, call_info)
+    records = [("synthetic", frame_names[r[1]]) + r for r in records]
+    for kernel, kernel_calls in kernels.items():
         fitted, _, rms, _ = fit(kernel, kernel_calls)
+        own = [r for r in records if r[2] == kernel]
+        if all(reports == 1 for r in own for _, reports in r[5].values()):
+            _, report_rms = report_costs(fitted, own)
+            if report_rms is None or report_rms > 1e-6:
+                failures.append(f"{kernel}: the overhead per report leaves {report_rms} a call")
+            checked += 1
         for group, trips, per_trip, includes_call in fitted:
             if per_trip is None:
                 if trips:
@@ -459,6 +461,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--shared-folder", default="orfd_seq",
+                    help="a folder of ../shared/data whose first images are calibrated too")
+    ap.add_argument("--shared-frames", type=int, default=3, help="0: the synthetic frames only")
     ap.add_argument("--options", default=",".join(OPTION_SETS))
     ap.add_argument("--out", default=CALIBRATION)
     ap.add_argument("--work")
@@ -467,10 +472,15 @@ def main():
     args = ap.parse_args()
     if not 1 <= args.frames <= 100:
         die(f"--frames must be 1..100 (got {args.frames})")
+    if not 0 <= args.shared_frames <= 100:
+        die(f"--shared-frames must be 0..100 (got {args.shared_frames})")
     chosen = args.options.split(",")
     for name in chosen:
         if name not in OPTION_SETS:
             die(f"--options: unknown option set '{name}' (known: {', '.join(OPTION_SETS)})")
+    text = open(os.path.join(REPO, "src", "lnt", "loops.hpp")).read()
+    STAGE.update({m.group(1): int(m.group(2))
+                  for m in re.finditer(r'\{loop::(\w+), "\w+", (\d+),', text)})
     work = args.work or tempfile.mkdtemp(prefix="lnt-mb-calibration-")
     os.makedirs(work, exist_ok=True)
     try:
@@ -497,89 +507,226 @@ def calibrate(args, chosen, work):
     names = loop_names()
     LOOP_ORDER.update({n: i for i, n in enumerate(names)})
 
-    # 128-bit integers: the host's unless the cross compiler has none (then both use 64-bit).
-    predefined = run([tool("g++"), "-mcpu=v9.6", "-dM", "-E", "-x", "c++", os.devnull])
-    stand_in = "__SIZEOF_INT128__" not in predefined
-    same_math = ["-fwrapv"] + (["-DLNT_CALIBRATION_INT128_STAND_IN"] if stand_in else [])
-    blob, host, host_digests = host_side(work, args.seed, args.frames, same_math)
-    model = model_mixes(work)
+    sources = [("synthetic", f"synthetic:{args.seed}", args.frames)]
+    shared = os.path.join(REPO, "..", "shared", "data", args.shared_folder)
+    if args.shared_frames and os.path.isdir(shared):
+        sources.append((args.shared_folder, os.path.normpath(shared), args.shared_frames))
+    elif args.shared_frames:
+        print(f"microblaze-calibrate: {shared} not found: the synthetic frames only")
+    inputs = [(tag, source) + host_side(work, tag, source, frames)
+              for tag, source, frames in sources]
+    counter = os.path.join(work, "trace_count")
+    run([os.environ.get("CXX_HOST", "g++"), "-std=c++17", "-O2", "-o", counter,
+         os.path.join(CALIBRATION, "trace_count.cpp")])
 
     version = run([tool("g++"), "--version"]).splitlines()[0]
-    rows = []
+    rows, stage_rows, mixes = [], [], {}
     for name in chosen:
         _, flags = OPTION_SETS[name]
-        elf = os.path.join(work, f"harness-{name}.elf")
-        run([tool("g++"), *COMMON_FLAGS, *flags, *same_math, "-I", src, "-nostdlib",
-             "-Wl,--no-omagic", f'-DLNT_INPUT_FILE="{blob}"', "-o", elf,
-             os.path.join(CALIBRATION, "start.S"), os.path.join(CALIBRATION, "harness.cpp"),
-             os.path.join(CALIBRATION, "runtime.cpp"), os.path.join(CALIBRATION, "input.S"),
-             "-Wl,--start-group", "-lc", "-lm", "-lgcc", "-Wl,--end-group"])
-        table = disassemble(tool("objdump"), elf)
-        output, segments = trace(qemu, elf, work, table, markers(tool("nm"), elf))
-        _, mb_digests = host_events(output)
-        if mb_digests != host_digests:
-            differ = [h for h, m in zip(host_digests, mb_digests) if h != m][:3]
-            die(f"option set {name}: the MicroBlaze results differ from the host's ({differ})")
-        for kernel, kernel_calls in calls(host, segments, names).items():
+        kernels, records = {}, []
+        for tag, source, blob, host, host_digests, call_info, frame_names in inputs:
+            elf = os.path.join(work, f"harness-{name}-{tag}.elf")
+            run([tool("g++"), *COMMON_FLAGS, *flags, "-I", src, "-nostdlib", "-Wl,--no-omagic",
+                 f'-DLNT_INPUT_FILE="{blob}"', "-o", elf,
+                 os.path.join(CALIBRATION, "start.S"), os.path.join(CALIBRATION, "harness.cpp"),
+                 os.path.join(CALIBRATION, "runtime.cpp"), os.path.join(CALIBRATION, "input.S"),
+                 "-Wl,--start-group", "-lc", "-lm", "-lgcc", "-Wl,--end-group"])
+            table = disassemble(tool("objdump"), elf)
+            output, segments = trace(qemu, tool("strip"), elf, work, table,
+                                     markers(tool("nm"), elf), counter)
+            if host_events(output)[1] != host_digests:
+                die(f"option set {name}, {source}: the MicroBlaze results differ from the host's")
+            source_kernels, source_records = calls(host, segments, names, call_info)
+            for kernel, kernel_calls in source_kernels.items():
+                kernels.setdefault(kernel, []).extend(kernel_calls)
+            records += [(tag, frame_names[r[1]]) + r for r in source_records]
+            print(f"microblaze-calibrate: {name}, {source}: {len(segments)} markers, "
+                  f"{int(sum(sum(s[1][:len(CLASSES)]) for s in segments))} instructions")
+        per_trip_of, per_report_of = {}, {}
+        for kernel, kernel_calls in kernels.items():
             fitted, overhead, rms, n_calls = fit(kernel, kernel_calls)
+            per_report, report_rms = report_costs(
+                fitted, [r for r in records if r[2] == kernel])
             for group, trips, per_trip, includes_call in fitted:
-                model_per_trip = {c: sum(model[l][c] for l in group) for c in CLASSES}
                 rows.append((name, kernel, "+".join(group), group, n_calls, trips, per_trip, rms,
-                             includes_call, overhead, model_per_trip))
+                             includes_call, overhead, per_report.get(group[0]), report_rms))
+                if per_trip is not None:
+                    per_trip_of["+".join(group)] = per_trip
+            per_report_of.update(per_report)
         covered = {l for row in rows if row[0] == name for l in row[3]}
         for l in names:  # a loop reported only when it runs (halve_model) may not have run
             if l not in covered:
-                rows.append((name, "", l, [l], 0, 0, None, 0.0, False, None,
-                             {c: model[l][c] for c in CLASSES}))
-        print(f"microblaze-calibrate: {name}: {len(segments)} markers, "
-              f"{int(sum(sum(s[1][:len(CLASSES)]) for s in segments))} instructions")
+                rows.append((name, "", l, [l], 0, 0, None, 0.0, False, None, None, None))
+        stage_rows += stage_totals(name, records)
+        mixes[name] = (per_trip_of, per_report_of)
     os.makedirs(args.out, exist_ok=True)
-    write_csv(os.path.join(args.out, "loop-costs.csv"), rows, names, version, stand_in, args)
+    described = "; ".join(f"{source}, frames 0..{frames - 1}" for _, source, frames in
+                          [(t, os.path.relpath(s, REPO) if os.path.isabs(s) else s, f)
+                           for t, s, f in sources])
+    write_csv(os.path.join(args.out, "loop-costs.csv"), rows, names, version, described)
+    write_stage_csv(os.path.join(args.out, "stage-counts.csv"), stage_rows, version, described)
+    if "firmware" in mixes:
+        write_mixes(os.path.join(args.out, "measured-mixes.inc"), *mixes["firmware"], names,
+                    version, described)
 
 
-def write_csv(path, rows, names, version, stand_in, args):
-    i128_loops = {"invert_model", "match_test", "refresh_inverse", "score_model"}
-    order = {n: i for i, n in enumerate(names)}
-    rows.sort(key=lambda r: (list(OPTION_SETS).index(r[0]), order[r[3][0]]))
-    lines = [
-        f"# MicroBlaze loop costs measured by scripts/microblaze-calibrate.py: {version}, "
-        f"{' '.join(COMMON_FLAGS)}; synthetic:{args.seed}, frames 0..{args.frames - 1} "
-        "(the ROI's crop, models/microblaze/calibration/make_input.cpp); counted by "
-        "qemu-microblazeel -singlestep -d nochain,exec",
-        "# measured_*: instructions per trip (least squares over the kernel's calls); "
-        "model_*: loop_costs.cpp's sequence per trip, view accesses included",
-    ]
-    header = ["options", "kernel", "term", "stage", "calls", "trips", "status",
-              "measured_instructions", "model_instructions"]
-    header += [f"measured_{c}" for c in COLUMNS] + [f"model_{c}" for c in CLASSES]
-    header += ["fit_rms_instructions", "call_overhead_instructions"]
-    lines.append(",".join(header))
-    stage = {n: None for n in names}
-    text = open(os.path.join(REPO, "src", "lnt", "loops.hpp")).read()
-    for m in re.finditer(r'\{loop::(\w+), "\w+", (\d+),', text):
-        stage[m.group(1)] = int(m.group(2))
-    for (options, kernel, term, group, n_calls, trips, per_trip, rms, includes_call, overhead,
-         model_per_trip) in rows:
-        if per_trip is None:
-            status = "not_exercised" if trips == 0 else "not_identifiable"
-        elif stand_in and i128_loops & set(group):
-            status = "int128_as_int64"
+def report_costs(fitted, kernel_records):
+    """Per report of a loop, the instructions by class that its trips leave over: least squares
+    over the kernel's calls of (call's counts - trips x per-trip counts) on each loop's number
+    of reports (loops reported alike in every call share one column, given to the first of
+    them). Returns ({loop: counts per report}, rms residual per call in instructions)."""
+    terms = [(g, c) for g, _, c, _ in fitted if c is not None]
+    if not kernel_records or len(terms) != len([f for f in fitted if f[1]]):
+        return {}, None  # a term not identified: no overhead either
+    anchor = lambda g: next(l for l in g if l not in FOLDED)
+    y = np.array([r[6] for r in kernel_records], float)
+    for group, per_trip in terms:
+        trips = np.array([r[5].get(anchor(group), [0, 0])[0] for r in kernel_records], float)
+        y = y - np.outer(trips, per_trip)
+    columns = []  # ([loops], reports per call)
+    for l in sorted({l for r in kernel_records for l in r[5]}, key=lambda l: LOOP_ORDER[l]):
+        col = np.array([r[5].get(l, [0, 0])[1] for r in kernel_records], float)
+        for group, c in columns:
+            if np.array_equal(c, col):
+                group.append(l)
+                break
         else:
-            status = "measured_with_call" if includes_call else "measured"
-        fmt = lambda v: "" if v is None else f"{v:.2f}"
-        measured = [None] * len(COLUMNS) if per_trip is None else list(per_trip)
-        fields = [options, kernel, term, str(stage[group[0]]), str(n_calls),
-                  str(trips), status,
-                  fmt(None if per_trip is None else sum(per_trip[:len(CLASSES)])),
-                  str(sum(model_per_trip.values()))]
-        fields += [fmt(v) for v in measured] + [str(model_per_trip[c]) for c in CLASSES]
-        fields += [f"{rms:.2f}", fmt(overhead)]
-        lines.append(",".join(fields))
+            columns.append(([l], col))
+    a = np.column_stack([c for _, c in columns])
+    coef, _, _, _ = np.linalg.lstsq(a, y, rcond=None)
+    residual = (y - a @ coef)[:, :len(CLASSES)].sum(axis=1)
+    return ({g[0]: coef[j] for j, (g, _) in enumerate(columns)},
+            float(np.sqrt(np.mean(residual ** 2))))
+
+
+def stage_totals(options, records):
+    """Per source, frame and stage: the firmware's calls' counts and each loop's trips and
+    reports (the calibration-only calls left out)."""
+    totals = {}
+    for tag, frame_name, kernel, frame, only, reported, counts in records:
+        if only:
+            continue
+        stage = {STAGE[l] for l in reported}
+        if len(stage) != 1:
+            die(f"{kernel}: reports loops of stages {sorted(stage)}")
+        key = (tag, frame, frame_name, stage.pop())
+        entry = totals.setdefault(key, [0, np.zeros(len(COLUMNS)), {}])
+        entry[0] += 1
+        entry[1] = entry[1] + counts
+        for l, (trips, reports) in reported.items():
+            t = entry[2].setdefault(l, [0, 0])
+            t[0] += trips
+            t[1] += reports
+    return [(options,) + key + tuple(v) for key, v in sorted(totals.items())]
+
+
+def write_atomically(path, lines):
     partial = path + ".partial"
     with open(partial, "w") as f:
         f.write("\n".join(lines) + "\n")
     os.replace(partial, path)
     print(f"microblaze-calibrate: wrote {path}")
+
+
+def provenance(version, described):
+    return (f"{version}, {' '.join(COMMON_FLAGS)}; {described} (each frame the ROI's crop, "
+            "models/microblaze/calibration/make_input.cpp); counted by qemu-microblazeel "
+            "-d nochain,exec,in_asm")
+
+
+def fmt(v):
+    return "" if v is None else f"{v:.2f}"
+
+
+def write_csv(path, rows, names, version, described):
+    order = {n: i for i, n in enumerate(names)}
+    rows.sort(key=lambda r: (list(OPTION_SETS).index(r[0]), order[r[3][0]]))
+    lines = [
+        f"# MicroBlaze loop costs measured by scripts/microblaze-calibrate.py: "
+        f"{provenance(version, described)}",
+        "# measured_*: instructions per trip (least squares over the kernel's calls); "
+        "report_*: per report of the term's first loop, what the calls leave over (least "
+        "squares over the calls, report_rms_instructions its residual per call)",
+    ]
+    header = ["options", "kernel", "term", "stage", "calls", "trips", "status",
+              "measured_instructions"]
+    header += [f"measured_{c}" for c in COLUMNS] + ["report_instructions"]
+    header += [f"report_{c}" for c in CLASSES]
+    header += ["fit_rms_instructions", "call_overhead_instructions", "report_rms_instructions"]
+    lines.append(",".join(header))
+    for (options, kernel, term, group, n_calls, trips, per_trip, rms, includes_call, overhead,
+         per_report, report_rms) in rows:
+        if per_trip is None:
+            status = "not_exercised" if trips == 0 else "not_identifiable"
+        else:
+            status = "measured_with_call" if includes_call else "measured"
+        measured = [None] * len(COLUMNS) if per_trip is None else list(per_trip)
+        report = [None] * len(CLASSES) if per_report is None else list(per_report[:len(CLASSES)])
+        fields = [options, kernel, term, str(STAGE[group[0]]), str(n_calls), str(trips), status,
+                  fmt(None if per_trip is None else sum(per_trip[:len(CLASSES)]))]
+        fields += [fmt(v) for v in measured]
+        fields += [fmt(None if per_report is None else sum(report))] + [fmt(v) for v in report]
+        fields += [f"{rms:.2f}", fmt(overhead), fmt(report_rms)]
+        lines.append(",".join(fields))
+    write_atomically(path, lines)
+
+
+def write_stage_csv(path, stage_rows, version, described):
+    lines = [
+        f"# MicroBlaze instructions per stage and frame, measured by "
+        f"scripts/microblaze-calibrate.py: {provenance(version, described)}",
+        "# the firmware's calls only (not the calibration's half sizes, K - 1, K + 1); "
+        "loops: each loop's trips and reports in them, loop:trips:reports",
+    ]
+    lines.append(",".join(["options", "source", "frame", "frame_name", "stage", "calls",
+                           "instructions"] + COLUMNS + ["loops"]))
+    for options, tag, frame, frame_name, stage, n_calls, counts, loops in stage_rows:
+        loop_text = " ".join(f"{l}:{t}:{r}" for l, (t, r) in
+                             sorted(loops.items(), key=lambda i: LOOP_ORDER[i[0]]))
+        lines.append(",".join([options, tag, str(frame), frame_name, str(stage), str(n_calls),
+                               str(int(counts[:len(CLASSES)].sum()))] +
+                              [str(int(v)) for v in counts] + [loop_text]))
+    write_atomically(path, lines)
+
+
+def integer_counts(values):
+    """Whole instructions by class whose sum is the rounded total (largest remainders)."""
+    v = np.maximum(np.asarray(values[:len(CLASSES)], float), 0)
+    base = np.floor(v + 1e-6)
+    short = int(round(v.sum() - base.sum()))
+    for i in np.argsort(-(v - base), kind="stable")[:max(short, 0)]:
+        base[i] += 1
+    return [int(x) for x in base]
+
+
+def write_mixes(path, per_trip_of, per_report_of, names, version, described):
+    """The firmware option set's measured mixes for loop_costs.cpp, a C++ initializer per loop:
+    {loop, CSV term, per trip by class (view accesses included), per report by class}. A term
+    of several loops goes to its first loop but a folded one (hist_pixel, whose trips are the
+    others' sum: its entry is empty); the others of the term get empty entries."""
+    lines = [
+        "// Generated by scripts/microblaze-calibrate.py from the firmware option set's",
+        "// measurements (loop-costs.csv): do not edit. Per loop: the CSV term it comes from,",
+        "// the executed instructions per trip by class (alu, load, store, mul, bshift, div,",
+        "// branch_taken, branch_taken_unfilled, branch_not_taken, fsl_put, fsl_get; view",
+        "// accesses included) and per report of the loop, rounded to whole instructions.",
+        f"// {provenance(version, described)}",
+        f'#define LNT_MEASURED_PROVENANCE "{version}, {" ".join(COMMON_FLAGS)} '
+        f'{" ".join(OPTION_SETS["firmware"][1])}; {described}"',
+    ]
+    zero = [0] * len(CLASSES)
+    for l in names:
+        term = next((t for t in per_trip_of if l in t.split("+")), None)
+        if term is None:
+            continue
+        loops = term.split("+")
+        owner = next(x for x in loops if x not in FOLDED)
+        trip = integer_counts(per_trip_of[term]) if l == owner else zero
+        report = per_report_of.get(l)
+        report = integer_counts(report) if report is not None else zero
+        as_list = lambda v: "{" + ", ".join(str(x) for x in v) + "}"
+        lines.append(f'{{"{l}", "{term}", {as_list(trip)}, {as_list(report)}}},')
+    write_atomically(path, lines)
 
 
 if __name__ == "__main__":

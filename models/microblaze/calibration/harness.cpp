@@ -19,17 +19,12 @@
 // Input: `lnt-calibration-input` blob (make_input.cpp): frames of W x H interleaved RGB whose
 // decimated image is the ROI (the crop of the full frame around it).
 
-// MicroBlaze GCC has no 128-bit integers (types.hpp's i128): with this defined (on both builds,
-// with -fwrapv, so that they compute alike) S7, S8 and S10 use 64-bit ones. Their counts are
-// then those of 64-bit arithmetic, not of the firmware's; the calibration says so.
-#ifdef LNT_CALIBRATION_INT128_STAND_IN
-#define __int128 long long
-#endif
 #include "lnt/kernels.hpp"
 
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -104,7 +99,7 @@ struct marking_ctx {
         asm volatile("lnt_mark_%c0_%=:\n\tnop" : : "n"(static_cast<int>(l)));
     }
 };
-__attribute__((always_inline)) inline void call_begin() {
+__attribute__((always_inline)) inline void call_begin(bool) {
     asm volatile("lnt_call_begin_%=:\n\tnop" : :);
 }
 __attribute__((always_inline)) inline void call_end() {
@@ -116,13 +111,31 @@ struct marking_ctx {
         line_writer().text("loop").hex(uint64_t(l)).hex(trips).end();
     }
 };
-void call_begin() {
-    line_writer().text("begin").end();
+// `calibration_only`: a call the firmware does not make (the half sizes, K - 1 and K + 1).
+void call_begin(bool calibration_only) {
+    line_writer().text("begin").hex(calibration_only).end();
 }
 void call_end() {
     line_writer().text("end").end();
 }
 #endif
+
+// One kernel call between the markers, compiled as a function of its own (noinline): the kernel
+// is then register-allocated on its own, as a firmware's stage function would be, not as part
+// of the harness's frame loop (whose live values made the compiler spill inside the loops).
+// `calibration_only`: a call only the calibration makes, to tell a loop from its call.
+template <bool calibration_only = false, class Call>
+__attribute__((noinline)) auto measured(Call&& kernel_call) {
+    call_begin(calibration_only);
+    if constexpr (std::is_void_v<decltype(kernel_call())>) {
+        kernel_call();
+        call_end();
+    } else {
+        auto result = kernel_call();
+        call_end();
+        return result;
+    }
+}
 
 // ---- input ---------------------------------------------------------------------------------
 struct input_header {
@@ -136,23 +149,27 @@ using view = lnt::direct_view<T>;
 void run_frame(marking_ctx& ctx, const lnt::lnt_params& p, const uint8_t* frame, int index,
                std::vector<lnt::learned_model>& lut) {
     using namespace lnt;
+#ifndef __microblaze__
+    line_writer().text("frame").hex(uint64_t(index)).end(); // the calls that follow are its
+#endif
     const int w = p.width, h = p.height, dw = p.dec_width(), dh = p.dec_height();
     // S1: every decimated row; then the first few again at half the width.
     std::vector<uint8_t> decimated(std::size_t(dw) * dh * 3), scratch(std::size_t(dw) * 3);
     std::vector<uint16_t> vsum(std::size_t(w) * 3);
     const auto src_row = [&](int y) { return frame + std::size_t(clamp101(y, h)) * w * 3; };
-    const auto decimate = [&](int i, int width, uint8_t* out) {
+    const auto decimate = [&](int i, int width, uint8_t* out, auto calibration_only) {
         const view<const uint8_t> rows[5] = {{src_row(2 * i - 2)},
                                              {src_row(2 * i - 1)},
                                              {src_row(2 * i)},
                                              {src_row(2 * i + 1)},
                                              {src_row(2 * i + 2)}};
-        call_begin();
-        decimate_row(ctx, rows, width, view<uint16_t>{vsum.data()}, view<uint8_t>{out});
-        call_end();
+        measured<decltype(calibration_only)::value>([&] {
+            decimate_row(ctx, rows, width, view<uint16_t>{vsum.data()}, view<uint8_t>{out});
+        });
     };
-    for (int i = 0; i < dh; ++i) decimate(i, w, decimated.data() + std::size_t(i) * dw * 3);
-    for (int i = 0; i < 4; ++i) decimate(i, w / 2, scratch.data());
+    for (int i = 0; i < dh; ++i)
+        decimate(i, w, decimated.data() + std::size_t(i) * dw * 3, std::false_type());
+    for (int i = 0; i < 4; ++i) decimate(i, w / 2, scratch.data(), std::true_type());
     digest d1;
     for (uint8_t v : decimated) d1.add(v);
     print_digest("S1", index, d1);
@@ -160,81 +177,67 @@ void run_frame(marking_ctx& ctx, const lnt::lnt_params& p, const uint8_t* frame,
     // S2, S3 on the ROI: the whole decimated image.
     const view<const uint8_t> roi{decimated.data()};
     const int n = p.roi_pixels(), log2_n = p.roi_rows_log2 + p.roi_cols_log2;
-    call_begin();
-    const rgb3 mu = roi_mean(ctx, roi, n, log2_n);
-    call_end();
-    call_begin();
-    roi_mean(ctx, roi, n / 2, log2_n - 1);
-    call_end();
+    const rgb3 mu = measured([&] { return roi_mean(ctx, roi, n, log2_n); });
+    const rgb3 half_mu = measured<true>([&] { return roi_mean(ctx, roi, n / 2, log2_n - 1); });
     std::vector<uint16_t> keys(static_cast<std::size_t>(n)), counts(keys.size());
     uint32_t depth = 0;
     uint64_t probes = 0;
-    call_begin();
-    build_histogram(ctx, roi, n, p.shift, view<uint16_t>{keys.data()},
-                    view<uint16_t>{counts.data()}, depth, probes);
-    call_end();
+    measured([&] {
+        build_histogram(ctx, roi, n, p.shift, view<uint16_t>{keys.data()},
+                        view<uint16_t>{counts.data()}, depth, probes);
+    });
     {
         std::vector<uint16_t> half_keys(keys.size()), half_counts(keys.size());
         uint32_t half_depth = 0;
         uint64_t half_probes = 0;
-        call_begin();
-        build_histogram(ctx, roi, n / 2, p.shift, view<uint16_t>{half_keys.data()},
-                        view<uint16_t>{half_counts.data()}, half_depth, half_probes);
-        call_end();
+        measured<true>([&] {
+            build_histogram(ctx, roi, n / 2, p.shift, view<uint16_t>{half_keys.data()},
+                            view<uint16_t>{half_counts.data()}, half_depth, half_probes);
+        });
     }
     digest d2;
-    d2.add(mu).add(depth).add(probes);
+    d2.add(mu).add(half_mu).add(depth).add(probes);
     for (uint32_t e = 0; e < depth; ++e) d2.add(keys[e]).add(counts[e]);
     print_digest("S2", index, d2);
 
-    call_begin();
-    const rgb3 var = roi_variance(ctx, roi, n, log2_n, mu);
-    call_end();
-    call_begin();
-    roi_variance(ctx, roi, n / 2, log2_n - 1, mu);
-    call_end();
+    const rgb3 var = measured([&] { return roi_variance(ctx, roi, n, log2_n, mu); });
+    const rgb3 half_var =
+        measured<true>([&] { return roi_variance(ctx, roi, n / 2, log2_n - 1, mu); });
     rgb3 mu_s{}, var_s{};
-    call_begin();
-    shift_stats(ctx, mu, var, p.shift, mu_s, var_s);
-    call_end();
-    print_digest("S3", index, digest().add(var).add(mu_s).add(var_s));
+    measured([&] { shift_stats(ctx, mu, var, p.shift, mu_s, var_s); });
+    print_digest("S3", index, digest().add(var).add(half_var).add(mu_s).add(var_s));
 
     // S4, S5: the firmware's K, then K - 1 and K + 1 (discarded).
     const view<const uint16_t> key_view{keys.data()}, count_view{counts.data()};
-    kmeans_result km;
-    for (int k : {p.k, p.k - 1, p.k + 1}) {
-        call_begin();
-        std::vector<rgb3> c0 = initial_centroids(ctx, k, p.levels(), mu_s);
-        call_end();
-        call_begin();
-        kmeans_result r =
-            kmeans(ctx, key_view, count_view, depth, p.shift, std::move(c0), p.kmeans_max_iters);
-        call_end();
-        if (k == p.k) km = std::move(r);
-    }
+    const auto cluster = [&](int k, auto calibration_only) {
+        constexpr bool only = decltype(calibration_only)::value;
+        std::vector<rgb3> c0 =
+            measured<only>([&] { return initial_centroids(ctx, k, p.levels(), mu_s); });
+        return measured<only>([&] {
+            return kmeans(ctx, key_view, count_view, depth, p.shift, std::move(c0),
+                          p.kmeans_max_iters);
+        });
+    };
+    const kmeans_result km = cluster(p.k, std::false_type());
+    const kmeans_result fewer = cluster(p.k - 1, std::true_type()),
+                        more = cluster(p.k + 1, std::true_type());
     digest d5;
-    d5.add(km.iterations);
+    d5.add(km.iterations).add(fewer.iterations).add(more.iterations);
     for (const rgb3& c : km.centroids) d5.add(c);
     for (int64_t wk : km.weights) d5.add(wk);
     print_digest("S5", index, d5);
 
     // S6, S7, S8.
-    call_begin();
     std::vector<training_model> training =
-        covariance_sums(ctx, key_view, count_view, depth, p.shift, km);
-    call_end();
+        measured([&] { return covariance_sums(ctx, key_view, count_view, depth, p.shift, km); });
     digest d6;
     for (const training_model& t : training) d6.add(t.mu).add(t.cms.e).add(t.w);
     print_digest("S6", index, d6);
-    call_begin();
-    invert_training_models(ctx, training);
-    call_end();
+    measured([&] { invert_training_models(ctx, training); });
     digest d7;
     for (const training_model& t : training) d7.add(t.acms.e).add(t.dcms);
     print_digest("S7", index, d7);
-    call_begin();
-    const lut_actions act = update_lut(ctx, lut, training, p);
-    call_end();
+    const lut_actions act = measured([&] { return update_lut(ctx, lut, training, p); });
     digest d8;
     d8.add(act.updates).add(act.additions).add(act.replacements).add(act.discards);
     for (const learned_model& l : lut) d8.add(l.used).add(l.mu).add(l.cms.e).add(l.w);
@@ -244,28 +247,26 @@ void run_frame(marking_ctx& ctx, const lnt::lnt_params& p, const uint8_t* frame,
     // half the rows.
     std::vector<uint32_t> row_sums(static_cast<std::size_t>(dh));
     for (int y = 0; y < dh; ++y) {
-        call_begin();
-        row_sums[std::size_t(y)] =
-            nonground_row_sum(ctx, view<const uint8_t>{decimated.data() + std::size_t(y) * dw * 3},
-                              dw, p.shift, mu_s, var_s);
-        call_end();
+        row_sums[std::size_t(y)] = measured([&] {
+            return nonground_row_sum(
+                ctx, view<const uint8_t>{decimated.data() + std::size_t(y) * dw * 3}, dw, p.shift,
+                mu_s, var_s);
+        });
     }
-    for (int y = 0; y < 4; ++y) {
-        call_begin();
-        nonground_row_sum(ctx, view<const uint8_t>{decimated.data() + std::size_t(y) * dw * 3},
-                          dw / 2, p.shift, mu_s, var_s);
-        call_end();
-    }
+    uint32_t half_rows = 0;
+    for (int y = 0; y < 4; ++y)
+        half_rows += measured<true>([&] {
+            return nonground_row_sum(
+                ctx, view<const uint8_t>{decimated.data() + std::size_t(y) * dw * 3}, dw / 2,
+                p.shift, mu_s, var_s);
+        });
     const view<const uint32_t> sums{row_sums.data()};
-    call_begin();
-    const int horizon = horizon_from_row_sums(ctx, sums, dh);
-    call_end();
-    call_begin();
-    horizon_from_row_sums(ctx, sums, dh / 2);
-    call_end();
+    const int horizon = measured([&] { return horizon_from_row_sums(ctx, sums, dh); });
+    const int half_horizon =
+        measured<true>([&] { return horizon_from_row_sums(ctx, sums, dh / 2); });
     digest d9;
     for (uint32_t s : row_sums) d9.add(s);
-    print_digest("S9", index, d9.add(horizon));
+    print_digest("S9", index, d9.add(half_rows).add(horizon).add(half_horizon));
 
     // S10: the occupied slots in slot order (scoring_models of golden.cpp, which this build
     // does not link), tested on a few full-resolution rows below the horizon, and on half of
@@ -277,18 +278,17 @@ void run_frame(marking_ctx& ctx, const lnt::lnt_params& p, const uint8_t* frame,
     digest d10;
     const int y0 = std::min(2 * horizon, h - 4);
     for (int y = y0; y < y0 + 4; ++y) {
-        call_begin();
-        const uint64_t tests =
-            score_row(ctx, view<const uint8_t>{frame + std::size_t(y) * w * 3}, w, p.shift, models,
-                      p.th_score, view<uint8_t>{mask.data()});
-        call_end();
+        const uint64_t tests = measured([&] {
+            return score_row(ctx, view<const uint8_t>{frame + std::size_t(y) * w * 3}, w, p.shift,
+                             models, p.th_score, view<uint8_t>{mask.data()});
+        });
         d10.add(tests);
         for (uint8_t m : mask) d10.add(m);
     }
-    call_begin();
-    score_row(ctx, view<const uint8_t>{frame + std::size_t(y0) * w * 3}, w / 2, p.shift, models,
-              p.th_score, view<uint8_t>{mask.data()});
-    call_end();
+    d10.add(measured<true>([&] {
+        return score_row(ctx, view<const uint8_t>{frame + std::size_t(y0) * w * 3}, w / 2, p.shift,
+                         models, p.th_score, view<uint8_t>{mask.data()});
+    }));
     print_digest("S10", index, d10);
 }
 

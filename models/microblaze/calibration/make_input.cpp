@@ -1,10 +1,11 @@
-// Writes the calibration harness's input (harness.cpp): frames of the synthetic stream, each
+// Writes the calibration harness's input (harness.cpp): frames of a stream (the synthetic one,
+// or images such as ../shared/data's, resized to 640 x 480 as lnt-sim's --resize does), each
 // cropped to the source pixels of the ROI (the spec's geometry: decimated rows 176..239,
 // columns 96..223, so source rows 352..479 and columns 192..447), whose decimated image is
 // then the ROI itself. The crop keeps the MicroBlaze run short (S1, S9 and S10 on a 256 x 128
-// frame) while every kernel sees a real frame's colours.
+// frame) while every kernel sees a real frame's colours. Prints each frame's name, a line each.
 //
-// Usage: make_input SEED FRAMES OUT
+// Usage: make_input SOURCE FRAMES OUT   (SOURCE as lnt-sim's --input: synthetic:SEED, a folder)
 #include "streams/streams.hpp"
 
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -28,11 +30,27 @@ bool parse_int(const char* text, long lo, long hi, long& v) {
 } // namespace
 
 int main(int argc, char** argv) {
-    long seed = 0, frames = 0;
-    if (argc != 4 || !parse_int(argv[1], 0, UINT32_MAX, seed) ||
-        !parse_int(argv[2], 1, 1000, frames)) {
-        std::fprintf(stderr, "usage: %s SEED(0..2^32-1) FRAMES(1..1000) OUT\n", argv[0]);
+    long frames = 0;
+    if (argc != 4 || !parse_int(argv[2], 1, 1000, frames)) {
+        std::fprintf(stderr, "usage: %s SOURCE FRAMES(1..1000) OUT\n", argv[0]);
         return 2;
+    }
+    std::vector<lnt::streams::frame> taken;
+    try {
+        lnt::streams::stream_options opts;
+        opts.width = full_width;
+        opts.height = full_height;
+        opts.resize = true;
+        opts.max_frames = int(frames);
+        const auto stream = lnt::streams::open_stream(argv[1], opts);
+        for (lnt::streams::frame f; stream->next(f);) taken.push_back(std::move(f));
+    } catch (const lnt::streams::stream_error& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 1;
+    }
+    if (taken.size() != std::size_t(frames)) {
+        std::fprintf(stderr, "%s: %zu frames, not %ld\n", argv[1], taken.size(), frames);
+        return 1;
     }
     const std::string out_path = argv[3], partial = out_path + ".partial";
     std::ofstream out(partial, std::ios::binary);
@@ -41,18 +59,15 @@ int main(int argc, char** argv) {
     const uint32_t dims[4] = {uint32_t(frames), crop_width, crop_height, 0};
     out.write(magic, sizeof magic);
     out.write(reinterpret_cast<const char*>(dims), sizeof dims);
-    for (int f = 0; f < frames; ++f) {
-        const lnt::streams::synthetic_frame frame =
-            lnt::streams::render_synthetic(uint32_t(seed), f, full_width, full_height);
+    for (const lnt::streams::frame& f : taken)
         for (int y = crop_row; y < crop_row + crop_height; ++y)
-            out.write(reinterpret_cast<const char*>(frame.image.row(y) + crop_col * 3),
-                      crop_width * 3);
-    }
+            out.write(reinterpret_cast<const char*>(f.image.row(y) + crop_col * 3), crop_width * 3);
     out.close();
     if (!out || std::rename(partial.c_str(), out_path.c_str()) != 0) {
         std::remove(partial.c_str());
         std::fprintf(stderr, "%s: cannot write\n", out_path.c_str());
         return 1;
     }
+    for (const lnt::streams::frame& f : taken) std::printf("%s\n", f.source.c_str());
     return 0;
 }
