@@ -379,7 +379,7 @@ def host_side(work, tag, source, frames):
     src = os.path.join(REPO, "src")
     make_input = os.path.join(work, "make_input")
     if not os.path.exists(make_input):
-        run([gxx, "-std=c++17", "-O1", "-I", src, "-I", "/usr/include/opencv4", "-o", make_input,
+        run([gxx, "-std=c++17", "-O0", "-I", src, "-I", "/usr/include/opencv4", "-o", make_input,
              os.path.join(CALIBRATION, "make_input.cpp"),
              os.path.join(src, "streams", "streams.cpp"),
              os.path.join(src, "streams", "synthetic.cpp"),
@@ -388,7 +388,7 @@ def host_side(work, tag, source, frames):
     frame_names = run([make_input, source, str(frames), blob]).splitlines()
     host_harness = os.path.join(work, "harness-host")
     if not os.path.exists(host_harness):
-        run([gxx, "-std=c++17", "-O2", "-I", src, "-o", host_harness,
+        run([gxx, "-std=c++17", "-O1", "-I", src, "-o", host_harness,
              os.path.join(CALIBRATION, "harness.cpp")])
     host, digests, call_info = host_events(run([host_harness, blob]))
     return blob, host, digests, call_info, frame_names
@@ -430,7 +430,7 @@ def self_test(work):
     records = [("synthetic", frame_names[r[1]]) + r for r in records]
     for kernel, kernel_calls in kernels.items():
         fitted, _, rms, _ = fit(kernel, kernel_calls)
-        own = [r for r in records if r[2] == kernel]
+        own = [r for r in records if r[2] == kernel and not r[4]]
         if all(reports == 1 for r in own for _, reports in r[5].values()):
             _, report_rms = report_costs(fitted, own)
             if report_rms is None or report_rms > 1e-6:
@@ -546,7 +546,7 @@ def calibrate(args, chosen, work):
         for kernel, kernel_calls in kernels.items():
             fitted, overhead, rms, n_calls = fit(kernel, kernel_calls)
             per_report, report_rms = report_costs(
-                fitted, [r for r in records if r[2] == kernel])
+                fitted, [r for r in records if r[2] == kernel and not r[4]])
             for group, trips, per_trip, includes_call in fitted:
                 rows.append((name, kernel, "+".join(group), group, n_calls, trips, per_trip, rms,
                              includes_call, overhead, per_report.get(group[0]), report_rms))
@@ -574,7 +574,9 @@ def report_costs(fitted, kernel_records):
     """Per report of a loop, the instructions by class that its trips leave over: least squares
     over the kernel's calls of (call's counts - trips x per-trip counts) on each loop's number
     of reports (loops reported alike in every call share one column, given to the first of
-    them). Returns ({loop: counts per report}, rms residual per call in instructions)."""
+    them). Returns ({loop: counts per report}, rms residual per call in instructions). Given
+    the firmware's calls only: the calibration's own (half sizes, K +- 1) are other call
+    sites, compiled with their own set-up, and take other paths where the data decide."""
     terms = [(g, c) for g, _, c, _ in fitted if c is not None]
     if not kernel_records or len(terms) != len([f for f in fitted if f[1]]):
         return {}, None  # a term not identified: no overhead either
@@ -690,8 +692,13 @@ def write_stage_csv(path, stage_rows, version, described):
 
 
 def integer_counts(values):
-    """Whole instructions by class whose sum is the rounded total (largest remainders)."""
-    v = np.maximum(np.asarray(values[:len(CLASSES)], float), 0)
+    """Whole instructions by class whose sum is the rounded total (largest remainders). A fit
+    can give a class a negative count where a path's classes vary with the data: those are
+    dropped and the others scaled to the total; a negative total charges nothing."""
+    raw = np.asarray(values[:len(CLASSES)], float)
+    v = np.maximum(raw, 0)
+    if v.sum() > 0:
+        v = v * max(raw.sum(), 0) / v.sum()
     base = np.floor(v + 1e-6)
     short = int(round(v.sum() - base.sum()))
     for i in np.argsort(-(v - base), kind="stable")[:max(short, 0)]:

@@ -1,327 +1,219 @@
 #include "models/microblaze/loop_costs.hpp"
 
+#include <array>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace lnt::models {
 namespace {
 
 constexpr const char* estimate =
-    "estimate: the code mb-gcc -O2 is assumed to emit for the kernel's C++, not compiled code";
+    "estimate: the code mb-gcc -O2 is assumed to emit for the firmware's C++, not compiled code";
 
 constexpr op alu = op::alu, load = op::load, store = op::store, mul = op::mul, bs = op::bshift,
-             div = op::div, taken = op::branch_taken, not_taken = op::branch_not_taken,
+             taken = op::branch_taken, not_taken = op::branch_not_taken,
              taken_no_slot = op::branch_taken_unfilled;
 constexpr bool view = true;
 
-loop_cost entry(const char* name, int stage, const char* trip, std::vector<insn> sequence,
-                const char* note) {
-    loop_cost c{name, stage, trip, std::move(sequence), estimate, note, {}};
+// A kernel loop's measurement (scripts/microblaze-calibrate.py, firmware option set): executed
+// instructions by class (instructions.hpp's order) per trip, view accesses included, and per
+// report. A term of several loops is measured as one: its first loop holds it (hist_pixel's
+// trips are hist_found's and hist_new's, whose terms hold it), the others are all zeros.
+struct measurement {
+    const char* loop;
+    const char* term; // the loop-costs.csv term
+    std::array<uint32_t, op_count> per_trip, per_report;
+};
+const measurement measurements[] = {
+#include "models/microblaze/calibration/measured-mixes.inc"
+};
+
+// The sequence's line for a class's instructions of the compiled trip besides its view accesses.
+constexpr const char* compiled_line[op_count] = {
+    "alu: add, addk, addik, rsub, xor, cmp, move, imm ... the compiled trip executes",
+    "load: lw, lwi, lbu, lhu ... to locals (stack, spilled values, arrays on the LMB)",
+    "store: sw, swi, sb, sh ... to locals",
+    "mul: mul, muli, mulh, mulhu",
+    "bshift: bsrl, bsra, bsll and their immediate forms",
+    "div: idiv",
+    "taken branches with a delay slot (b*d, brlid, rtsd)",
+    "taken branches without one (b* without d, bri)",
+    "conditional branches falling through",
+    "put",
+    "get",
+};
+
+loop_cost measured(lnt::loop id, std::vector<insn> views, const char* note,
+                   const std::vector<insn>& also_in_term = {}) {
+    const lnt::loop_info& info = lnt::info(id);
+    const measurement* m = nullptr;
+    for (const measurement& candidate : measurements)
+        if (std::string(candidate.loop) == info.name) m = &candidate;
+    if (!m) throw std::logic_error(std::string("no measurement of kernel loop ") + info.name);
+    loop_cost c{info.name,
+                info.stage,
+                info.trip,
+                std::move(views),
+                std::string("measured: ") + LNT_MEASURED_PROVENANCE +
+                    "; loop-costs.csv options firmware, term " + m->term,
+                note,
+                {},
+                {}};
+    std::array<int64_t, op_count> rest{};
+    bool held = false; // the term's instructions are this loop's
+    for (std::size_t k = 0; k < op_count; ++k) {
+        rest[k] = m->per_trip[k];
+        held = held || m->per_trip[k] != 0;
+        c.per_report.n[k] = m->per_report[k];
+    }
+    if (held) {
+        for (const std::vector<insn>* listed : {&std::as_const(c.sequence), &also_in_term})
+            for (const insn& i : *listed) rest[static_cast<std::size_t>(i.cls)] -= i.count;
+        for (std::size_t k = 0; k < op_count; ++k) {
+            if (rest[k] < 0)
+                throw std::logic_error(std::string(info.name) +
+                                       ": fewer measured instructions than view accesses");
+            if (rest[k] > 0)
+                c.sequence.push_back({uint32_t(rest[k]), static_cast<op>(k), compiled_line[k]});
+        }
+    }
     for (const insn& i : c.sequence)
         if (!i.via_view) c.mix.n[static_cast<std::size_t>(i.cls)] += i.count;
     return c;
 }
-loop_cost entry(lnt::loop id, std::vector<insn> sequence, const char* note = "") {
-    return entry(lnt::info(id).name, lnt::info(id).stage, lnt::info(id).trip, std::move(sequence),
-                 note);
-}
 
-// adj(CMS) and det(CMS) of one model: S7 for each training model, S8 for an updated slot.
-std::vector<insn> inverse_sequence() {
-    return {
-        {12, load, "lwi: the six 64-bit CMS entries (LMB)"},
-        {60, mul,
-         "mul, mulhu: 15 products of 64-bit operands in software (12 for the six 2x2 minors, 3 "
-         "for the determinant), 4 each"},
-        {90, alu, "add, addc: those 15 products' partial sums, 6 each"},
-        {20, alu, "rsubk, addk, addc: the minors' differences, the determinant's sum"},
-        {12, store, "swi: the six 64-bit ACMS entries (LMB)"},
-        {2, taken, "brlid, rtsd: call of and return from the routine"},
-    };
+loop_cost entry(const char* name, int stage, const char* trip, std::vector<insn> sequence,
+                const char* note) {
+    loop_cost c{name, stage, trip, std::move(sequence), estimate, note, {}, {}};
+    for (const insn& i : c.sequence)
+        if (!i.via_view) c.mix.n[static_cast<std::size_t>(i.cls)] += i.count;
+    return c;
 }
-constexpr const char* inverse_note =
-    "The determinant's products are 128 bits wide but counted like the 64-bit ones; the store "
-    "of DCMS is not counted.";
 
 std::vector<loop_cost> build() {
     using lnt::loop;
     // ---- the kernel loops, in the order of lnt::loop ----
     std::vector<loop_cost> t;
+    const insn pixel_loads{3, load, "lbu: R, G, B", view};
     // ---- S1 ----
-    t.push_back(entry(loop::decimate_vertical,
-                      {
-                          {5, load, "lbu: the element in rows 2i-2 .. 2i+2", view},
-                          {5, alu, "addk: r0 + r4, r1 + r3, then the three terms summed in"},
-                          {3, bs, "bslli: (r1 + r3) << 2, centre << 2, centre << 1"},
-                          {1, store, "shi: the sum into vsum", view},
-                          {2, alu, "addik: element offset, vsum offset"},
-                          {1, alu, "cmp: against 3 * width"},
-                          {1, taken, "bltid: back to the loop head"},
-                      }));
-    t.push_back(entry(
-        loop::decimate_horizontal,
-        {
-            {5, load, "lhu: vsum at columns x-2 .. x+2 (reflected at the borders)", view},
-            {5, alu, "addk: v0 + v4, v1 + v3, then the three terms summed in"},
-            {3, bs, "bslli: (v1 + v3) << 2, v2 << 2, v2 << 1"},
-            {1, alu, "addik: + 128 (rounding)"},
-            {1, bs, "bsrli: >> 8"},
-            {1, store, "sb: the decimated value", view},
-            {1, alu, "addik: output offset"},
-            {1, alu, "cmp: against 3 * width / 2"},
-            {1, taken, "bltid: back to the loop head"},
-        },
-        "The reflected column indices are computed once per output pixel (three trips) and are "
-        "not counted."));
+    t.push_back(measured(loop::decimate_vertical,
+                         {{5, load, "lbu: the element in rows 2i-2 .. 2i+2", view},
+                          {1, store, "sh: the sum into vsum", view}},
+                         "The compiled loop is the sequence one would write: the five row pointers "
+                         "and vsum stay in registers; per element the five loads, the taps' shifts "
+                         "and adds, the store, the index and the loop branch."));
+    t.push_back(
+        measured(loop::decimate_horizontal,
+                 {{5, load, "lhu: vsum at columns x-2 .. x+2", view},
+                  {1, store, "sb: the decimated value", view}},
+                 "Per output pixel (three trips) the compiled code computes the four reflected "
+                 "column indices (clamp101: compares and branches) and their offsets (muli), and "
+                 "reloads the loop bound from the stack; a third of that is in each trip."));
     // ---- S2 ----
-    t.push_back(entry(loop::roi_sum, {
-                                         {3, load, "lbu: R, G, B", view},
-                                         {3, alu, "addk: the three channel sums"},
-                                         {1, alu, "addik: pixel offset + 3"},
-                                         {1, alu, "cmp: against 3n"},
-                                         {1, taken, "bltid: back to the loop head"},
-                                     }));
-    t.push_back(
-        entry(loop::hist_pixel, {
-                                    {3, load, "lbu: R, G, B", view},
-                                    {3, bs, "bsrl: each channel >> shift"},
-                                    {2, bs, "bsll: R << 2(8 - shift), G << (8 - shift)"},
-                                    {2, alu, "or: the packed key"},
-                                    {2, alu, "addk: the search's start (e = 0, key offset 0)"},
-                                    {2, alu, "addik: pixel offset + 3, pixel count + 1"},
-                                    {1, alu, "cmp: pixel count against n"},
-                                    {1, taken, "bltid: back to the loop head"},
-                                }));
-    t.push_back(entry(loop::hist_probe,
-                      {
-                          {1, load, "lhu: keys[e]", view},
-                          {1, alu, "cmp: keys[e] against the key"},
-                          {1, not_taken, "beqi: not this key (falls through)"},
-                          {1, alu, "addik: e + 1"},
-                          {1, alu, "cmp: e against depth"},
-                          {1, taken_no_slot,
-                           "blti: next entry (every instruction of the search "
-                           "feeds one of its branches: no delay-slot filler)"},
-                      },
-                      "A search's last probe leaves through one of its two branches (counted in "
-                      "hist_found or hist_new), so this counts one branch too many a pixel."));
-    t.push_back(entry(loop::hist_found, {
-                                            {1, taken, "beqi: the key matched (out of the search)"},
-                                            {1, load, "lhu: counts[e]", view},
-                                            {1, alu, "addik: + 1"},
-                                            {1, store, "sh: counts[e]", view},
-                                        }));
-    t.push_back(
-        entry(loop::hist_new,
-              {
-                  {1, not_taken, "bltid: e reached depth (falls through, out of the search)"},
-                  {1, store, "sh: keys[depth] = key", view},
-                  {1, alu, "addik: the count 1"},
-                  {1, store, "sh: counts[depth] = 1", view},
-                  {1, alu, "addik: depth + 1"},
-              }));
+    t.push_back(measured(loop::roi_sum, {pixel_loads},
+                         "mb-gcc -O2 does not unroll the channel loop and keeps the three sums in "
+                         "their stack array (a[c]): per channel a lwi and a swi of the sum besides "
+                         "the byte's load, the channel index and its test (xori, bneid)."));
+    t.push_back(measured(
+        loop::hist_pixel, {pixel_loads},
+        "A pixel's instructions depend on its path, so they are measured with it: in hist_found "
+        "and hist_new (this loop's trips are their sum). Its three loads are its view's."));
+    t.push_back(measured(loop::hist_probe, {{1, load, "lhu: keys[e]", view}},
+                         "Per key compared: the key's load, the compare, the loop test and the "
+                         "mismatch branch (one taken, one falling through), the index step."));
+    t.push_back(measured(
+        loop::hist_found, {{1, load, "lhu: counts[e]", view}, {1, store, "sh: counts[e]", view}},
+        "A pixel whose key is found: the key packing (shifts by the key bits, ors), the search's "
+        "set-up and exit, the count's increment, the probes' 64-bit sum (add, addc) and the pixel "
+        "loop's control; the pixel's own three view loads are hist_pixel's.",
+        {pixel_loads}));
+    t.push_back(measured(
+        loop::hist_new,
+        {{1, store, "sh: keys[depth] = key", view}, {1, store, "sh: counts[depth] = 1", view}},
+        "A pixel whose key is new: as hist_found's, with the append (key and count stored, the "
+        "depth stepped) instead of the increment.",
+        {pixel_loads}));
     // ---- S3 ----
-    t.push_back(entry(loop::roi_var,
-                      {
-                          {1, load, "lbu: the byte", view},
-                          {1, alu, "rsubk: d = byte - its channel's mean"},
-                          {1, mul, "mul: d * d"},
-                          {2, alu, "add, addc: the channel's 64-bit sum"},
-                          {2, alu, "addik: byte offset, channel index"},
-                          {1, alu, "cmp: against 3n"},
-                          {1, taken, "bltid: back to the loop head"},
-                      },
-                      "One loop over the 3n bytes, the channel's sum picked by index; unrolled "
-                      "by channel, the loop control would be a third of this."));
-    t.push_back(entry(loop::shift_stats, {
-                                             {6, bs,
-                                              "bsra: mean and variance of each channel >> "
-                                              "shift"},
-                                             {2, alu, "addik: the two results' addresses"},
-                                         }));
+    t.push_back(measured(
+        loop::roi_var, {{1, load, "lbu: the byte", view}},
+        "Per byte: the difference, its 64-bit square (mul, mulh) and the channel's 64-bit sum "
+        "(add, addc) kept in a stack array (lwi, swi), the channel loop's control as roi_sum's."));
+    t.push_back(measured(loop::shift_stats, {},
+                         "One trip a call: the measurement is the whole call (the six shifts, the "
+                         "results' stores, the call and its frame)."));
     // ---- S4 ----
-    t.push_back(entry(loop::init_centroid,
-                      {
-                          {3, store, "swi: c[i] = (v, v, v) (LMB)"},
-                          {3, alu, "rsubk: v - mu'[c], per channel"},
-                          {6, alu, "abs of the three differences, 2 ops each"},
-                          {2, alu, "addk: the L1 distance"},
-                          {1, not_taken, "bgei: not nearer than the best so far (falls through)"},
-                          {1, taken, "bltid: next centroid"},
-                      },
-                      "Not counted: v itself (K and the levels are constants of a firmware "
-                      "build, so v is a constant per i), the compare before the branch, and "
-                      "replacing the nearest centroid by mu' after the loop."));
+    t.push_back(measured(loop::init_centroid, {},
+                         "Each centroid's grey level (2 top i + K - 1) / (2 (K - 1)) is a software "
+                         "division (__divsi3: the firmware's PU has no divider), then the L1 "
+                         "distance (branch-free absolute values: bsrai, xor, rsubk), the stores of "
+                         "c[i] and the compare with the best."));
     // ---- S5 ----
-    t.push_back(entry(loop::assign_entry,
-                      {
-                          {1, load, "lhu: the key", view},
-                          {2, bs, "bsrl: key >> 2(8 - shift), key >> (8 - shift)"},
-                          {2, alu, "andi: G and B"},
-                          {2, alu, "addk: best = 0, best_d = INT32_MAX (from a register)"},
-                          {1, store, "sbi: the entry's cluster (LMB)"},
-                          {1, alu, "addik: e + 1"},
-                          {1, alu, "cmp: against depth"},
-                          {1, taken, "bltid: back to the loop head"},
-                      }));
-    t.push_back(entry(loop::assign_centroid,
-                      {
-                          {3, load, "lwi: the centroid's channels (LMB)"},
-                          {3, alu, "rsubk: t - c, per channel"},
-                          {4, alu, "abs of the three differences: 4 ops (a branch-free abs is 3)"},
-                          {2, alu, "addk: the L1 distance"},
-                          {1, alu, "cmp: against best_d"},
-                          {1, not_taken, "bgei: not nearer (falls through)"},
-                      },
-                      "The loop over the K centroids is unrolled (K is a constant of a firmware "
-                      "build): no branch of its own. A nearer centroid's two moves are not "
-                      "counted."));
-    t.push_back(entry(loop::accumulate_entry,
-                      {
-                          {2, load, "lhu: the key and the count", view},
-                          {1, load, "lbui: the entry's cluster (LMB)"},
-                          {4, load, "lwi: the cluster's weight and three sums (LMB)"},
-                          {3, mul, "mul: count * channel"},
-                          {4, alu, "addk: the count and the products into them"},
-                          {4, store, "swi: weight and sums back (LMB)"},
-                          {1, alu, "addik: e + 1"},
-                          {1, alu, "cmp: against depth"},
-                          {1, taken, "bltid: back to the loop head"},
-                      },
-                      "Sums in 32 bits (at most 2^13 pixels of values below 2^8 fit). Not "
-                      "counted: unpacking the key again, the cluster's address."));
+    t.push_back(measured(loop::assign_entry, {{1, load, "lhu: the key", view}},
+                         "Per entry: the key's load and unpacking, the search's set-up, the "
+                         "cluster stored into the assignment vector, the entry loop's control."));
+    t.push_back(measured(loop::assign_centroid, {},
+                         "The centroid loop is not unrolled (K is a run parameter): per centroid "
+                         "its three channels loaded, the three differences and their absolute "
+                         "values, the compare with the best and its branch."));
+    t.push_back(measured(loop::accumulate_entry, {{2, load, "lhu: the key and the count", view}},
+                         "The sums and weights are 64-bit (int64_t): per entry the three products "
+                         "count * channel in 64 bits (mul, mulh and cross terms), add/addc pairs, "
+                         "the cluster's sums loaded and stored."));
     t.push_back(
-        entry(loop::update_cluster, {
-                                        {4, load, "lwi: the cluster's weight and three sums (LMB)"},
-                                        {1, not_taken, "beqi: weight 0 (falls through)"},
-                                        {1, bs, "bsrai: weight >> 1"},
-                                        {3, alu, "addk: each sum + weight / 2 (rounding)"},
-                                        {3, div, "idiv: each rounded sum / weight"},
-                                        {3, alu, "cmp: new against old, per channel"},
-                                        {3, alu, "or: changed |= new != old"},
-                                        {3, store, "swi: the new centroid (LMB)"},
-                                        {1, alu, "addik: cluster index"},
-                                        {1, taken, "bltid: next cluster"},
-                                    }));
+        measured(loop::update_cluster, {},
+                 "Per cluster three 64-bit divisions by the weight: __divdi3 calls (libgcc; their "
+                 "loop runs by the operands' size, so the mean is charged), the rounding's 64-bit "
+                 "shift by one (srl/sra), the changed flag, the centroid's stores."));
     // ---- S6 ----
-    t.push_back(entry(loop::cms_entry,
-                      {
-                          {2, load, "lhu: the key and the count", view},
-                          {2, bs, "bsrl: unpack R and G"},
-                          {2, alu, "andi: G and B"},
-                          {1, load, "lbui: the entry's cluster (LMB)"},
-                          {3, alu, "rsubk: d = t - centroid, per channel"},
-                          {6, mul, "mul: d_a * d_b for the six unique pairs"},
-                          {6, mul, "mul: each by the count"},
-                          {12, load, "lwi: the cluster's six 64-bit sums (LMB)"},
-                          {12, alu, "add, addc: the six 64-bit accumulates"},
-                          {12, store, "swi: the six sums back (LMB)"},
-                          {3, alu, "addk: address arithmetic (the cluster's CMS and centroid)"},
-                          {1, alu, "addik: e + 1"},
-                          {1, alu, "cmp: against depth"},
-                          {1, taken, "bltid: back to the loop head"},
-                      },
-                      "Not counted: loading the entry's centroid (3 lwi)."));
+    t.push_back(measured(loop::cms_entry, {{2, load, "lhu: the key and the count", view}},
+                         "The six products are the kernel's nested a/b loop, not unrolled, with "
+                         "d[3] on the stack; each n * d[a] * d[b] is two 64-bit products inline "
+                         "(mul, mulhu: multiply-high), each sum a 64-bit load, add and store."));
     // ---- S7 ----
-    t.push_back(entry(loop::invert_model, inverse_sequence(), inverse_note));
+    t.push_back(
+        measured(loop::invert_model, {},
+                 "adjugate's twelve 64-bit products and the determinant's three 128-bit ones "
+                 "(int128.hpp: 32 x 32-bit pieces, mul and mulhu, and the carries); the 128-bit "
+                 "temporaries live on the stack (most of the loads and stores)."));
     // ---- S8 ----
-    t.push_back(entry(loop::slot_scan, {
-                                           {1, load, "lbui: the slot's used flag (LMB)"},
-                                           {1, not_taken, "beqi: the flag test (falls through)"},
-                                           {2, alu, "addik: slot index, slot address"},
-                                           {1, alu, "cmp: against N"},
-                                           {1, taken, "bltid: next slot"},
-                                       }));
-    t.push_back(entry(
-        loop::match_test,
-        {
-            {24, load, "lwi: both models' CMS, 6 x 64-bit each (LMB)"},
-            {160, mul,
-             "mul, mulhu: about 40 products of 64-bit operands in software (S = CMS_l W_t + "
-             "CMS_t W_l: 12; adj(S): 12; det(S): 3; the quadratic form: 12), 4 each"},
-            {240, alu, "add, addc: those products' partial sums, 6 each"},
-            {30, alu,
-             "rsubk, addk, addc: S's sums, the minors' differences, mu_l - mu_t, the "
-             "form's sums, the comparison"},
-            {8, store, "swi: partial results spilled (LMB)"},
-            {3, taken, "brlid, rtsd: the routine's call and return; the verdict"},
-            {2, not_taken, "bgei: the overflow check and the verdict (fall through)"},
-        },
-        "adj(S) and the form are 128 bits wide but counted like 64-bit products; the threshold "
-        "products of the comparison are not counted."));
-    t.push_back(entry(loop::update_model,
-                      {
-                          {12, load, "lwi: the two models' mu and W, the CMS words (LMB)"},
-                          {6, mul, "mul: mu_l W_l and mu_t W_t, per channel"},
-                          {3, div, "idiv: the weighted means"},
-                          {30, alu, "add, addc, addk: W's sum, rounding, the CMS sums (64-bit)"},
-                          {12, store, "swi: the slot's new mu, W and CMS (LMB)"},
-                          {1, not_taken, "bgti: W over the cap? (falls through when not)"},
-                          {2, taken, "brlid, rtsd: the routine's call and return"},
-                      },
-                      "mu * W in 32 bits (mu < 2^8, W <= 2^24 after the cap)."));
-    t.push_back(entry(loop::halve_model,
-                      {
-                          {7, load, "lwi: W and the six CMS entries (LMB)"},
-                          {7, bs, "bsrai: each >> 1"},
-                          {14, alu, "src, or, addk: the 64-bit halves' carries and addresses"},
-                          {7, store, "swi: back (LMB)"},
-                          {1, taken, "bgti: W still over the cap (back to the loop head)"},
-                      },
-                      "64-bit entries counted as one word each for the loads and stores."));
-    t.push_back(entry(loop::refresh_inverse, inverse_sequence(), inverse_note));
+    t.push_back(measured(loop::slot_scan, {},
+                         "Per slot visited: the used flag's load and test, the search's control; "
+                         "the mean over the searches, which differ in set-up (match search, "
+                         "empty-slot search, a round of the replacement)."));
+    t.push_back(measured(loop::match_test, {},
+                         "models_match: S's six entries (64-bit products), adj(S) and det(S) in "
+                         "128 bits, the quadratic form and mul_overflow's check (int128.hpp: 32 x "
+                         "32-bit pieces, the temporaries spilled to the stack)."));
+    t.push_back(measured(loop::update_model, {},
+                         "The three weighted means (64-bit products, __divdi3), the CMS sums, and "
+                         "the refresh of the slot's inverse (refresh_inverse: always as many "
+                         "trips, so measured together and charged here)."));
+    t.push_back(measured(loop::halve_model, {},
+                         "W and the six CMS entries halved: each a 64-bit shift by one in "
+                         "single-bit steps (srl, sra and the carried bit)."));
+    t.push_back(measured(loop::refresh_inverse, {},
+                         "Counted in update_model: every update refreshes the inverse once, so the "
+                         "calibration cannot tell the two apart."));
     // ---- S9 ----
-    t.push_back(
-        entry(loop::ground_pixel, {
-                                      {3, load, "lbu: R, G, B", view},
-                                      {3, bs, "bsrl: >> shift"},
-                                      {3, alu, "rsubk: - mu'"},
-                                      {3, mul, "mul: d * d"},
-                                      {3, alu, "cmp: against var'"},
-                                      {3, not_taken, "bgti: within the variance (falls through)"},
-                                      {1, alu, "or: the non-ground flag"},
-                                      {1, alu, "addk: the row sum + the flag"},
-                                      {1, alu, "addik: pixel offset + 3"},
-                                      {1, alu, "cmp: against 3 * cols"},
-                                      {1, taken, "bltid: back to the loop head"},
-                                  }));
-    t.push_back(
-        entry(loop::horizon_row,
-              {
-                  {1, load, "lwi: S[r] (S[r-1] is the previous trip's, in a register)", view},
-                  {1, alu, "rsubk: d = S[r-1] - S[r]"},
-                  {1, alu, "cmp: against the best drop"},
-                  {1, not_taken, "bgei: not a larger drop (falls through)"},
-                  {1, alu, "addik: r + 1"},
-                  {1, alu, "cmp: against the rows"},
-                  {1, taken, "bltid: back to the loop head"},
-                  {1, alu, "addk: S[r-1] = S[r] for the next trip (in the delay slot)"},
-              },
-              "A new best drop's two moves are not counted."));
+    t.push_back(measured(
+        loop::ground_pixel, {pixel_loads},
+        "Per pixel the three channels' shift, difference, square and compare, left at the first "
+        "channel out of the variance (ground && ...): the mean over the paths is charged."));
+    t.push_back(measured(loop::horizon_row, {{1, load, "lwi: S[r]", view}},
+                         "The drop is 64-bit (int64_t): the subtraction and the compare with the "
+                         "best in both words, the best's update, the loop's control."));
     // ---- S10 ----
-    t.push_back(entry(loop::score_pixel,
-                      {
-                          {3, load, "lbu: R, G, B", view},
-                          {3, bs, "bsrl: >> shift"},
-                          {1, store, "sb: the mask byte (255 or 0)", view},
-                          {2, alu, "addik: pixel and mask offsets"},
-                          {1, alu, "cmp: against the width"},
-                          {1, taken, "bltid: back to the loop head"},
-                      },
-                      "The model loop's setup and the 255/0 select are not counted."));
-    t.push_back(entry(loop::score_model,
-                      {
-                          {12, load, "lwi: the model's six 64-bit ACMS entries (LMB)"},
-                          {3, alu, "rsubk: d = p - mu"},
-                          {36, mul,
-                           "mul, mulhu: the form's 9 products, 64-bit in software, 4 "
-                           "each"},
-                          {32, alu, "add, addc: the form's 8 sums, 64-bit in software, 4 each"},
-                          {5, alu, "cmp, addc: q W against th DCMS (128-bit)"},
-                          {1, not_taken, "bgei: not accepted (falls through)"},
-                          {1, taken, "bltid: next model"},
-                      },
-                      "The products q W and th DCMS of the comparison are not counted."));
+    t.push_back(measured(loop::score_pixel,
+                         {pixel_loads, {1, store, "sb: the mask byte (255 or 0)", view}},
+                         "Per pixel: the three loads and shifts, the colour stored to the stack "
+                         "for pixel_navigable (a call: its prologue and epilogue, the models' "
+                         "vector reloaded), the 64-bit tests sum, the mask byte."));
+    t.push_back(measured(
+        loop::score_model, {},
+        "Per model tested: the form's nine 128-bit products (int128.hpp: 32 x 32-bit pieces, mul "
+        "and mulhu), q W and mul_overflow's check of th DCMS; mb-gcc keeps the 128-bit temporaries "
+        "on the stack (over half the instructions are loads and stores)."));
     if (t.size() != lnt::loop_count) throw std::logic_error("kernel loop table incomplete");
     for (std::size_t i = 0; i < t.size(); ++i)
         if (std::string(t[i].name) != lnt::loop_infos[i].name)

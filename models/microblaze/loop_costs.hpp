@@ -1,26 +1,33 @@
 // What one trip of each LNT kernel loop (lnt/loops.hpp), and of the HAL's and the firmware's own
-// loops, costs on a MicroBlaze: the instruction sequence mb-gcc -O2 is assumed to emit for it,
-// and the mix of instruction classes that sequence executes. One table (loop_costs.cpp), so
-// that every instruction mix the model charges can be audited in one place.
+// loops, costs on a MicroBlaze: the mix of instruction classes the loop's code executes per trip,
+// and, for a kernel loop, per report (each ctx.loop() call: the code of the kernel's call, setup
+// and outer loops that a report stands for). One table (loop_costs.cpp), so that every
+// instruction mix the model charges can be audited in one place.
 //
-// A sequence lists every instruction of one trip, grouped by what it does. Accesses through the
-// kernel's views are listed for reading but not counted in the mix: the view charges them (an
-// LMB load or store, plus whatever the memory's port adds). The mix is derived from the
-// sequence, so the two cannot disagree. A taken branch (`bltid`) costs 2 cycles when its delay
-// slot is filled, 3 when not (the PU's `delay_slot_filled`); a filled slot holds one of the
-// instructions listed, not an extra one. A branch with no instruction independent of it to put
-// in its slot (a search loop's, a poll's) is `branch_taken_unfilled` and costs 3.
+// The kernel loops' mixes are measured (scripts/microblaze-calibrate.py): the project's kernels
+// compiled by mb-gcc for the firmware's PU (barrel shifter, multiplier with multiply-high, no
+// divider) and run under QEMU on calibration frames; per trip and per report, the executed
+// instructions by class, fitted over the kernels' calls (models/microblaze/calibration/
+// loop-costs.csv, measured-mixes.inc). The HAL's and the firmware's own loops are estimates:
+// the instruction sequence mb-gcc -O2 is assumed to emit.
 //
-// Every entry is an estimate: written from the kernel's C++ as mb-gcc -O2 would compile it for a
-// MicroBlaze with barrel shifter and hardware multiplier, not read from compiled code. The PU's
-// `scale.S<n>` parameters scale a stage's kernel loops to calibrate them against a board; the
-// firmware's loops belong to no stage and are not scaled.
+// A sequence lists the instructions of one trip by what they do. Accesses through the kernel's
+// views are listed but not counted in the mix: the view charges them (an LMB load or store, plus
+// whatever the memory's port adds). The mix is derived from the sequence, so the two cannot
+// disagree. A taken branch costs 2 cycles when its delay slot is filled, 3 when not (the PU's
+// `delay_slot_filled`); a filled slot holds one of the instructions listed, not an extra one. A
+// taken branch without a delay slot (QEMU tells them apart by the opcode) is
+// `branch_taken_unfilled` and costs 3.
+//
+// The PU's `scale.S<n>` parameters scale a stage's kernel loops to calibrate them against a
+// board; the firmware's loops belong to no stage and are not scaled.
 #pragma once
 
 #include "lnt/loops.hpp"
 #include "models/microblaze/instructions.hpp"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace lnt::models {
@@ -49,9 +56,10 @@ struct loop_cost {
     int stage; // 1..10 for a kernel loop; 0 for a firmware loop
     const char* trip;
     std::vector<insn> sequence;
-    const char* source; // where the sequence comes from
-    const char* note;   // what the sequence leaves out, and why; "" when nothing
+    std::string source; // where the sequence comes from
+    const char* note;   // what the compiled code does that the sequence's lines summarise
     op_mix mix;         // the sequence's instructions by class, view accesses excluded
+    op_mix per_report;  // charged once per report of the loop (none for a firmware loop)
 };
 
 // The kernel loops, in the order of lnt::loop, then the firmware loops, in theirs.

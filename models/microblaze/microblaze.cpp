@@ -81,7 +81,7 @@ microblaze::config_values read_params(const config::scope& p,
         c.stage_scale[std::size_t(s - 1)] = p.get_real(
             "scale.S" + n, 1.0, 0.1, 10.0,
             "calibration of S" + n + " on this PU: multiplies the cycles of S" + n +
-                "'s kernel-loop mixes (models/microblaze/loop_costs.cpp, estimates); view "
+                "'s kernel-loop mixes (models/microblaze/loop_costs.cpp, measured); view "
                 "accesses, bus transfers and firmware loops are not scaled");
     }
     return c;
@@ -214,7 +214,9 @@ void microblaze::loop(lnt::loop l, uint64_t trips) {
         throw firmware_error(std::string(name()) + ": kernel loop " + lnt::info(l).name +
                              " belongs to S" + std::to_string(stage) +
                              ", which is not one of this PU's kernel stages");
-    charge(cost_of(l).mix, trips, stage_cost_[std::size_t(stage - 1)]);
+    const loop_cost& cost = cost_of(l);
+    charge(cost.mix, trips, stage_cost_[std::size_t(stage - 1)]);
+    charge(cost.per_report, 1, stage_cost_[std::size_t(stage - 1)]);
 }
 
 void microblaze::charge(const op_mix& mix, uint64_t times) {

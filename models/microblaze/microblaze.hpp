@@ -104,7 +104,8 @@ class microblaze : public component {
 
     // ---- HAL: call only from the firmware ----------------------------------------------------
     // Execution context for the LNT kernels (lnt/exec.hpp): `trips` of kernel loop `l` at the
-    // table's mix (loop_costs.hpp), scaled by the loop's stage's `scale.S<n>`.
+    // table's mix (loop_costs.hpp) and the loop's instructions per report, scaled by the loop's
+    // stage's `scale.S<n>`.
     void loop(lnt::loop l, uint64_t trips = 1);
     // `trips` of a HAL or firmware loop of the table (no stage: not scaled).
     void loop(firmware_loop l, uint64_t trips = 1) { charge(cost_of(l).mix, trips); }

@@ -38,7 +38,9 @@ namespace {
 
 // ---- The table itself ---------------------------------------------------------------------
 
-TEST(table, has_every_loop_with_its_sequence_and_an_estimate_source) {
+// Kernel loops are measured (their source names the compiler, the flags, the frames and the
+// CSV term); the HAL's and the firmware's loops are estimates and charge nothing per report.
+TEST(table, has_every_loop_with_its_sequence_and_its_source) {
     std::set<std::string> names;
     std::set<int> stages;
     for (std::size_t i = 0; i < lnt::loop_count; ++i) {
@@ -56,7 +58,20 @@ TEST(table, has_every_loop_with_its_sequence_and_an_estimate_source) {
     EXPECT_EQ(names.size(), lnt::loop_count + lnt::models::firmware_loop_count) << "unique names";
     EXPECT_EQ(stages, (std::set<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
     for (const auto& c : lnt::models::loop_costs()) {
-        EXPECT_EQ(std::string(c.source).rfind("estimate", 0), 0u) << c.name;
+        if (c.stage == 0) {
+            EXPECT_EQ(c.source.rfind("estimate", 0), 0u) << c.name;
+            EXPECT_EQ(c.per_report.instructions(), 0u) << c.name;
+        } else {
+            EXPECT_EQ(c.source.rfind("measured: microblazeel-elf-g++", 0), 0u) << c.name;
+            EXPECT_NE(c.source.find("-O2"), std::string::npos) << c.name;
+            EXPECT_NE(c.source.find("synthetic:1"), std::string::npos) << c.name;
+            EXPECT_NE(c.source.find("loop-costs.csv"), std::string::npos) << c.name;
+        }
+        // refresh_inverse runs as often as update_model, which holds its measurement.
+        if (std::string(c.name) == "refresh_inverse") {
+            EXPECT_EQ(c.mix.instructions() + c.per_report.instructions(), 0u);
+            continue;
+        }
         ASSERT_FALSE(c.sequence.empty()) << c.name;
         uint32_t listed = 0;
         for (const auto& i : c.sequence) {
@@ -68,8 +83,9 @@ TEST(table, has_every_loop_with_its_sequence_and_an_estimate_source) {
             }
         }
         EXPECT_EQ(c.mix.instructions(), listed) << c.name << ": the mix is the listed sequence";
-        // Every loop but the straight-line shift_stats branches somewhere in a trip.
-        if (std::string(c.name) != "shift_stats") {
+        // Every loop branches somewhere in a trip but hist_pixel, whose trips hist_found and
+        // hist_new hold.
+        if (std::string(c.name) != "hist_pixel") {
             EXPECT_GE(c.mix[op::branch_taken] + c.mix[op::branch_taken_unfilled] +
                           c.mix[op::branch_not_taken],
                       1u)
@@ -79,8 +95,9 @@ TEST(table, has_every_loop_with_its_sequence_and_an_estimate_source) {
 }
 
 // The double counts issue 7 found: vsum and the row sums are views, their loads are the views'.
+// The compiled vertical taps and horizon search load nothing else (decimate_horizontal reloads
+// spilled values, the loop bound and clamp101's constants, about one a trip: locals, its mix's).
 TEST(table, view_loads_are_not_in_the_mixes) {
-    EXPECT_EQ(cost_of(loop::decimate_horizontal).mix[op::load], 0u);
     EXPECT_EQ(cost_of(loop::decimate_vertical).mix[op::load], 0u);
     EXPECT_EQ(cost_of(loop::horizon_row).mix[op::load], 0u);
     uint32_t vertical_view_loads = 0;
@@ -162,10 +179,16 @@ const config_case configs[] = {
      {4, 4, 4, 4, 4, 4, 4, 4, 4, 4}},
 };
 
-// What one stage does, counted by this test: trips of each loop and view accesses.
+// What one stage does, counted by this test: trips and reports (ctx.loop calls) of each loop
+// and view accesses.
 struct stage_work {
-    std::map<loop, uint64_t> trips;
+    std::map<loop, uint64_t> trips, reports;
     uint64_t view_loads = 0, view_stores = 0;
+    // Trips of loops each reported `times` times.
+    void set(std::map<loop, uint64_t> t, uint64_t times) {
+        for (const auto& [l, n] : t) reports[l] = times;
+        trips = std::move(t);
+    }
 };
 
 uint64_t expected_milli(const stage_work& w, int stage, const config_case& cfg) {
@@ -175,6 +198,12 @@ uint64_t expected_milli(const stage_work& w, int stage, const config_case& cfg) 
         const auto& mix = cost_of(l).mix;
         for (std::size_t c = 0; c < lnt::models::op_count; ++c)
             total += trips * mix.n[c] * cfg.cost.of(op(c)) * cfg.scale_quarters[stage - 1] / 4;
+    }
+    for (const auto& [l, reports] : w.reports) {
+        const auto& per_report = cost_of(l).per_report;
+        for (std::size_t c = 0; c < lnt::models::op_count; ++c)
+            total +=
+                reports * per_report.n[c] * cfg.cost.of(op(c)) * cfg.scale_quarters[stage - 1] / 4;
     }
     return total + w.view_loads * cfg.cost.load + w.view_stores * cfg.cost.store;
 }
@@ -206,8 +235,10 @@ void replay_lut_update(std::vector<lnt::learned_model>& lut,
         std::size_t match = lut.size();
         for (std::size_t s = 0; s < lut.size(); ++s) {
             ++w.trips[loop::slot_scan];
+            ++w.reports[loop::slot_scan];
             if (!lut[s].used) continue;
             ++w.trips[loop::match_test];
+            ++w.reports[loop::match_test];
             if (lnt::models_match(lut[s], t, p.th_match)) {
                 match = s;
                 break;
@@ -222,16 +253,19 @@ void replay_lut_update(std::vector<lnt::learned_model>& lut,
             for (int i = 0; i < 6; ++i) l.cms.e[i] += t.cms.e[i];
             l.w = sum;
             ++w.trips[loop::update_model];
-            for (; l.w > p.w_cap; ++w.trips[loop::halve_model]) {
+            ++w.reports[loop::update_model];
+            for (; l.w > p.w_cap; ++w.trips[loop::halve_model], ++w.reports[loop::halve_model]) {
                 l.w /= 2;
                 for (auto& e : l.cms.e) e >>= 1;
             }
             ++w.trips[loop::refresh_inverse];
+            ++w.reports[loop::refresh_inverse];
             continue;
         }
         std::size_t empty = lut.size();
         for (std::size_t s = 0; s < lut.size() && empty == lut.size(); ++s) {
             ++w.trips[loop::slot_scan];
+            ++w.reports[loop::slot_scan];
             if (!lut[s].used) empty = s;
         }
         if (empty < lut.size())
@@ -241,6 +275,7 @@ void replay_lut_update(std::vector<lnt::learned_model>& lut,
     }
     while (!aside.empty()) {
         w.trips[loop::slot_scan] += aside.size() + lut.size();
+        ++w.reports[loop::slot_scan]; // one report a round
         std::size_t heaviest = 0, lightest = 0;
         for (std::size_t i = 0; i < aside.size(); ++i)
             if (training[aside[i]].w > training[aside[heaviest]].w) heaviest = i;
@@ -395,8 +430,9 @@ TEST_P(stages, cycles_are_the_table_times_the_trips_for_every_stage) {
         // S1: per decimated row, 3W vertical elements (5 row loads, a vsum store each) and
         // 3W/2 horizontal values (5 vsum loads, an output store each).
         const uint64_t vertical = uint64_t(W) * 3, horizontal = uint64_t(W / 2) * 3;
-        w[0].trips = {{loop::decimate_vertical, rows * vertical},
-                      {loop::decimate_horizontal, rows * horizontal}};
+        w[0].set({{loop::decimate_vertical, rows * vertical},
+                  {loop::decimate_horizontal, rows * horizontal}},
+                 rows); // a call a row
         w[0].view_loads = rows * (5 * vertical + 5 * horizontal);
         w[0].view_stores = rows * (vertical + horizontal);
         // S2: the histogram's linear search, redone here.
@@ -418,31 +454,33 @@ TEST_P(stages, cycles_are_the_table_times_the_trips_for_every_stage) {
         }
         const uint64_t depth = seen.size();
         ASSERT_EQ(depth, r.hist.depth) << "frame " << f;
-        w[1].trips = {{loop::roi_sum, pixels},
-                      {loop::hist_pixel, pixels},
-                      {loop::hist_probe, probes},
-                      {loop::hist_found, found},
-                      {loop::hist_new, pixels - found}};
+        w[1].set({{loop::roi_sum, pixels},
+                  {loop::hist_pixel, pixels},
+                  {loop::hist_probe, probes},
+                  {loop::hist_found, found},
+                  {loop::hist_new, pixels - found}},
+                 1);
         w[1].view_loads = 3 * pixels + 3 * pixels + probes + found; // ROI twice, keys, counts
         w[1].view_stores = found + 2 * (pixels - found);            // count + 1; key and count 1
         // S3
-        w[2].trips = {{loop::roi_var, 3 * pixels}, {loop::shift_stats, 1}};
+        w[2].set({{loop::roi_var, 3 * pixels}, {loop::shift_stats, 1}}, 1);
         w[2].view_loads = 3 * pixels;
         // S4
-        w[3].trips = {{loop::init_centroid, k}};
+        w[3].set({{loop::init_centroid, k}}, 1);
         // S5: per iteration, the assignment (a key load per entry), the accumulation (key and
         // count), the update per cluster.
         const uint64_t iterations = uint64_t(r.kmeans.iterations);
-        w[4].trips = {{loop::assign_entry, iterations * depth},
-                      {loop::assign_centroid, iterations * depth * k},
-                      {loop::accumulate_entry, iterations * depth},
-                      {loop::update_cluster, iterations * k}};
+        w[4].set({{loop::assign_entry, iterations * depth},
+                  {loop::assign_centroid, iterations * depth * k},
+                  {loop::accumulate_entry, iterations * depth},
+                  {loop::update_cluster, iterations * k}},
+                 iterations); // each loop reported once an iteration
         w[4].view_loads = iterations * 3 * depth;
         // S6: key and count per entry.
-        w[5].trips = {{loop::cms_entry, depth}};
+        w[5].set({{loop::cms_entry, depth}}, 1);
         w[5].view_loads = 2 * depth;
         // S7
-        w[6].trips = {{loop::invert_model, r.training.size()}};
+        w[6].set({{loop::invert_model, r.training.size()}}, 1);
         // S8
         replay_lut_update(lut, r.training, p, w[7]);
         for (std::size_t s = 0; s < lut.size(); ++s) {
@@ -454,6 +492,7 @@ TEST_P(stages, cycles_are_the_table_times_the_trips_for_every_stage) {
         // S9: per decimated row, the ground test of each pixel and the row sum stored; the
         // horizon search loads each sum once.
         w[8].trips = {{loop::ground_pixel, rows * dw}, {loop::horizon_row, rows - 1}};
+        w[8].reports = {{loop::ground_pixel, rows}, {loop::horizon_row, 1}};
         w[8].view_loads = rows * dw * 3 + rows;
         w[8].view_stores = rows;
         // S10: the rows from 2h down, a mask byte a pixel; the model tests as golden counted
@@ -461,6 +500,8 @@ TEST_P(stages, cycles_are_the_table_times_the_trips_for_every_stage) {
         const uint64_t scored = uint64_t(H - std::min(2 * r.horizon, H)) * W;
         ASSERT_EQ(scored, r.work.pixels_scored);
         w[9].trips = {{loop::score_pixel, scored}, {loop::score_model, r.work.model_tests}};
+        const uint64_t scored_rows = scored / uint64_t(W); // a call a row, each reporting both
+        w[9].reports = {{loop::score_pixel, scored_rows}, {loop::score_model, scored_rows}};
         w[9].view_loads = 3 * scored;
         w[9].view_stores = scored;
 

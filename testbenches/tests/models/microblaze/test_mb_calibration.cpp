@@ -1,11 +1,13 @@
-// The MicroBlaze calibration table (models/microblaze/calibration/loop-costs.csv, written by
+// The MicroBlaze calibration (models/microblaze/calibration/*.csv, written by
 // scripts/microblaze-calibrate.py from QEMU's counts of the cross-compiled kernels).
 //
 // Without the toolchain: the script's attribution and fit recover made-up costs exactly; the
-// committed table is complete and its model columns are loop_costs.cpp's (a changed mix needs a
-// new calibration). With the toolchain (scripts/microblaze-toolchain.sh has built it,
-// qemu-microblazeel is there): the calibration of the firmware's option set on two frames
-// writes such a table (minutes on a loaded machine: QEMU logs every instruction).
+// committed loop table is complete; the instructions the model charges per stage on the
+// calibration frames (loop_costs.cpp's sequences times the trips, its per-report instructions
+// times the reports) are the measured ones of stage-counts.csv. With the toolchain
+// (scripts/microblaze-toolchain.sh has built it, qemu-microblazeel is there): the calibration of
+// the firmware's option set on one frame writes such tables (minutes on a loaded machine: QEMU
+// logs every instruction).
 #include "models/microblaze/instructions.hpp"
 #include "models/microblaze/loop_costs.hpp"
 
@@ -16,6 +18,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -79,7 +82,7 @@ double number(const std::map<std::string, std::string>& row, const std::string& 
 void check_complete(const table& t) {
     ASSERT_FALSE(t.rows.empty());
     for (const char* c : {"options", "kernel", "term", "stage", "calls", "trips", "status",
-                          "measured_instructions", "model_instructions"})
+                          "measured_instructions", "report_instructions"})
         EXPECT_NE(std::find(t.header.begin(), t.header.end(), c), t.header.end()) << c;
     std::map<std::string, std::multiset<std::string>> covered; // option set -> loops
     for (const auto& row : t.rows) {
@@ -94,14 +97,14 @@ void check_complete(const table& t) {
             }
         EXPECT_TRUE(known) << "unknown loop " << first;
         const std::string status = row.at("status");
-        EXPECT_TRUE((std::set<std::string>{"measured", "measured_with_call", "int128_as_int64",
-                                           "not_identifiable", "not_exercised"})
+        EXPECT_TRUE((std::set<std::string>{"measured", "measured_with_call", "not_identifiable",
+                                           "not_exercised"})
                         .count(status))
             << status;
         if (status == "not_exercised") {
             EXPECT_EQ(number(row, "trips"), 0) << first;
         }
-        if (status.rfind("measured", 0) == 0 || status == "int128_as_int64") {
+        if (status.rfind("measured", 0) == 0) {
             double sum = 0;
             for (const std::string& c : classes) sum += number(row, "measured_" + c);
             EXPECT_NEAR(number(row, "measured_instructions"), sum, 0.011 * classes.size()) << first;
@@ -116,28 +119,6 @@ void check_complete(const table& t) {
                 << options << ": " << info.name;
 }
 
-// The model columns are loop_costs.cpp's sequences as they are now.
-void check_model_columns(const table& t) {
-    ASSERT_FALSE(t.rows.empty());
-    for (const auto& row : t.rows) {
-        std::vector<double> expected(lnt::models::op_count, 0);
-        for (const std::string& l : split(row.at("term"), '+'))
-            for (std::size_t i = 0; i < lnt::loop_count; ++i)
-                if (l == lnt::loop_infos[i].name)
-                    for (const auto& in : lnt::models::loop_costs()[i].sequence)
-                        expected[static_cast<std::size_t>(in.cls)] += in.count;
-        double total = 0;
-        for (std::size_t c = 0; c < lnt::models::op_count; ++c) {
-            const std::string name = lnt::models::op_name(static_cast<lnt::models::op>(c));
-            EXPECT_EQ(number(row, "model_" + name), expected[c])
-                << row.at("term") << " " << name << ": loop_costs.cpp changed since the "
-                << "calibration (rerun scripts/microblaze-calibrate.py)";
-            total += expected[c];
-        }
-        EXPECT_EQ(number(row, "model_instructions"), total) << row.at("term");
-    }
-}
-
 const std::string committed_table =
     std::string(LNT_SOURCE_DIR) + "/models/microblaze/calibration/loop-costs.csv";
 
@@ -145,8 +126,80 @@ TEST(calibration, committed_table_covers_every_loop) {
     check_complete(read_table(read_file(committed_table)));
 }
 
-TEST(calibration, committed_model_columns_are_the_loop_tables_sequences) {
-    check_model_columns(read_table(read_file(committed_table)));
+// Charged per stage and frame: loop_costs.cpp's per-trip sequence (view accesses included: the
+// views charge them) times the trips, its per-report instructions times the reports.
+double charged(const std::string& loops) {
+    double total = 0;
+    for (const std::string& item : split(loops, ' ')) {
+        const std::vector<std::string> f = split(item, ':'); // loop:trips:reports
+        EXPECT_EQ(f.size(), 3u) << item;
+        if (f.size() != 3) continue;
+        bool known = false;
+        for (std::size_t i = 0; i < lnt::loop_count; ++i) {
+            if (f[0] != lnt::loop_infos[i].name) continue;
+            known = true;
+            const lnt::models::loop_cost& c = lnt::models::loop_costs()[i];
+            uint32_t per_trip = 0;
+            for (const auto& in : c.sequence) per_trip += in.count;
+            total += std::stod(f[1]) * per_trip + std::stod(f[2]) * c.per_report.instructions();
+        }
+        EXPECT_TRUE(known) << "unknown loop " << f[0];
+    }
+    return total;
+}
+
+const std::string committed_stages =
+    std::string(LNT_SOURCE_DIR) + "/models/microblaze/calibration/stage-counts.csv";
+
+// How close the charges must be to the measured counts, relative, per stage: for one frame and
+// summed over all. Exact where every trip and every report takes one path through the compiled
+// code (S1). Elsewhere a loop's mean per trip is charged, in whole instructions, and paths
+// depend on the data:
+//   S2  the histogram's per-pixel split between the fit's terms (14 instructions a frame)
+//   S3  roi_var's trip is a byte of a 79-instruction pixel: 26 whole instructions, not 26.33
+//   S4  initial_centroids' std::vector: newlib's malloc takes 748 to 1278 instructions a call
+//       by the heap's state for the same three centroids
+//   S5  malloc and free of K-means' vectors, __divdi3's loop by the operands, the iterations
+//   S6  the CMS vector's allocation; S7 the per-model cost's rounding (575.63 charged as 576);
+//   S8  the searches' early exits, the replacements' vector
+//   S9  the ground test's early exit by colour; S10 mul_overflow's paths by the operands
+struct bound {
+    double frame, total;
+};
+const std::map<int, bound> bounds = {
+    {1, {0, 0}},        {2, {1e-4, 1e-4}},   {3, {0.015, 0.015}}, {4, {0.5, 0.01}},
+    {5, {0.15, 0.01}},  {6, {0.05, 0.005}},  {7, {0.01, 0.005}},  {8, {0.1, 0.005}},
+    {9, {0.02, 0.005}}, {10, {0.01, 0.001}},
+};
+
+TEST(stage_counts, charged_instructions_are_the_measured_ones) {
+    const table t = read_table(read_file(committed_stages));
+    ASSERT_FALSE(t.rows.empty());
+    std::map<int, std::pair<double, double>> totals; // stage -> (charged, measured)
+    std::set<std::string> sources;
+    for (const auto& row : t.rows) {
+        if (row.at("options") != "firmware") continue;
+        const int stage = int(number(row, "stage"));
+        const double measured = number(row, "instructions"), model = charged(row.at("loops"));
+        sources.insert(row.at("source"));
+        totals[stage].first += model;
+        totals[stage].second += measured;
+        const std::string where =
+            row.at("source") + " frame " + row.at("frame") + " S" + std::to_string(stage);
+        ASSERT_TRUE(bounds.count(stage)) << where;
+        if (bounds.at(stage).frame == 0)
+            EXPECT_EQ(model, measured) << where;
+        else
+            EXPECT_NEAR(model / measured, 1.0, bounds.at(stage).frame) << where;
+    }
+    EXPECT_EQ(totals.size(), 10u) << "every stage measured";
+    for (const auto& [stage, ct] : totals) {
+        std::cout << "S" << stage << ": charged " << ct.first << ", measured " << ct.second << " ("
+                  << 100.0 * (ct.first / ct.second - 1.0) << " %)\n";
+        EXPECT_NEAR(ct.first / ct.second, 1.0, bounds.at(stage).total)
+            << "S" << stage << " over all frames";
+    }
+    EXPECT_TRUE(sources.count("synthetic")) << "the synthetic frames";
 }
 
 // The script's cutting of the log into loops and its fit, on counts made up from known costs
@@ -169,13 +222,15 @@ TEST(calibration, calibration_writes_a_complete_current_table) {
     if (std::system("command -v qemu-microblazeel >/dev/null 2>&1") != 0)
         GTEST_SKIP() << "qemu-microblazeel is not installed (Debian's qemu-user)";
     const lnt::test::temp_dir out("lnt_mb_calibration");
-    const auto r = lnt::test::run_command("/usr/bin/python3",
-                                          {repo + "/scripts/microblaze-calibrate.py", "--options",
-                                           "firmware", "--frames", "2", "--out", out.str()});
+    const auto r = lnt::test::run_command(
+        "/usr/bin/python3", {repo + "/scripts/microblaze-calibrate.py", "--options", "firmware",
+                             "--frames", "1", "--shared-frames", "0", "--out", out.str()});
     ASSERT_EQ(r.code, 0) << lnt::test::describe(r);
-    const table fresh = read_table(read_file(out / "loop-costs.csv"));
-    check_complete(fresh);
-    check_model_columns(fresh);
+    check_complete(read_table(read_file(out / "loop-costs.csv")));
+    const table stages = read_table(read_file(out / "stage-counts.csv"));
+    std::set<double> stage_numbers;
+    for (const auto& row : stages.rows) stage_numbers.insert(number(row, "stage"));
+    EXPECT_EQ(stage_numbers.size(), 10u) << "a row per stage";
 }
 
 } // namespace

@@ -238,6 +238,9 @@ TEST(kernel_loops, a_stage_scale_scales_only_that_stages_kernel_loops) {
     rig r({{"pu.scale.S1", "2"}});
     const op_mix& vertical = lnt::models::cost_of(lnt::loop::decimate_vertical).mix;
     const op_mix& roi_sum = lnt::models::cost_of(lnt::loop::roi_sum).mix;
+    // A kernel loop's report also charges its instructions per report, once.
+    const op_mix& vertical_report = lnt::models::cost_of(lnt::loop::decimate_vertical).per_report;
+    const op_mix& roi_sum_report = lnt::models::cost_of(lnt::loop::roi_sum).per_report;
     const op_mix& copy = lnt::models::cost_of(lnt::models::firmware_loop::copy_element).mix;
     uint64_t s1 = 0, s2 = 0, firmware = 0, mix = 0;
     r.pu->run([&](microblaze& m) {
@@ -257,12 +260,17 @@ TEST(kernel_loops, a_stage_scale_scales_only_that_stages_kernel_loops) {
         mix = lap();
     });
     sc_core::sc_start();
-    EXPECT_EQ(s1, 2 * default_cycles(vertical, 10));
-    EXPECT_EQ(s2, default_cycles(roi_sum, 10));
+    // A report's half-cycle load stalls carry over to the next lap: within a cycle.
+    EXPECT_NEAR(double(s1),
+                2.0 * double(default_cycles(vertical, 10) + default_cycles(vertical_report, 1)),
+                1.0);
+    EXPECT_NEAR(double(s2), double(default_cycles(roi_sum, 10) + default_cycles(roi_sum_report, 1)),
+                1.0);
     EXPECT_EQ(firmware, default_cycles(copy, 10));
     EXPECT_EQ(mix, default_cycles(vertical, 10)) << "the firmware's own mixes are not scaled";
     EXPECT_EQ(r.pu->instructions(op::alu),
-              10u * (2 * vertical[op::alu] + roi_sum[op::alu] + copy[op::alu]))
+              10u * (2 * vertical[op::alu] + roi_sum[op::alu] + copy[op::alu]) +
+                  vertical_report[op::alu] + roi_sum_report[op::alu])
         << "a scale changes cycles, not instructions";
 }
 
