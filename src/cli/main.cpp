@@ -139,7 +139,16 @@ const std::vector<std::string>& known_variants() {
     return v;
 }
 
+// The commands of command_app; sweep, which reads its own options, is in every_command.
 const std::vector<std::string> commands = {"run", "bench", "compare", "params", "map"};
+const std::vector<std::string> every_command = {"run",    "bench", "compare",
+                                                "params", "map",   "sweep"};
+
+std::string joined(const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+}
 
 // "; did you mean 'X'?" when `word` looks like a typo of one of `candidates`.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
@@ -336,17 +345,18 @@ options parse(int argc, char** argv) {
     }
     if (o.command == "help" || o.command == "--help" || o.command == "-h") {
         o.command = "help";
-        if (argc == 3 && std::find(commands.begin(), commands.end(), argv[2]) != commands.end())
+        if (argc == 3 &&
+            std::find(every_command.begin(), every_command.end(), argv[2]) != every_command.end())
             o.help_for = argv[2];
         else if (argc > 2)
-            throw usage_error("help takes no arguments, or a command (run, bench, compare, "
-                              "params, map): not '" +
-                              std::string(argv[2]) + "'" + did_you_mean(argv[2], commands));
+            throw usage_error("help takes no arguments, or a command (" + joined(every_command) +
+                              "): not '" + std::string(argv[2]) + "'" +
+                              did_you_mean(argv[2], every_command));
         return o;
     }
     if (std::find(commands.begin(), commands.end(), o.command) == commands.end())
         throw usage_error("unknown command '" + o.command + "'" +
-                          did_you_mean(o.command, commands));
+                          did_you_mean(o.command, every_command));
     const std::unique_ptr<CLI::App> app = command_app(o.command, o);
     try {
         app->parse(argc - 1, argv + 1);
@@ -467,12 +477,6 @@ std::vector<std::string> lines(const std::string& text) {
     std::istringstream in(text);
     for (std::string l; std::getline(in, l);) out.push_back(l);
     return out;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-    std::string s;
-    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
-    return s;
 }
 
 // --out DIR. lnt-sim writes into a new or empty directory, or over its own previous output
@@ -1282,6 +1286,10 @@ int sc_main(int, char**) {
 namespace {
 
 int dispatch(const options& o) {
+    if (o.help_for == "sweep") {
+        std::fputs(sweep::help_text, stdout);
+        return 0;
+    }
     if (!o.help_for.empty()) {
         options unused;
         std::fputs(command_app(o.help_for, unused)->help().c_str(), stdout);

@@ -1,5 +1,7 @@
 #include "sweep/plan.hpp"
 
+#include "config/params.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -102,6 +104,43 @@ void set_grid_value(point& p, const grid_axis& g, const std::string& v, const de
         if (d.count(k)) p.sets.emplace_back(k, v);
 }
 
+// `value` of the parameter `key` declared `d` (`origin`: the option that gives it), read and
+// range-checked by a registry as the point's run reads it, so that a value refused here would
+// fail every point that sets it. A real's bounds are read back from the listing's 12
+// significant digits.
+void check_value(const std::string& key, const param_decl& d, const std::string& value,
+                 const std::string& origin) {
+    if (d.range.empty()) return;
+    config::registry reg;
+    try {
+        reg.set(key, value, origin);
+        const std::size_t comma = d.range.find(", ");
+        const bool bounded =
+            d.range.front() == '[' && d.range.back() == ']' && comma != std::string::npos;
+        const std::string lo = bounded ? d.range.substr(1, comma - 1) : "";
+        const std::string hi = bounded ? d.range.substr(comma + 2, d.range.size() - comma - 3) : "";
+        if (d.type == "int" && bounded)
+            reg.get_int(key, std::stoll(lo), std::stoll(lo), std::stoll(hi), "");
+        else if (d.type == "real" && bounded)
+            reg.get_real(key, std::stod(lo), std::stod(lo), std::stod(hi), "");
+        else if (d.type == "bool")
+            reg.get_bool(key, false, "");
+        else if (d.type == "string")
+            reg.get_string(key, value, split(d.range, '|'), "");
+    } catch (const config::error& e) {
+        throw usage_error(e.what());
+    }
+}
+
+// A range's bound as the registry reads it: a whole number for an int (one past int64_t's
+// reach is refused as the registry refuses it), every digit for a real.
+std::string bound_text(double v, bool whole) {
+    if (whole && std::fabs(v) < 0x1.0p62) return std::to_string(int64_t(v));
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
 } // namespace
 
 std::vector<std::string> grid_keys(const grid_axis& g) {
@@ -132,7 +171,10 @@ sweep_options parse_options(const std::vector<std::string>& args) {
             if (i + 1 >= args.size()) throw usage_error(a + " needs a value");
             return args[++i];
         };
-        if (a == "--variant") {
+        if (a == "-h" || a == "--help") {
+            o.help = true; // whatever else is given, as CLI11 does for the other commands
+            return o;
+        } else if (a == "--variant") {
             if (!o.variants.empty()) throw usage_error("--variant given twice: use V1,V2");
             for (const std::string& v : split(value(), ',')) {
                 if (v.empty()) throw usage_error("--variant: an empty variant name");
@@ -282,6 +324,13 @@ std::vector<point> expand(const sweep_options& o,
         if (key != input_axis && declaring(key).empty())
             throw usage_error("unknown parameter '" + key + "': not a parameter of " + names +
                               " (lnt-sim params --variant " + o.variants.front() + " lists them)");
+    // Every grid value as each variant declaring its key takes it: a value out of range fails
+    // every point that sets it, so it is bad input, as an unknown key is.
+    for (const grid_axis& g : o.grid)
+        if (g.key != input_axis)
+            for (const std::string& key : grid_keys(g))
+                for (const param_decl* d : declaring(key))
+                    for (const std::string& v : g.values) check_value(key, *d, v, "--grid");
     // A range's type decides how it is drawn: whole numbers need whole bounds.
     std::vector<bool> whole(o.ranges.size());
     for (std::size_t r = 0; r < o.ranges.size(); ++r) {
@@ -294,6 +343,10 @@ std::vector<point> expand(const sweep_options& o,
         }
         if (whole[r] && (range.lo != std::floor(range.lo) || range.hi != std::floor(range.hi)))
             throw usage_error("--range " + range.key + ": an int parameter needs whole bounds");
+        for (const param_decl* d : declaring(range.key)) {
+            check_value(range.key, *d, bound_text(range.lo, whole[r]), "--range LO");
+            check_value(range.key, *d, bound_text(range.hi, whole[r]), "--range HI");
+        }
     }
     // The draws, from the seed alone (std::mt19937_64's sequence is fixed by the standard; the
     // mapping to the range is ours, so no library's distribution changes it).

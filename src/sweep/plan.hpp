@@ -44,6 +44,7 @@ struct objective {
 };
 
 struct sweep_options {
+    bool help = false; // -h, --help: print the help, run nothing
     std::vector<std::string> variants;
     std::vector<grid_axis> grid;
     int random_points = 0; // --random N
@@ -71,7 +72,8 @@ sweep_options parse_options(const std::vector<std::string>& args);
 
 // A parameter as `lnt-sim params` lists it for a variant.
 struct param_decl {
-    std::string type; // int, real, bool, string
+    std::string type;       // int, real, bool, string
+    std::string range = {}; // as listed: "[LO, HI]", "a|b|c"; empty: any value (not checked)
 };
 // A variant's parameters by key.
 using declared_params = std::map<std::string, param_decl>;
@@ -81,7 +83,7 @@ using declared_params = std::map<std::string, param_decl>;
 struct point {
     std::string variant;
     std::vector<std::pair<std::string, std::string>> sets;
-    std::string input = {}; // --grid input=...: this point's source; empty: the sweep's --input
+    std::string input = {};  // --grid input=...: this point's source; empty: the sweep's --input
     std::string inject = {}; // a campaign's upset: its --inject FAULT; empty for none
 };
 
@@ -94,7 +96,8 @@ std::string swept_value(const point& p, const std::string& key);
 std::vector<std::string> swept_keys(const sweep_options& o);
 
 // Checks every swept key against the variants' parameters (a key must be some variant's, a
-// range's parameter an int or a real) and lists the points: for each variant in order, the
+// range's parameter an int or a real, each grid value and range bound one its parameter takes)
+// and lists the points: for each variant in order, the
 // grid's cross product (the last key varying fastest) and within it the random draws, the same
 // draws for every grid point and variant. A variant that does not declare a swept key leaves
 // it unset; points that are then the same are listed once.

@@ -40,6 +40,42 @@ const char* const usage_lines =
                 [-j N | --backend slurm [--points-per-task N] [--slurm-opt OPT]...] --out DIR
 )";
 
+// In the layout of CLI11's help of the other commands (src/cli/main.cpp).
+const char* const help_text =
+    R"(Runs simulated variants over a plan of parameter values, each point in a process of its own, cached and resumable.
+Usage: lnt-sim sweep [OPTIONS]
+
+Options:
+  -h,--help               print this help and exit
+  --variant V[,V...]      the simulated variants each point of the plan runs (required; below)
+  --grid KEY=A,B,...      a dimension: the values of a parameter (repeatable; KEY1,KEY2=... ties
+                          keys, input=SRC,SRC sweeps the input)
+  --random N              N points drawn from the --range parameters
+  --seed S                the seed of --random's draws or --campaign's upsets (default 1)
+  --range KEY=LO:HI       a parameter --random draws uniformly (repeatable; whole numbers for an
+                          int one)
+  --input SRC             images (a directory), a video, an image or synthetic[:SEED] (the default)
+  --frames N              at most N frames of the input a point (a campaign's default: 2)
+  -j N                    N points' processes at once (default: the CPUs; local backend)
+  --backend KIND          local (the default: processes of this machine) or slurm (a job array)
+  --points-per-task N     with --backend slurm: the points a Slurm task runs (default: spread)
+  --slurm-opt OPT         with --backend slurm: one more sbatch argument (repeatable)
+  --pareto OBJ,OBJ...     mark the points no other beats in these results.csv columns (each
+                          minimised unless max:COLUMN)
+  --campaign N            N single-bit upsets a variant in the --targets memories (below)
+  --targets MEM[,MEM...]  the memories a campaign's upsets hit (lnt-sim map names them)
+  --out DIR               the sweep's directory: results, cache/, work/ (required; a rerun
+                          resumes)
+
+
+Points: each variant x the grids' cross product (the last --grid varying fastest) x
+the --random draws; a key a variant does not have is left out of its points. Every
+swept value is checked against its parameter's type and range (lnt-sim params) before
+any point runs.
+Exit codes: 0 every point ran, 1 a point failed (its error is in DIR/results.csv) or
+the sweep could not run, 2 bad input (nothing run, DIR not made).
+)";
+
 namespace {
 
 std::string read_text(const std::string& path) {
@@ -56,7 +92,11 @@ declared_params read_listing(const std::string& text) {
         if (eq == std::string::npos || open == std::string::npos)
             throw std::runtime_error("lnt-sim params printed a line it should not: " + line);
         const std::size_t type_end = line.find_first_of(" ,)", open + 3);
-        d[line.substr(0, eq)] = {line.substr(open + 3, type_end - open - 3)};
+        const std::size_t range_end = line.find(", default ", type_end);
+        param_decl decl{line.substr(open + 3, type_end - open - 3)};
+        if (line[type_end] == ' ' && range_end != std::string::npos)
+            decl.range = line.substr(type_end + 1, range_end - type_end - 1);
+        d[line.substr(0, eq)] = decl;
     }
     return d;
 }
@@ -467,6 +507,10 @@ int sweep_command(const std::vector<std::string>& args) {
     if (!args.empty() && args[0] == "--slurm-task") return slurm_task_command(args);
     try {
         const sweep_options o = parse_options(args);
+        if (o.help) {
+            std::fputs(help_text, stdout);
+            return 0;
+        }
         sweep_run s(o);
         return s.run();
     } catch (const usage_error& e) {
