@@ -150,6 +150,20 @@ std::string joined(const std::vector<std::string>& names) {
     return s;
 }
 
+// `names` and all, which run takes besides them.
+std::vector<std::string> with_all(std::vector<std::string> names) {
+    names.push_back("all");
+    return names;
+}
+
+// "a", "a or b", "a, b or c".
+std::string alternatives(const std::vector<std::string>& names) {
+    std::string s;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        s += (i ? i + 1 == names.size() ? " or " : ", " : "") + names[i];
+    return s;
+}
+
 // "; did you mean 'X'?" when `word` looks like a typo of one of `candidates`.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
     const std::string meant = config::nearest(word, candidates);
@@ -386,7 +400,8 @@ options parse(int argc, char** argv) {
     not_empty("--config", "a config file");
     not_empty("--out", "an output directory");
     each("--frames", [&](const std::string& v) {
-        o.stream.max_frames = int(whole_number("--frames", v, 1, 10000000, "a whole number >= 1"));
+        o.stream.max_frames =
+            int(whole_number("--frames", v, 1, 10000000, "a whole number in [1, 10000000]"));
     });
     each("--trace-level", [&](const std::string& v) {
         const auto level = models::trace::level_from_name(v);
@@ -404,6 +419,25 @@ options parse(int argc, char** argv) {
         if (*end || end == v.c_str() || !(o.tolerance >= 0))
             throw usage_error("--tolerance '" + v + "': expected a percentage >= 0");
     });
+    // A malformed --set is a usage error, as a malformed --frames is; a key no component
+    // declares is known only once the variant is elaborated (an error, exit 1).
+    for (const std::string& assignment : o.sets) {
+        config::registry scratch;
+        try {
+            scratch.set_override(assignment);
+        } catch (const config::error& e) {
+            throw usage_error(e.what());
+        }
+    }
+    // A directory where a file is expected: reading it would fail saying less.
+    for (const auto& [name, path] :
+         {std::pair<const char*, const std::string&>{"--config", o.config_file},
+          {"--roi-valid", o.stream.roi_valid_file}}) {
+        std::error_code ec;
+        if (!path.empty() && std::filesystem::is_directory(path, ec))
+            throw std::runtime_error(std::string(name) + " '" + path +
+                                     "': a directory, not a file");
+    }
     for (const std::string& f : o.inject) {
         try {
             o.faults.push_back(testbench::parse_fault(f));
@@ -415,24 +449,29 @@ options parse(int argc, char** argv) {
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
     if (o.trace && o.variant == "golden")
         throw usage_error(std::string(app->count("--trace") ? "--trace" : "--trace-level") +
-                          " records a simulated variant's schedule: use --variant v1 or all");
+                          " records a simulated variant's schedule: use --variant " +
+                          alternatives(with_all(testbench::simulated_variants())));
     if (!o.faults.empty() && o.variant == "golden")
-        throw usage_error("--inject plants faults in a simulated variant: use --variant");
+        throw usage_error("--inject plants faults in a simulated variant: use --variant " +
+                          alternatives(with_all(testbench::simulated_variants())));
     if (o.command == "map" && o.variant == "golden")
-        throw usage_error("map lists a simulated variant's address map: use --variant");
+        throw usage_error("map lists a simulated variant's address map: use --variant " +
+                          alternatives(testbench::simulated_variants()));
     if (o.child_of_all && (o.variant == "golden" || o.variant == "all"))
         throw usage_error("--child-of-all runs one simulated variant of a --variant all run");
     if (o.command == "compare" && o.positional.size() != 2)
         throw usage_error("compare needs two runs: OLD NEW");
     const auto& names = known_variants();
     const bool all_ok = o.command == "run" || o.command == "params";
-    // "map" and "bench" take one simulated variant; "map" no golden.
+    // "map" and "bench" take one variant; "map" no golden. The list says what this command
+    // takes.
     if (o.command != "compare" && !(all_ok && o.variant == "all") &&
         std::find(names.begin(), names.end(), o.variant) == names.end()) {
-        std::string list;
-        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-        throw usage_error("unknown variant '" + o.variant + "' (implemented: " + list +
-                          (all_ok ? ", or all" : "") + ")" + did_you_mean(o.variant, names));
+        std::vector<std::string> taken =
+            o.command == "map" ? testbench::simulated_variants() : names;
+        if (all_ok) taken.push_back("all");
+        throw usage_error("unknown variant '" + o.variant + "' (" + o.command + " takes " +
+                          alternatives(taken) + ")" + did_you_mean(o.variant, names));
     }
     return o;
 }
@@ -1336,7 +1375,7 @@ int main(int argc, char** argv) {
         out = o.out;
         code = dispatch(o);
     } catch (const usage_error& e) {
-        std::fprintf(stderr, "lnt-sim: %s\n%s", e.what(), usage().c_str());
+        std::fprintf(stderr, "lnt-sim: error: %s\n%s", e.what(), usage().c_str());
         return 2;
     } catch (const std::exception& e) {
         // Whatever an interrupted run threw (`interrupted`, or a simulation that sc_stop

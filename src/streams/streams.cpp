@@ -464,6 +464,13 @@ std::vector<bool> read_roi_validity(const std::string& path) {
     return v;
 }
 
+// The ground-truth option given, for the error of a stream that takes none.
+std::string truth_option(const stream_options& opts) {
+    return !opts.truth_dir.empty() ? "--truth"
+           : opts.truth_invert     ? "--truth-invert"
+                                   : "--truth-name";
+}
+
 std::unique_ptr<frame_stream> open_stream(const std::string& source, const stream_options& opts) {
     std::unique_ptr<frame_stream> s;
     std::error_code ec;
@@ -474,7 +481,8 @@ std::unique_ptr<frame_stream> open_stream(const std::string& source, const strea
         const synthetic_spec spec = parse_synthetic_source(source);
         check_depth(source, spec, opts);
         if (!opts.truth_dir.empty() || opts.truth_name != "*" || opts.truth_invert)
-            throw stream_error("--truth: the synthetic stream brings its own ground truth");
+            throw stream_error(truth_option(opts) +
+                               ": the synthetic stream brings its own ground truth");
         s = std::make_unique<synthetic_stream>(spec, opts);
     } else if (fs::is_directory(source, ec)) {
         std::vector<fs::path> files;
@@ -500,7 +508,7 @@ std::unique_ptr<frame_stream> open_stream(const std::string& source, const strea
                                                 truth);
     } else if (is_video_name(source)) {
         if (!opts.truth_dir.empty() || opts.truth_name != "*" || opts.truth_invert)
-            throw stream_error("--truth: only directory and image streams take it");
+            throw stream_error(truth_option(opts) + ": only directory and image streams take it");
         s = std::make_unique<video_stream>(source, opts);
     } else {
         read_image(source); // fail early, naming the file

@@ -224,7 +224,8 @@ sweep_options parse_options(const std::vector<std::string>& args) {
             o.input = value();
             if (o.input.empty()) throw usage_error("--input '': expected a source");
         } else if (a == "--frames")
-            o.frames = int(whole_number(a, value(), 1, 10000000, "a whole number >= 1"));
+            o.frames =
+                int(whole_number(a, value(), 1, 10000000, "a whole number in [1, 10000000]"));
         else if (a == "-j")
             o.jobs = int(whole_number(a, value(), 1, 1024, "a number of processes >= 1"));
         else if (a == "--out") {

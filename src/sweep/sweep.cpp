@@ -266,8 +266,15 @@ class sweep_run {
             const std::string out = tmp.path() + "/" + std::to_string(e->tag);
             if (e->signal || e->exit_code != 0) {
                 const std::string why = first_error_line(out + ".stderr");
-                // Exit 2 is lnt-sim's usage error: an unknown variant.
-                if (e->exit_code == 2) throw usage_error("--variant " + v + ": " + why);
+                // Exit 2 is lnt-sim's usage error: an unknown variant. The child's list is of
+                // what its command takes (golden, all): the sweep's suggestion alone is kept.
+                if (e->exit_code == 2) {
+                    const std::size_t meant = why.find("; did you mean");
+                    throw usage_error("--variant " + v +
+                                      ": not a simulated variant of this build (lnt-sim help "
+                                      "lists them)" +
+                                      (meant == std::string::npos ? "" : why.substr(meant)));
+                }
                 throw std::runtime_error("--variant " + v + ": its " + what +
                                          " could not be listed (" +
                                          how_it_ended(*e, out + ".stderr") + ")");
@@ -514,7 +521,7 @@ int sweep_command(const std::vector<std::string>& args) {
         sweep_run s(o);
         return s.run();
     } catch (const usage_error& e) {
-        std::fprintf(stderr, "lnt-sim: %s\nusage:\n%s", e.what(), usage_lines);
+        std::fprintf(stderr, "lnt-sim: error: %s\nusage:\n%s", e.what(), usage_lines);
         return 2;
     } catch (const std::exception& e) {
         if (const int sig = cli::interrupt_signal()) {

@@ -166,7 +166,10 @@ void distribution_system::check_configuration() const {
         fail("lnt.width = " + std::to_string(p_.width) + " is not a multiple of the " +
              std::to_string(strip_cols) + "-column strips");
     if (uint64_t(p_.width) * p_.height * 3 > 0x0010'0000)
-        fail("a frame does not fit its 1 MB buffer of the memory map");
+        fail("a frame does not fit its 1 MB buffer of the memory map: lnt.width x lnt.height = " +
+             std::to_string(p_.width) + " x " + std::to_string(p_.height) +
+             " x 3 bytes = " + std::to_string(uint64_t(p_.width) * p_.height * 3) +
+             " > 1048576, the DDR map's fixed frame-buffer size");
 }
 
 void distribution_system::check_elaborated(const std::vector<models::microblaze*>& units) {
