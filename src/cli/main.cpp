@@ -447,6 +447,13 @@ options parse(int argc, char** argv) {
     }
 
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
+    // Options that would change nothing: said, not ignored.
+    if (o.stream.resize && streams::is_synthetic_source(o.input))
+        throw usage_error("--resize fits images to lnt.width x lnt.height: the synthetic stream "
+                          "is made at that size (leave --resize out)");
+    if (app->count("-j") && o.variant != "all")
+        throw usage_error("-j runs --variant all's processes N at once: --variant " + o.variant +
+                          " is one process (leave -j out)");
     if (o.trace && o.variant == "golden")
         throw usage_error(std::string(app->count("--trace") ? "--trace" : "--trace-level") +
                           " records a simulated variant's schedule: use --variant " +

@@ -88,8 +88,11 @@ bool is_video_name(const fs::path& p) {
     return std::any_of(std::begin(exts), std::end(exts), [&](const char* x) { return e == x; });
 }
 
-// Centre-crop to the target aspect ratio, then area-resize; or insist on the exact size.
-cv::Mat fit(const cv::Mat& img, int width, int height, bool resize, const std::string& name) {
+// Centre-crop to the target aspect ratio, then area-resize; or insist on the exact size. A
+// crop smaller than the frame is enlarged, with a warning: a 3x3 icon or a 4000x10 strip makes
+// a frame of a few blurred pixels, which LNT runs on as on any other.
+cv::Mat fit(const cv::Mat& img, int width, int height, bool resize, const std::string& name,
+            const warn_fn& warn = {}) {
     if (img.cols == width && img.rows == height) return img;
     if (!resize)
         throw stream_error(name + ": frame is " + std::to_string(img.cols) + "x" +
@@ -104,6 +107,15 @@ cv::Mat fit(const cv::Mat& img, int width, int height, bool resize, const std::s
         crop.y = (img.rows - crop.height) / 2;
     }
     if (crop.width < 1 || crop.height < 1) throw stream_error(name + ": image too small to resize");
+    if (crop.width < width && warn) {
+        char scale[32];
+        std::snprintf(scale, sizeof scale, "%.1f", double(width) / crop.width);
+        warn("enlarged", name + ": --resize enlarges it " + scale + "x (" +
+                             std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                             ", centre crop " + std::to_string(crop.width) + "x" +
+                             std::to_string(crop.height) + ", to " + std::to_string(width) + "x" +
+                             std::to_string(height) + ")");
+    }
     cv::Mat out;
     cv::resize(img(crop), out, cv::Size(width, height), 0, 0, cv::INTER_AREA);
     return out;
@@ -228,7 +240,7 @@ cv::Mat read_image(const std::string& path, const warn_fn& warn = {}) {
 
 rgb_image load_frame(const std::string& path, const stream_options& opts, const warn_fn& warn) {
     return to_rgb(fit(check_colour(read_image(path, warn), path, warn), opts.width, opts.height,
-                      opts.resize, path));
+                      opts.resize, path, warn));
 }
 
 // The mask name `pattern` ([IMAGE=]MASK, checked by open_stream) gives for an image named
