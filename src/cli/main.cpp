@@ -451,7 +451,8 @@ options parse(int argc, char** argv) {
     if (o.stream.resize && streams::is_synthetic_source(o.input))
         throw usage_error("--resize fits images to lnt.width x lnt.height: the synthetic stream "
                           "is made at that size (leave --resize out)");
-    if (app->count("-j") && o.variant != "all")
+    const CLI::Option* jobs_option = app->get_option_no_throw("-j"); // run's alone
+    if (jobs_option && jobs_option->count() && o.variant != "all")
         throw usage_error("-j runs --variant all's processes N at once: --variant " + o.variant +
                           " is one process (leave -j out)");
     if (o.trace && o.variant == "golden")

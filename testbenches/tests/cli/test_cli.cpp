@@ -136,7 +136,7 @@ void expect_usage_error(const result& r, const std::vector<std::string>& needles
     const auto nl = r.err.find('\n');
     ASSERT_NE(nl, std::string::npos) << describe(r);
     const std::string first = r.err.substr(0, nl);
-    EXPECT_EQ(first.rfind("lnt-sim: ", 0), 0u) << first;
+    EXPECT_EQ(first.rfind("lnt-sim: error: ", 0), 0u) << first; // as every other error line
     EXPECT_TRUE(mentions_all(first, needles));
     EXPECT_EQ(r.err.substr(nl + 1), usage);
 }
@@ -331,9 +331,12 @@ TEST(Run, GroundTruthByNamePatternAndInverted) {
                               "--truth-name", "mask", "--out", d / "e"});
     EXPECT_EQ(e.code, 1) << describe(e);
     EXPECT_TRUE(mentions_all(e.err, {"--truth-name 'mask'", "one *"})) << e.err;
+    // On synthetic, the error names the option given (not --truth, which was not).
     const result f = lnt_sim({"run", "--truth-invert", "--out", d / "f"});
-    EXPECT_EQ(f.code, 1) << describe(f);
-    EXPECT_TRUE(mentions_all(f.err, {"synthetic stream brings its own ground truth"})) << f.err;
+    expect_error(f, {"error: --truth-invert: the synthetic stream brings its own ground truth"});
+    expect_error(lnt_sim({"run", "--truth-name", "m_*", "--out", d / "f"}),
+                 {"error: --truth-name: the synthetic stream brings its own ground truth"});
+    EXPECT_FALSE(fs::exists(d / "f"));
 }
 
 TEST(Run, RealImagesWithResize) {
@@ -426,7 +429,6 @@ TEST(ParamErrors, EachBadParameterIsNamed) {
     expect_error(lnt_sim({"run", "--frames", "1", "--set", "lnt.nope=1", "--out", d / "out"}),
                  {"'lnt.nope'", "--set"});
     EXPECT_FALSE(fs::exists(d / "out"));
-    expect_error(lnt_sim({"params", "--set", "lnt.k"}), {"--set 'lnt.k'", "KEY=VALUE"});
     // The ROI (64 decimated rows) at row 200 runs past the 240-row decimated frame.
     expect_error(lnt_sim({"run", "--frames", "1", "--set", "lnt.roi.row=200", "--out", d / "roi"}),
                  {"ROI", "(200, 96)", "outside"});
@@ -473,8 +475,91 @@ TEST(UsageErrors, ExitTwoNamingTheArgument) {
     expect_usage_error(lnt_sim({"run", "--bogus", "--out", d / "out"}),
                        {"unknown option '--bogus' for 'run'"});
     expect_usage_error(lnt_sim({"run", "--frames", "1"}), {"run needs --out"});
-    expect_usage_error(lnt_sim({"bench", "--frames", "0"}), {"--frames '0'", ">= 1"});
+    expect_usage_error(lnt_sim({"bench", "--frames", "0"}), {"--frames '0'", "[1, 10000000]"});
     EXPECT_TRUE(entries(d.str()).empty());
+}
+
+// A --set that is no KEY=VALUE is bad usage, as a bad --frames is: exit 2, not 1.
+TEST(UsageErrors, AMalformedSetExitsTwo) {
+    temp_dir d;
+    expect_usage_error(lnt_sim({"run", "--set", "lnt.width", "--out", d / "o"}),
+                       {"--set 'lnt.width': expected KEY=VALUE"});
+    expect_usage_error(lnt_sim({"params", "--set", "lnt.k="}), {"'lnt.k'", "empty value"});
+    EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+// --frames says its range, and its upper end is taken (the last --frames then wins).
+TEST(UsageErrors, FramesSaysItsRange) {
+    temp_dir d;
+    expect_usage_error(lnt_sim({"run", "--frames", "10000001", "--out", d / "o"}),
+                       {"--frames '10000001': expected a whole number in [1, 10000000]"});
+    const result r = lnt_sim({"run", "--frames", "10000000", "--frames", "1", "--out", d / "o"});
+    EXPECT_EQ(r.code, 0) << describe(r);
+}
+
+// A bad bit of a fault is a usage error in the shape of every error line.
+TEST(UsageErrors, ABadFaultBitIsAnErrorLine) {
+    temp_dir d;
+    expect_usage_error(lnt_sim({"run", "--variant", "v2", "--inject",
+                                "fsl:v2.pu0_rgbfil_g.fsl_in:40@5", "--out", d / "o"}),
+                       {"--inject fsl:v2.pu0_rgbfil_g.fsl_in:40@5", "'40'", "[0, 31]"});
+}
+
+// Options that would change nothing are refused, not ignored.
+TEST(UsageErrors, ResizeOnSyntheticAndJobsWithOneVariantAreRefused) {
+    temp_dir d;
+    expect_usage_error(lnt_sim({"run", "--resize", "--out", d / "o"}),
+                       {"--resize", "synthetic stream", "leave --resize out"});
+    expect_usage_error(lnt_sim({"bench", "--input", "synthetic:3", "--resize"}),
+                       {"--resize", "synthetic stream"});
+    for (const char* variant : {"golden", "v1"})
+        expect_usage_error(lnt_sim({"run", "--variant", variant, "-j", "2", "--out", d / "o"}),
+                           {"-j runs --variant all's processes",
+                            std::string("--variant ") + variant, "leave -j out"});
+    EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+// A directory given where a file is expected is said to be one.
+TEST(IoErrors, ADirectoryForAFileIsSaidToBeOne) {
+    temp_dir d;
+    fs::create_directory(d / "confdir");
+    expect_error(lnt_sim({"params", "--config", d / "confdir"}),
+                 {"--config '" + d / "confdir" + "': a directory, not a file"});
+    expect_error(lnt_sim({"run", "--roi-valid", d / "confdir", "--out", d / "o"}),
+                 {"--roi-valid '" + d / "confdir" + "': a directory, not a file"});
+    EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+// --resize enlarging a small or thin image warns once, naming the first such file and the
+// scale. The scales: a 3x3 image's 4:3 centre crop is 3 x (3*480/640 = 2) pixels, 640/3 =
+// 213.3x; a 4000x10 image's is (10*640/480 = 13) x 10, 640/13 = 49.2x (not said: once).
+TEST(Run, ResizeWarnsOnceWhenItEnlarges) {
+    temp_dir d;
+    fs::create_directory(d / "in");
+    cv::imwrite(d / "in/a.png", cv::Mat(3, 3, CV_8UC3, cv::Scalar(40, 90, 140)));
+    cv::imwrite(d / "in/b.png", cv::Mat(10, 4000, CV_8UC3, cv::Scalar(40, 90, 140)));
+    const result r = lnt_sim({"run", "--input", d / "in", "--resize", "--out", d / "o"});
+    ASSERT_EQ(r.code, 0) << describe(r);
+    EXPECT_EQ(r.err, "lnt-sim: warning: " + d / "in/a.png" +
+                         ": --resize enlarges it 213.3x (3x3, centre crop 3x2, to 640x480) (said "
+                         "for the first such frame only)\n");
+    // Shrinking is what --resize is for: no warning.
+    cv::imwrite(d / "in/a.png", cv::Mat(960, 1280, CV_8UC3, cv::Scalar(40, 90, 140)));
+    fs::remove(d / "in/b.png");
+    const result big = lnt_sim({"run", "--input", d / "in", "--resize", "--out", d / "big"});
+    ASSERT_EQ(big.code, 0) << describe(big);
+    EXPECT_EQ(big.err, "");
+}
+
+// A frame too large for the memory map's frame buffers names the parameters and the sizes:
+// 960 x 720 x 3 = 2073600 bytes, over the 1 MB (1048576-byte) buffer.
+TEST(ParamErrors, AFrameTooLargeForItsBufferNamesTheParameters) {
+    temp_dir d;
+    expect_error(lnt_sim({"run", "--variant", "v1", "--frames", "1", "--set", "lnt.width=960",
+                          "--set", "lnt.height=720", "--out", d / "o"}),
+                 {"v1: a frame does not fit its 1 MB buffer",
+                  "lnt.width x lnt.height = 960 x 720 x 3 bytes = 2073600 > 1048576"});
+    EXPECT_FALSE(fs::exists(d / "o"));
 }
 
 // --- options as CLI11 reads them: help, --opt=value, suggestions, --version ------------------
@@ -504,7 +589,7 @@ std::set<std::string> synopsis_options(const std::string& command) {
 // `COMMAND --help` (and `help COMMAND`) lists exactly the options of the command's synopsis,
 // each with a description.
 TEST(Help, EachCommandsHelpDescribesEveryOptionOfItsSynopsis) {
-    for (const char* command : {"run", "bench", "compare", "params", "map"}) {
+    for (const char* command : {"run", "bench", "compare", "params", "map", "sweep"}) {
         SCOPED_TRACE(command);
         const result h = lnt_sim({command, "--help"});
         ASSERT_EQ(h.code, 0) << describe(h);
@@ -533,6 +618,9 @@ TEST(Help, EachCommandsHelpDescribesEveryOptionOfItsSynopsis) {
     EXPECT_EQ(run.out.find("child-of-all"), std::string::npos) << "internal: not listed";
     expect_usage_error(lnt_sim({"help", "rnu"}),
                        {"help takes no arguments, or a command", "not 'rnu'; did you mean 'run'?"});
+    const result sweep = lnt_sim({"sweep", "--help"});
+    EXPECT_TRUE(mentions_all(sweep.out, {"Usage: lnt-sim sweep", "Exit codes:"}));
+    expect_usage_error(lnt_sim({"help", "swep"}), {"not 'swep'; did you mean 'sweep'?"});
 }
 
 TEST(Help, VersionIsOneLine) {
@@ -555,7 +643,7 @@ TEST(Options, ValueAfterEqualsOrSpaceAndTheLastOfARepeatedOneWins) {
     EXPECT_TRUE(mentions_all(
         "\n" + p.out, {"\nlnt.k = 4  (int [2, 16], default 3, from --set)", "\nlnt.shift = 2  ("}));
     EXPECT_EQ(p.out.find("\nv1."), std::string::npos) << "--variant=golden came last";
-    expect_usage_error(lnt_sim({"bench", "--frames=0"}), {"--frames '0'", ">= 1"});
+    expect_usage_error(lnt_sim({"bench", "--frames=0"}), {"--frames '0'", "[1, 10000000]"});
     expect_usage_error(lnt_sim({"run", "--out"}), {"--out needs a value"});
     expect_usage_error(lnt_sim({"run", "-j2", "--tolerance", "1", "--out", d / "x"}),
                        {"unknown option '--tolerance' for 'run' (an option of compare)"});
@@ -758,6 +846,38 @@ std::vector<std::string> registered_variants() {
     return names;
 }
 } // namespace
+
+// The variants a message offers are the registry's (as `lnt-sim help` lists them), and each
+// command's list is what that command takes.
+TEST(UsageErrors, VariantListsAreTheRegistrysAndWhatTheCommandTakes) {
+    temp_dir d;
+    const std::vector<std::string> sims = registered_variants();
+    ASSERT_GE(sims.size(), 2u);
+    const auto either = [](std::vector<std::string> names) { // "a, b or c"
+        std::string text = names.back();
+        names.pop_back();
+        if (names.empty()) return text;
+        std::string head = names[0];
+        for (std::size_t i = 1; i < names.size(); ++i) head += ", " + names[i];
+        return head + " or " + text;
+    };
+    std::vector<std::string> with_all = sims, with_golden = {"golden"};
+    with_all.push_back("all");
+    with_golden.insert(with_golden.end(), sims.begin(), sims.end());
+    expect_usage_error(
+        lnt_sim({"run", "--trace", "--out", d / "o"}),
+        {"--trace records a simulated variant's schedule: use --variant " + either(with_all)});
+    expect_usage_error(lnt_sim({"map", "--variant", "all"}),
+                       {"unknown variant 'all' (map takes " + either(sims) + ")"});
+    expect_usage_error(lnt_sim({"map", "--variant", "golden"}), {"use --variant " + either(sims)});
+    expect_usage_error(lnt_sim({"bench", "--variant", "all"}),
+                       {"unknown variant 'all' (bench takes " + either(with_golden) + ")"});
+    std::vector<std::string> run_takes = with_golden;
+    run_takes.push_back("all");
+    expect_usage_error(lnt_sim({"run", "--variant", "v0", "--out", d / "o"}),
+                       {"(run takes " + either(run_takes) + ")"});
+    EXPECT_FALSE(fs::exists(d / "o"));
+}
 
 // --- the output directory ----------------------------------------------------------------
 
