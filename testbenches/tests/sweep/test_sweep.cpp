@@ -234,30 +234,39 @@ TEST(Sweep, RerunUsesTheCacheAndJobsDoNotChangeResults) {
 }
 
 // A point the model rejects fails with its error in its row; the others run; the sweep exits
-// 1 saying how many failed. A rerun tries the failed point again (no failure is cached).
+// 1 saying how many failed. A rerun tries the failed point again (no failure is cached). Each
+// value is in its parameter's range (lnt.width [16, 8192]): 960 x 480 x 3 bytes is what the
+// variant refuses, over its 1 MB frame buffer.
 TEST(Sweep, AFailingPointRecordsItsErrorAndTheOthersFinish) {
     const temp_dir dir;
-    const std::vector<std::string> plan = {"--grid", "v1.cdma.burst_beats=16,1,64", "-j", "2"};
+    const std::vector<std::string> plan = {
+        "--grid", "v1.cdma.burst_beats=16,64", "--grid", "lnt.width=960,640", "-j", "2"};
     const result r = sweep(dir / "s", plan);
     EXPECT_EQ(r.code, 1) << describe(r);
-    EXPECT_NE(r.out.find("3 points of v1: 3 run, 0 from the cache, 1 failed"), std::string::npos)
+    EXPECT_NE(r.out.find("4 points of v1: 4 run, 0 from the cache, 2 failed"), std::string::npos)
         << r.out;
     EXPECT_EQ(lines_of(r.err).back(),
-              "lnt-sim: 1 of 3 points failed (their errors are in " + dir / "s" + "/results.csv)");
+              "lnt-sim: 2 of 4 points failed (their errors are in " + dir / "s" + "/results.csv)");
     const csv_table t = read_csv(dir / "s/results.csv");
-    ASSERT_EQ(t.rows.size(), 3u);
-    EXPECT_EQ(t.rows[0].at("status"), "ok");
-    EXPECT_EQ(t.rows[1].at("status"), "failed");
-    EXPECT_EQ(t.rows[2].at("status"), "ok");
-    EXPECT_EQ(t.rows[1].at("S1.mean_cycles"), "");
-    EXPECT_NE(t.rows[1].at("error").find("v1.cdma.burst_beats"), std::string::npos);
-    EXPECT_NE(t.rows[1].at("error").find("out of range [2, 256]"), std::string::npos);
-    EXPECT_NE(t.rows[2].at("S1.mean_cycles"), "");
-    EXPECT_EQ(read_jsonl(dir / "s/results.jsonl")[1]["error"], t.rows[1].at("error"));
+    ASSERT_EQ(t.rows.size(), 4u);
+    const std::vector<nlohmann::json> jsonl = read_jsonl(dir / "s/results.jsonl");
+    for (std::size_t i = 0; i < 4; ++i) {
+        SCOPED_TRACE(i);
+        const bool too_wide = i % 2 == 0; // the last --grid varies fastest
+        EXPECT_EQ(t.rows[i].at("lnt.width"), too_wide ? "960" : "640");
+        EXPECT_EQ(t.rows[i].at("status"), too_wide ? "failed" : "ok");
+        EXPECT_EQ(t.rows[i].at("S1.mean_cycles").empty(), too_wide);
+        if (!too_wide) continue;
+        EXPECT_NE(t.rows[i].at("error").find("a frame does not fit its 1 MB buffer"),
+                  std::string::npos);
+        EXPECT_NE(t.rows[i].at("error").find("960 x 480 x 3 bytes = 1382400 > 1048576"),
+                  std::string::npos);
+        EXPECT_EQ(jsonl[i]["error"], t.rows[i].at("error"));
+    }
 
     const result again = sweep(dir / "s", plan);
     EXPECT_EQ(again.code, 1) << describe(again);
-    EXPECT_NE(again.out.find("3 points of v1: 1 run, 2 from the cache, 1 failed"),
+    EXPECT_NE(again.out.find("4 points of v1: 2 run, 2 from the cache, 2 failed"),
               std::string::npos)
         << again.out;
 }
@@ -268,16 +277,35 @@ TEST(Sweep, BadInputFailsBeforeAnyPointRuns) {
     const temp_dir dir;
     const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
         {{"--grid", "v1.no_such_key=1,2"},
-         "lnt-sim: unknown parameter 'v1.no_such_key': not a parameter of v1"},
+         "lnt-sim: error: unknown parameter 'v1.no_such_key': not a parameter of v1"},
         {{"--grid", "v1.cdma.burst_beats"},
-         "lnt-sim: --grid 'v1.cdma.burst_beats': expected KEY=A,B,C"},
+         "lnt-sim: error: --grid 'v1.cdma.burst_beats': expected KEY=A,B,C"},
         {{"--grid", "v1.cdma.burst_beats=8,,16"},
-         "lnt-sim: --grid v1.cdma.burst_beats: an empty value"},
+         "lnt-sim: error: --grid v1.cdma.burst_beats: an empty value"},
         {{"--random", "3", "--range", "v1.ddr.read_latency_cycles=30:10"},
-         "lnt-sim: --range v1.ddr.read_latency_cycles: LO 30 > HI 10"},
+         "lnt-sim: error: --range v1.ddr.read_latency_cycles: LO 30 > HI 10"},
         {{"--random", "3", "--range", "v1.pu0.pipeline=3:5"},
-         "lnt-sim: --range v1.pu0.pipeline: a string parameter cannot be drawn from a range"},
-        {{"--pareto", "S1.mean_us"}, "lnt-sim: --pareto needs two objectives or more"},
+         "lnt-sim: error: --range v1.pu0.pipeline: a string parameter cannot be drawn from a "
+         "range"},
+        {{"--pareto", "S1.mean_us"}, "lnt-sim: error: --pareto needs two objectives or more"},
+        // Values each point's run would refuse, against the ranges `lnt-sim params` lists.
+        {{"--grid", "v1.cdma.burst_beats=16,1,64"},
+         "lnt-sim: error: parameter 'v1.cdma.burst_beats' = '1' (from --grid): out of range "
+         "[2, 256]"},
+        {{"--grid", "v1.pu0.clock_mhz,v1.cdma.burst_beats=100,300"}, // each tied key's range
+         "lnt-sim: error: parameter 'v1.cdma.burst_beats' = '300'"},
+        {{"--grid", "v1.camera.policy=stall,dorp"},
+         "lnt-sim: error: parameter 'v1.camera.policy' = 'dorp' (from --grid): must be one of "
+         "stall|drop"},
+        {{"--grid", "lnt.k=3,four"},
+         "lnt-sim: error: parameter 'lnt.k' = 'four' (from --grid): "
+         "not an integer"},
+        {{"--random", "2", "--range", "v1.cdma.burst_beats=0:99"},
+         "lnt-sim: error: parameter 'v1.cdma.burst_beats' = '0' (from --range LO): out of range "
+         "[2, 256]"},
+        {{"--random", "2", "--range", "v1.camera.fps=1:2000.5"},
+         "lnt-sim: error: parameter 'v1.camera.fps' = '2000.5' (from --range HI): out of range "
+         "[0.1, 1000]"},
     };
     for (const auto& [args, line] : cases) {
         SCOPED_TRACE(line);
@@ -292,8 +320,8 @@ TEST(Sweep, BadInputFailsBeforeAnyPointRuns) {
     EXPECT_EQ(unknown.code, 2) << describe(unknown);
     EXPECT_EQ(lines_of(unknown.err)
                   .at(0)
-                  .rfind("lnt-sim: --variant v9: unknown variant 'v9' "
-                         "(implemented: golden, v1",
+                  .rfind("lnt-sim: error: --variant v9: not a simulated variant of this build "
+                         "(lnt-sim help lists them); did you mean 'v1'?",
                          0),
               0u)
         << describe(unknown);

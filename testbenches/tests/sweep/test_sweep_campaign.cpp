@@ -456,17 +456,18 @@ TEST(Campaign, BadTargetsAndCountsFailBeforeAnyPointRuns) {
     const temp_dir dir;
     const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
         {{"--variant", "v1", "--campaign", "0", "--targets", "m"},
-         "lnt-sim: --campaign '0': expected a number of upsets >= 1 (a variant)"},
+         "lnt-sim: error: --campaign '0': expected a number of upsets >= 1 (a variant)"},
         {{"--variant", "v1", "--campaign", "5", "--targets", "m,no_such_memory"},
-         "lnt-sim: --targets no_such_memory: v1 has no memory 'v1.no_such_memory' (its "
+         "lnt-sim: error: --targets no_such_memory: v1 has no memory 'v1.no_such_memory' (its "
          "memories: v1.ddr, "},
         // V3 has processing elements where V1 has PU1: no pu1.lmb.
         {{"--variant", "v1,v3", "--campaign", "5", "--targets", "m,pu1.lmb"},
-         "lnt-sim: --targets pu1.lmb: v3 has no memory 'v3.pu1.lmb' (its memories: v3.ddr, "},
+         "lnt-sim: error: --targets pu1.lmb: v3 has no memory 'v3.pu1.lmb' (its memories: "
+         "v3.ddr, "},
         {{"--variant", "v1,v3", "--campaign", "5", "--targets", "v1.m"},
-         "lnt-sim: --targets: none is v3's (its memories: v3.ddr, "},
+         "lnt-sim: error: --targets: none is v3's (its memories: v3.ddr, "},
         {{"--variant", "v1,v9", "--campaign", "5", "--targets", "m"},
-         "lnt-sim: --variant v9: unknown variant 'v9'"},
+         "lnt-sim: error: --variant v9: not a simulated variant of this build"},
     };
     for (const auto& [more, line] : cases) {
         SCOPED_TRACE(line);

@@ -132,13 +132,13 @@ bool wait_until(F ready) {
 
 } // namespace
 
-// Six points, two of which the model rejects (a burst of 1 beat): on Slurm, 3 tasks of 2
-// points, and locally on -j 2, the same bytes in both results files, errors included.
+// Six points, three of which the model rejects (a frame too wide for its buffer): on Slurm, 3 tasks
+// of 2 points, and locally on -j 2, the same bytes in both results files, errors included.
 TEST(SweepSlurm, GivesTheLocalBackendsResultsByteForByte) {
     SKIP_UNLESS_SLURM();
     const temp_dir dir;
-    const std::vector<std::string> plan = {"--grid",   "v1.cdma.burst_beats=1,16,64",
-                                           "--grid",   "v1.ddr.read_latency_cycles=10,40",
+    const std::vector<std::string> plan = {"--grid",   "lnt.width=960,640",
+                                           "--grid",   "v1.cdma.burst_beats=16,64,128",
                                            "--pareto", "frame_latency.mean_us,max:achieved_fps"};
     std::vector<std::string> on_slurm = plan, local = plan;
     on_slurm.insert(on_slurm.end(), {"--backend", "slurm", "--points-per-task", "2", "--slurm-opt",
@@ -146,12 +146,12 @@ TEST(SweepSlurm, GivesTheLocalBackendsResultsByteForByte) {
     local.insert(local.end(), {"-j", "2"});
     const result s = sweep(dir / "slurm", on_slurm);
     EXPECT_EQ(s.code, 1) << describe(s);
-    EXPECT_NE(s.out.find("6 points of v1: 6 run, 0 from the cache, 2 failed"), std::string::npos)
+    EXPECT_NE(s.out.find("6 points of v1: 6 run, 0 from the cache, 3 failed"), std::string::npos)
         << describe(s);
     EXPECT_NE(s.out.find(", 3 tasks of up to 2 points)"), std::string::npos) << describe(s);
     const result l = sweep(dir / "local", local);
     EXPECT_EQ(l.code, 1) << describe(l);
-    EXPECT_NE(l.out.find("6 points of v1: 6 run, 0 from the cache, 2 failed"), std::string::npos)
+    EXPECT_NE(l.out.find("6 points of v1: 6 run, 0 from the cache, 3 failed"), std::string::npos)
         << describe(l);
 
     const std::string csv = read_file(dir / "slurm/results.csv");
@@ -160,10 +160,11 @@ TEST(SweepSlurm, GivesTheLocalBackendsResultsByteForByte) {
     const std::vector<std::string> rows = lines_of(csv);
     ASSERT_EQ(rows.size(), 7u) << csv;
     for (std::size_t i = 1; i < rows.size(); ++i) {
-        const bool rejected = i <= 2; // burst_beats=1, the first grid value
+        // lnt.width=960, the first grid value: 960 x 480 x 3 bytes, over V1's 1 MB buffer.
+        const bool rejected = i <= 3;
         EXPECT_EQ(rows[i].find(",failed,") != std::string::npos, rejected) << rows[i];
         if (rejected) {
-            EXPECT_NE(rows[i].find("out of range [2, 256]"), std::string::npos);
+            EXPECT_NE(rows[i].find("a frame does not fit its 1 MB buffer"), std::string::npos);
         }
     }
     EXPECT_FALSE(fs::exists(dir / "slurm/work")) << "the tasks' files are left";
@@ -359,14 +360,14 @@ TEST(SweepSlurm, SigtermCancelsTheArrayAndTheSameCommandResumes) {
 TEST(SweepSlurm, BadBackendOptionsAreUsageErrors) {
     const temp_dir dir;
     const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
-        {{"--backend", "pbs"}, "lnt-sim: --backend 'pbs': expected local or slurm"},
-        {{"--backend", "slurm", "-j", "2"}, "lnt-sim: -j is the local backend's"},
+        {{"--backend", "pbs"}, "lnt-sim: error: --backend 'pbs': expected local or slurm"},
+        {{"--backend", "slurm", "-j", "2"}, "lnt-sim: error: -j is the local backend's"},
         {{"--points-per-task", "4"},
-         "lnt-sim: --points-per-task is the Slurm backend's: give --backend slurm"},
+         "lnt-sim: error: --points-per-task is the Slurm backend's: give --backend slurm"},
         {{"--slurm-opt", "--partition=debug"},
-         "lnt-sim: --slurm-opt is the Slurm backend's: give --backend slurm"},
+         "lnt-sim: error: --slurm-opt is the Slurm backend's: give --backend slurm"},
         {{"--backend", "slurm", "--points-per-task", "0"},
-         "lnt-sim: --points-per-task '0': expected a number of points >= 1"},
+         "lnt-sim: error: --points-per-task '0': expected a number of points >= 1"},
     };
     for (const auto& [args, line] : cases) {
         SCOPED_TRACE(line);
