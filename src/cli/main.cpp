@@ -139,7 +139,30 @@ const std::vector<std::string>& known_variants() {
     return v;
 }
 
+// The commands of command_app; sweep, which reads its own options, is in every_command.
 const std::vector<std::string> commands = {"run", "bench", "compare", "params", "map"};
+const std::vector<std::string> every_command = {"run",    "bench", "compare",
+                                                "params", "map",   "sweep"};
+
+std::string joined(const std::vector<std::string>& names) {
+    std::string s;
+    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+}
+
+// `names` and all, which run takes besides them.
+std::vector<std::string> with_all(std::vector<std::string> names) {
+    names.push_back("all");
+    return names;
+}
+
+// "a", "a or b", "a, b or c".
+std::string alternatives(const std::vector<std::string>& names) {
+    std::string s;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        s += (i ? i + 1 == names.size() ? " or " : ", " : "") + names[i];
+    return s;
+}
 
 // "; did you mean 'X'?" when `word` looks like a typo of one of `candidates`.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
@@ -336,17 +359,18 @@ options parse(int argc, char** argv) {
     }
     if (o.command == "help" || o.command == "--help" || o.command == "-h") {
         o.command = "help";
-        if (argc == 3 && std::find(commands.begin(), commands.end(), argv[2]) != commands.end())
+        if (argc == 3 &&
+            std::find(every_command.begin(), every_command.end(), argv[2]) != every_command.end())
             o.help_for = argv[2];
         else if (argc > 2)
-            throw usage_error("help takes no arguments, or a command (run, bench, compare, "
-                              "params, map): not '" +
-                              std::string(argv[2]) + "'" + did_you_mean(argv[2], commands));
+            throw usage_error("help takes no arguments, or a command (" + joined(every_command) +
+                              "): not '" + std::string(argv[2]) + "'" +
+                              did_you_mean(argv[2], every_command));
         return o;
     }
     if (std::find(commands.begin(), commands.end(), o.command) == commands.end())
         throw usage_error("unknown command '" + o.command + "'" +
-                          did_you_mean(o.command, commands));
+                          did_you_mean(o.command, every_command));
     const std::unique_ptr<CLI::App> app = command_app(o.command, o);
     try {
         app->parse(argc - 1, argv + 1);
@@ -376,7 +400,8 @@ options parse(int argc, char** argv) {
     not_empty("--config", "a config file");
     not_empty("--out", "an output directory");
     each("--frames", [&](const std::string& v) {
-        o.stream.max_frames = int(whole_number("--frames", v, 1, 10000000, "a whole number >= 1"));
+        o.stream.max_frames =
+            int(whole_number("--frames", v, 1, 10000000, "a whole number in [1, 10000000]"));
     });
     each("--trace-level", [&](const std::string& v) {
         const auto level = models::trace::level_from_name(v);
@@ -394,6 +419,25 @@ options parse(int argc, char** argv) {
         if (*end || end == v.c_str() || !(o.tolerance >= 0))
             throw usage_error("--tolerance '" + v + "': expected a percentage >= 0");
     });
+    // A malformed --set is a usage error, as a malformed --frames is; a key no component
+    // declares is known only once the variant is elaborated (an error, exit 1).
+    for (const std::string& assignment : o.sets) {
+        config::registry scratch;
+        try {
+            scratch.set_override(assignment);
+        } catch (const config::error& e) {
+            throw usage_error(e.what());
+        }
+    }
+    // A directory where a file is expected: reading it would fail saying less.
+    for (const auto& [name, path] :
+         {std::pair<const char*, const std::string&>{"--config", o.config_file},
+          {"--roi-valid", o.stream.roi_valid_file}}) {
+        std::error_code ec;
+        if (!path.empty() && std::filesystem::is_directory(path, ec))
+            throw std::runtime_error(std::string(name) + " '" + path +
+                                     "': a directory, not a file");
+    }
     for (const std::string& f : o.inject) {
         try {
             o.faults.push_back(testbench::parse_fault(f));
@@ -403,26 +447,39 @@ options parse(int argc, char** argv) {
     }
 
     if (o.command == "run" && o.out.empty()) throw usage_error("run needs --out DIR");
+    // Options that would change nothing: said, not ignored.
+    if (o.stream.resize && streams::is_synthetic_source(o.input))
+        throw usage_error("--resize fits images to lnt.width x lnt.height: the synthetic stream "
+                          "is made at that size (leave --resize out)");
+    const CLI::Option* jobs_option = app->get_option_no_throw("-j"); // run's alone
+    if (jobs_option && jobs_option->count() && o.variant != "all")
+        throw usage_error("-j runs --variant all's processes N at once: --variant " + o.variant +
+                          " is one process (leave -j out)");
     if (o.trace && o.variant == "golden")
         throw usage_error(std::string(app->count("--trace") ? "--trace" : "--trace-level") +
-                          " records a simulated variant's schedule: use --variant v1 or all");
+                          " records a simulated variant's schedule: use --variant " +
+                          alternatives(with_all(testbench::simulated_variants())));
     if (!o.faults.empty() && o.variant == "golden")
-        throw usage_error("--inject plants faults in a simulated variant: use --variant");
+        throw usage_error("--inject plants faults in a simulated variant: use --variant " +
+                          alternatives(with_all(testbench::simulated_variants())));
     if (o.command == "map" && o.variant == "golden")
-        throw usage_error("map lists a simulated variant's address map: use --variant");
+        throw usage_error("map lists a simulated variant's address map: use --variant " +
+                          alternatives(testbench::simulated_variants()));
     if (o.child_of_all && (o.variant == "golden" || o.variant == "all"))
         throw usage_error("--child-of-all runs one simulated variant of a --variant all run");
     if (o.command == "compare" && o.positional.size() != 2)
         throw usage_error("compare needs two runs: OLD NEW");
     const auto& names = known_variants();
     const bool all_ok = o.command == "run" || o.command == "params";
-    // "map" and "bench" take one simulated variant; "map" no golden.
+    // "map" and "bench" take one variant; "map" no golden. The list says what this command
+    // takes.
     if (o.command != "compare" && !(all_ok && o.variant == "all") &&
         std::find(names.begin(), names.end(), o.variant) == names.end()) {
-        std::string list;
-        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-        throw usage_error("unknown variant '" + o.variant + "' (implemented: " + list +
-                          (all_ok ? ", or all" : "") + ")" + did_you_mean(o.variant, names));
+        std::vector<std::string> taken =
+            o.command == "map" ? testbench::simulated_variants() : names;
+        if (all_ok) taken.push_back("all");
+        throw usage_error("unknown variant '" + o.variant + "' (" + o.command + " takes " +
+                          alternatives(taken) + ")" + did_you_mean(o.variant, names));
     }
     return o;
 }
@@ -467,12 +524,6 @@ std::vector<std::string> lines(const std::string& text) {
     std::istringstream in(text);
     for (std::string l; std::getline(in, l);) out.push_back(l);
     return out;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-    std::string s;
-    for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
-    return s;
 }
 
 // --out DIR. lnt-sim writes into a new or empty directory, or over its own previous output
@@ -1282,6 +1333,10 @@ int sc_main(int, char**) {
 namespace {
 
 int dispatch(const options& o) {
+    if (o.help_for == "sweep") {
+        std::fputs(sweep::help_text, stdout);
+        return 0;
+    }
     if (!o.help_for.empty()) {
         options unused;
         std::fputs(command_app(o.help_for, unused)->help().c_str(), stdout);
@@ -1328,7 +1383,7 @@ int main(int argc, char** argv) {
         out = o.out;
         code = dispatch(o);
     } catch (const usage_error& e) {
-        std::fprintf(stderr, "lnt-sim: %s\n%s", e.what(), usage().c_str());
+        std::fprintf(stderr, "lnt-sim: error: %s\n%s", e.what(), usage().c_str());
         return 2;
     } catch (const std::exception& e) {
         // Whatever an interrupted run threw (`interrupted`, or a simulation that sc_stop
