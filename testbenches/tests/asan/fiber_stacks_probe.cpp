@@ -3,10 +3,15 @@
 //   probe main:   a thread terminates, then sc_main throws after the simulation;
 //   probe thread: two threads wake on one event; the first ends, and the kernel enters the
 //                 second straight from the dead one; the second throws.
+//   probe first_entry: the first thread to run ends at once, and the kernel enters the second,
+//                 which has not run yet, straight from the dead one; the second throws.
 //   probe stacks N: N threads alive at once, each on a stack of its own (N beyond what
 //                 systemc_fiber_stacks.cpp can record stops the program, saying so).
-// Prints what it caught; any AddressSanitizer report is the test's failure.
+// Prints what it caught, and where ASan then believes the code's stack is if that is not the
+// stack in use (whether ASan warns of that depends on where the stacks were mapped: the belief
+// is checked, not only the reports); any AddressSanitizer report is the test's failure.
 #define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
+#include <sanitizer/asan_interface.h>
 #include <systemc>
 
 #include <cstring>
@@ -23,6 +28,11 @@ void throw_and_catch(const char* where) {
     } catch (const std::exception& e) {
         std::cout << "caught on " << std::string(e.what()).substr(0, std::strlen(where)) << "\n";
     }
+    char local = 0;
+    const char* kind = __asan_locate_address(&local, nullptr, 0, nullptr, nullptr);
+    if (!kind || std::strcmp(kind, "stack") != 0)
+        std::cout << "ASan takes a local of the stack in use for " << (kind ? kind : "nothing")
+                  << "\n";
 }
 
 struct two_threads : sc_core::sc_module {
@@ -43,6 +53,24 @@ struct two_threads : sc_core::sc_module {
         throw_and_catch("thread");
     }
     sc_core::sc_event tick;
+    bool one_ended = false;
+};
+
+struct first_entry_threads : sc_core::sc_module {
+    SC_HAS_PROCESS(first_entry_threads);
+    explicit first_entry_threads(sc_core::sc_module_name name) : sc_module(name) {
+        SC_THREAD(one);
+        SC_THREAD(other);
+    }
+    void one() { end_or_throw(); }
+    void other() { end_or_throw(); }
+    void end_or_throw() {
+        if (!one_ended) {
+            one_ended = true;
+            return;
+        }
+        throw_and_catch("first_entry");
+    }
     bool one_ended = false;
 };
 
@@ -73,12 +101,15 @@ int sc_main(int argc, char* argv[]) {
     } else if (mode == "thread") {
         two_threads probe("probe");
         sc_core::sc_start();
+    } else if (mode == "first_entry") {
+        first_entry_threads probe("probe");
+        sc_core::sc_start();
     } else if (mode.rfind("stacks=", 0) == 0) {
         many_threads probe("probe", std::stoi(mode.substr(7)));
         sc_core::sc_start();
         std::cout << "ran\n";
     } else {
-        std::cerr << "usage: fiber_stacks_probe main|thread|stacks=N\n";
+        std::cerr << "usage: fiber_stacks_probe main|thread|first_entry|stacks=N\n";
         return 2;
     }
     return 0;

@@ -1,7 +1,8 @@
 // An ASan build's SystemC programs throw without AddressSanitizer reports: the probe (every
 // executable of that build links cmake/asan/systemc_fiber_stacks.cpp) throws after a thread
-// terminated, on the main stack and on another thread's, with every report sent to a fresh
-// directory that must stay empty.
+// terminated, on the main stack and on another thread's (one that had run before, and one that
+// had not), with every report sent to a fresh directory that must stay empty, and checks that
+// ASan believes the code on the stack it is on.
 #include "support/run_process.hpp"
 #include "support/temp_dir.hpp"
 
@@ -40,6 +41,11 @@ TEST(FiberStacks, ThrowOnMainStackAfterThreadTerminated) {
 
 TEST(FiberStacks, ThrowOnThreadEnteredFromTerminatedOne) {
     expect_caught("thread");
+}
+
+// A stack no switch was ever announced to: systemc_fiber_stacks.cpp knows it from its creation.
+TEST(FiberStacks, ThrowOnThreadFirstEnteredFromTerminatedOne) {
+    expect_caught("first_entry");
 }
 
 // systemc_fiber_stacks.cpp records 3,072 stacks (its max_stacks); one more stops the program
