@@ -408,8 +408,12 @@ const std::vector<listed> no_effect = {
      camera_never_stalled()},
     {"v1.camera.policy", "no frame is due while its buffer is held in 2 frames (nothing to drop)",
      camera_never_stalled()},
-    {"v1.pu[023].use_div", "this PU's code never divides", no_divide()},
-    {"v1.pu[023].soft_div_cycles", "this PU's code never divides", no_divide()},
+    // PU1 divides (S4, S5, S8), but the calibrated mixes are the compiled code of the firmware
+    // option set, which has no divider: its divisions are libgcc calls, charged as the
+    // instructions they execute (models/microblaze/calibration/loop-costs.csv).
+    {"v1.pu*.use_div", "the calibrated code divides only through libgcc calls", no_divide()},
+    {"v1.pu*.soft_div_cycles", "the calibrated code divides only through libgcc calls",
+     no_divide()},
     {"v1.pu*.soft_mul_cycles", "acts only without the hardware multiplier (use_hw_mul = true)",
      nullptr, "{scope}.use_hw_mul=false"},
     {"v1.pu*.soft_shift_amount", "acts only without the barrel shifter (use_barrel = true)",
