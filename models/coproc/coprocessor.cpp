@@ -14,7 +14,6 @@ coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scop
       out_stall_(counter("fsl_out_stall_cycles")), cycles_in_(clock_period()) {
     in_ = std::make_unique<fsl_link>("fsl_in", params.sub("fsl_in"));
     out_ = std::make_unique<fsl_link>("fsl_out", params.sub("fsl_out"));
-    out_depth_key_ = params.sub("fsl_out").key("depth");
     slices_.reserve(slices.size());
     for (std::size_t i = 0; i < slices.size(); ++i) {
         const std::string dsp_name = "dsp" + std::to_string(i);
@@ -47,15 +46,6 @@ void coprocessor::busy_until(uint64_t c) {
 }
 
 void coprocessor::send(uint32_t data, bool end, uint64_t at) {
-    // The model cannot stall the FSM on a full data_out FIFO (it runs in the PU's thread, ahead
-    // of the gets that would free a slot): a depth below what the firmware leaves waiting is
-    // a configuration this model does not cover, and says which parameter.
-    if (out_->size() >= out_->depth())
-        throw config::error(out_depth_key_ + " = " + std::to_string(out_->depth()) +
-                            ": more results of " + name() +
-                            " wait for the PU than its data_out FIFO holds (the firmware gets "
-                            "them later), and this model cannot stall a co-processor on a full "
-                            "FIFO: use a deeper FIFO");
     const uint64_t want = std::max(at, out_free_);
     const uint64_t sent = cycles_in_(out_->offer({data, end}, cycles(want)));
     out_stall_ += sent - want;

@@ -119,7 +119,6 @@ class coprocessor : public component {
     void take();
 
     std::unique_ptr<fsl_link> in_, out_;
-    std::string out_depth_key_;
     dsp48e1::pipeline_registers regs_;
     std::vector<dsp48e1::timed_slice> slices_;
     std::vector<uint64_t*> utilisation_; // per slice: operations per 1000 busy cycles

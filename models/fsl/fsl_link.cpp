@@ -109,10 +109,13 @@ bool fsl_link::nget(fsl_word& w, timeline& t) {
 }
 
 sc_core::sc_time fsl_link::offer(fsl_word w, const sc_core::sc_time& ready) {
+    // A depth below what the writer leaves for the reader is a configuration this model does
+    // not cover: it says which parameter.
     if (fifo_.size() >= depth_)
-        throw std::logic_error(std::string(name()) + ": FIFO full (" + std::to_string(depth_) +
-                               " words) with a writer that cannot wait: the reader must take "
-                               "results before more work is sent");
+        throw config::error(params().key("depth") + " = " + std::to_string(depth_) + ": " + name() +
+                            " is full and its writer cannot wait (a co-processor's data_out, "
+                            "which this model cannot stall; the reader gets the words later): "
+                            "use a deeper FIFO");
     const sc_core::sc_time start = std::max(ready, slot_free());
     push(w, start, ready);
     if (reader_) reader_();

@@ -102,10 +102,10 @@ class fsl_link : public component {
     // charged no instruction cycles (a co-processor latches data_in on the edge).
     fsl_word take(const sc_core::sc_time& ready, sc_core::sc_time& taken);
     // For a writer that is not a thread (a co-processor's data_out): puts at `ready` or when
-    // a slot is free, whichever is later, and returns that time. Throws std::logic_error
-    // naming the link when the FIFO is full in simulation order: the reader has not taken
-    // the words, and a thread-less writer cannot wait for it (the firmware must get results
-    // before it sends more work than the FIFO holds).
+    // a slot is free, whichever is later, and returns that time. Throws config::error naming
+    // the `depth` parameter when the FIFO is full in simulation order: the reader has not
+    // taken the words, and a thread-less writer cannot wait for it (the firmware must get
+    // results before it sends more work than the FIFO holds).
     sc_core::sc_time offer(fsl_word w, const sc_core::sc_time& ready);
 
     // Fault injection: word number `n` (0 = the first put) has data bit `bit` flipped on its

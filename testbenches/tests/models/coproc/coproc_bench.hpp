@@ -22,6 +22,16 @@ struct coproc_registry {
     config::scope scope(const char* name = "cp") { return config::scope(reg, name); }
 };
 
+// The latency of slice `s` of a co-processor `CP` built with the settings `sets` (its pipeline
+// registers, `cp.dsp.*`).
+template <class CP>
+unsigned slice_latency(std::initializer_list<std::pair<const char*, const char*>> sets,
+                       std::size_t s) {
+    coproc_registry reg(sets);
+    CP cp("cp", reg.scope());
+    return cp.latency(s);
+}
+
 // One word the writer puts: not before cycle `at` (0: as soon as the previous put ends).
 struct scripted_word {
     models::fsl_word word;

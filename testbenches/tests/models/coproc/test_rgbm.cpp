@@ -224,9 +224,7 @@ TEST(rgbm, back_to_back_schedule_holds_without_the_input_registers) {
 // operation's controls with its operands.
 TEST(rgbm, latency_is_the_longest_path_to_p_the_controls_included) {
     const auto latency = [](std::initializer_list<std::pair<const char*, const char*>> sets) {
-        coproc_registry reg(sets);
-        rgbm cp("rgbm", reg.scope());
-        return cp.latency(0);
+        return lnt::test::slice_latency<rgbm>(sets, 0);
     };
     EXPECT_EQ(latency({}), 2u);
     EXPECT_EQ(latency({{"cp.dsp.areg", "0"}}), 2u);                          // C, OPMODE: 2
@@ -257,7 +255,7 @@ TEST(rgbm, an_output_fifo_shallower_than_a_calls_results_names_its_depth_key) {
         lnt::test::drive(cp, script(random_roi(8, 3), 0), 0);
         FAIL() << "three results sent into a FIFO of two";
     } catch (const lnt::config::error& e) {
-        EXPECT_NE(std::string(e.what()).find("cp.fsl_out.depth = 2: more results of rgbm wait"),
+        EXPECT_NE(std::string(e.what()).find("cp.fsl_out.depth = 2: rgbm.fsl_out is full"),
                   std::string::npos)
             << e.what();
     }

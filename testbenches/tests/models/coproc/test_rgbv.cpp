@@ -262,9 +262,7 @@ TEST(rgbv, back_to_back_schedule_holds_without_the_input_and_multiplier_register
 // longest (the controls come with the operands).
 TEST(rgbv, macc_latency_is_the_longest_path_to_p_the_controls_included) {
     const auto latency = [](std::initializer_list<std::pair<const char*, const char*>> sets) {
-        coproc_registry reg(sets);
-        rgbv cp("rgbv", reg.scope());
-        return cp.latency(1);
+        return lnt::test::slice_latency<rgbv>(sets, 1);
     };
     EXPECT_EQ(latency({}), 3u);
     EXPECT_EQ(latency({{"cp.dsp.areg", "0"}}), 3u); // INMODE through MREG: 3
