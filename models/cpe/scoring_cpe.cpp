@@ -333,7 +333,6 @@ uint64_t scoring_cpe::load_models(uint64_t start) {
         last = std::max(last, divided);
         models_.push_back(score_registers::load(m, p_.th_score));
     }
-    loaded_ = true;
     verdict_memo_.renew(p_.shift);
     note_stall(delays.waited());
     end_job("load_models", last + 1);
@@ -345,7 +344,8 @@ uint64_t scoring_cpe::score_strip(uint64_t start, int buf, int y0) {
     if (y0 < 0 || y0 > p_.height)
         throw std::invalid_argument(std::string(name()) + ": score_strip from row " +
                                     std::to_string(y0) + ", not 0.." + std::to_string(p_.height));
-    if (!loaded_) throw std::logic_error(std::string(name()) + ": score_strip before load_models");
+    if (!verdict_memo_.renewed())
+        throw std::logic_error(std::string(name()) + ": score_strip before load_models");
     begin_job(start);
     bram_port& kp = *k_port_;
     const delay_meter delays{&in, &kp};

@@ -105,11 +105,10 @@ class scoring_cpe : public processing_element {
 
     // Scoring: the model register file (loaded models in slot order).
     std::vector<score_registers> models_;
-    bool loaded_ = false;
 
     // The simulator's memos per shifted colour: g for the loaded statistics, the verdict for
     // the loaded models.
-    colour_memo ground_memo_, verdict_memo_;
+    colour_memo ground_memo_, verdict_memo_; // verdict_memo_ renewed: models loaded
     // score_strip's scratch: each pixel's final cycle, the K writes' cycles.
     std::vector<uint64_t> final_at_, k_writes_;
 
