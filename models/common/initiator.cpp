@@ -8,13 +8,16 @@
 namespace lnt::models {
 
 sc_core::sc_time apply_global_quantum(config::registry& reg) {
-    // 500 ns = 50 cycles at 100 MHz: a PU runs tens of instructions between context switches,
-    // while a poll or interrupt is seen at most 50 cycles late, far below a stage's length.
+    // Every initiator syncs before it waits on an event or touches a shared target, and resumes
+    // at the event's own time, so results do not depend on the quantum (tests quantum.* and
+    // every_variant.cycles_do_not_depend_on_the_quantum): it only sets how often a thread that
+    // runs ahead yields. 100 us (10,000 cycles at 100 MHz) makes those yields rare.
     const int64_t ns =
         config::scope(reg, "sim")
-            .get_int("quantum_ns", 500, 10, 1000000,
+            .get_int("quantum_ns", 100000, 10, 1000000,
                      "TLM global quantum in ns: how far an initiator may run ahead of SystemC time "
-                     "(estimate: bounds event-detection lateness to 50 cycles at 100 MHz)");
+                     "before it yields; results do not depend on it (every model syncs before "
+                     "waiting or touching a shared target), it sets simulation speed only");
     const sc_core::sc_time q(static_cast<double>(ns), sc_core::SC_NS);
     tlm::tlm_global_quantum::instance().set(q);
     return q;

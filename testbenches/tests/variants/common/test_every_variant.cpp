@@ -67,6 +67,22 @@ TEST_P(every_variant, matches_golden_on_every_shared_data_folder) {
               << " folders\n";
 }
 
+TEST_P(every_variant, cycles_do_not_depend_on_the_quantum) {
+    // The default quantum is long (100 us) only because every model syncs before it waits or
+    // touches a shared target; a run at 100 ns, where threads yield every 10 cycles, must give
+    // the same stage records, frame timing, masks and LUTs to the cycle.
+    const stream_input in = synthetic_input(2);
+    const std::string variant = GetParam();
+    child_run fine([&] { return run_summary(in, {"sim.quantum_ns=100"}, variant); });
+    const std::string dflt = run_summary(in, {}, variant);
+    bool ok = false;
+    const std::string fine_text = fine.result(ok);
+    ASSERT_TRUE(ok) << fine_text;
+    EXPECT_TRUE(summary_mismatches(dflt).empty()) << dflt;
+    EXPECT_NE(dflt.find("stage "), std::string::npos) << dflt;
+    EXPECT_EQ(fine_text, dflt);
+}
+
 // The masks read back from the model's DDR and the LUT from PU1's memory must equal the
 // independent implementation's expected results bit for bit (not only the golden model's).
 void check_set(const std::string& variant, const std::string& set) {

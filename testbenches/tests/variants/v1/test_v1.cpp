@@ -225,15 +225,15 @@ TEST(v1, s2_and_s5_grow_with_histogram_depth) {
 }
 
 TEST(v1, quantum_changes_cycles_by_less_than_a_bound) {
-    // Bound: none at all. Measured: identical stage records at 100, 500 and 2000 ns, because
+    // Bound: none at all. Measured: identical stage records at 100 ns, 2 us and the default 100 us, because
     // every PU syncs before each wait and bus access and resumes at the event's own time
-    // (models/microblaze/README.md, "Time"); the quantum only sets how often threads switch.
+    // (models/README.md, MicroBlaze "Time"); the quantum only sets how often threads switch.
     // So any difference is a regression of that property, not modelling noise.
     constexpr double max_relative_difference = 0;
     const stream_input in = synthetic_input(4);
     child_run fine([&] { return run_summary(in, {"sim.quantum_ns=100"}); });
     child_run coarse([&] { return run_summary(in, {"sim.quantum_ns=2000"}); });
-    const std::string dflt = run_summary(in, {}); // 500 ns
+    const std::string dflt = run_summary(in, {}); // the default, 100 us
     bool ok = false;
     const std::string fine_text = fine.result(ok);
     ASSERT_TRUE(ok) << fine_text;
