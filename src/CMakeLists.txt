@@ -1,4 +1,5 @@
-# Everything under src/ is plain C++17: no SystemC here.
+# Everything under src/ is plain C++17: no SystemC here, except that lnt-sim stops a running
+# simulation on a signal (cli/interrupt.cpp).
 # Config files are TOML (toml++, Debian's shared library); the command line is CLI11's.
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
@@ -24,20 +25,28 @@ if(LNT_REPORT_SOURCES)
     target_link_libraries(lnt_report PUBLIC lnt_core lnt_streams nlohmann_json::nlohmann_json)
 endif()
 
+# What lnt-sim and the sweep both use: the signal state and the child processes' bookkeeping.
+add_library(lnt_cli_support STATIC cli/children.cpp cli/interrupt.cpp)
+target_include_directories(lnt_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# interrupt.cpp stops a running simulation with sc_stop: the one SystemC use under src/.
+target_link_libraries(lnt_cli_support PUBLIC lnt_systemc)
+
 file(GLOB LNT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+list(REMOVE_ITEM LNT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/children.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.cpp)
 if(LNT_CLI_SOURCES)
     add_executable(lnt-sim ${LNT_CLI_SOURCES})
-    target_link_libraries(lnt-sim PRIVATE lnt_report lnt_streams lnt_core CLI11::CLI11)
+    target_link_libraries(lnt-sim PRIVATE lnt_cli_support lnt_report lnt_streams lnt_core
+                                          CLI11::CLI11)
     target_compile_definitions(lnt-sim PRIVATE LNT_SIM_VERSION="${PROJECT_VERSION}")
     # lnt_testbench (testbenches/) is linked from the top-level CMakeLists, once it exists.
 endif()
 
 # lnt-sim sweep (src/sweep/): the plan, the cache, the point processes, the results. It
-# checks for signals and counts CPUs with cli/interrupt.cpp and cli/children.cpp, which the
-# lnt-sim executable brings.
+# checks for signals and counts CPUs with lnt_cli_support.
 add_library(lnt_sweep STATIC
     sweep/cache.cpp sweep/campaign.cpp sweep/pareto.cpp sweep/plan.cpp sweep/results.cpp
     sweep/runner.cpp sweep/slurm.cpp sweep/sweep.cpp)
-target_link_libraries(lnt_sweep PUBLIC lnt_report nlohmann_json::nlohmann_json)
+target_link_libraries(lnt_sweep PUBLIC lnt_report lnt_cli_support nlohmann_json::nlohmann_json)
 target_compile_definitions(lnt_sweep PRIVATE LNT_SIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(lnt-sim PRIVATE lnt_sweep)
