@@ -14,6 +14,8 @@
 #include <cctype>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace lnt::streams {
 namespace {
@@ -32,26 +34,58 @@ double unit(uint64_t a, uint64_t b, uint64_t c = 0, uint64_t d = 0) {
 // Bilinear value noise on a lattice of `cell` pixels; deterministic in (seed, salt).
 class value_noise {
   public:
+    // One row of the noise: at(x) is the bilinear value at (x, y). The lattice coordinates of
+    // each column are worked out once per image, so a row costs the blend only.
+    class row {
+      public:
+        row(const value_noise& n, int y) : n_(n) {
+            const double fy = double(y) / n.cell_;
+            const int cy = int(fy);
+            ty_ = fy - cy;
+            g0_ = &n.grid_[std::size_t(cy) * n.cols_];
+            g1_ = g0_ + n.cols_;
+        }
+        double at(int x) const {
+            const int cx = n_.cx_[std::size_t(x)];
+            const double tx = n_.tx_[std::size_t(x)];
+            return (g0_[cx] * (1 - tx) + g0_[cx + 1] * tx) * (1 - ty_) +
+                   (g1_[cx] * (1 - tx) + g1_[cx + 1] * tx) * ty_;
+        }
+
+      private:
+        const value_noise& n_;
+        double ty_;
+        const double *g0_, *g1_;
+    };
+
     value_noise(uint64_t seed, uint64_t salt, int width, int height, int cell)
         : cell_(cell), cols_(width / cell + 2), rows_(height / cell + 2),
-          grid_(std::size_t(cols_) * rows_) {
+          grid_(std::size_t(cols_) * rows_), cx_(std::size_t(width)), tx_(std::size_t(width)) {
         for (int r = 0; r < rows_; ++r)
             for (int c = 0; c < cols_; ++c)
                 grid_[std::size_t(r) * cols_ + c] = unit(seed, salt, r, c);
-    }
-    double at(int x, int y) const {
-        const double fx = double(x) / cell_, fy = double(y) / cell_;
-        const int cx = int(fx), cy = int(fy);
-        const double tx = fx - cx, ty = fy - cy;
-        const double* g0 = &grid_[std::size_t(cy) * cols_ + cx];
-        const double* g1 = g0 + cols_;
-        return (g0[0] * (1 - tx) + g0[1] * tx) * (1 - ty) + (g1[0] * (1 - tx) + g1[1] * tx) * ty;
+        for (int x = 0; x < width; ++x) {
+            const double fx = double(x) / cell_;
+            cx_[std::size_t(x)] = int(fx);
+            tx_[std::size_t(x)] = fx - cx_[std::size_t(x)];
+        }
     }
 
   private:
     int cell_, cols_, rows_;
     std::vector<double> grid_;
+    std::vector<int> cx_;
+    std::vector<double> tx_;
 };
+
+// clamp(lround(c), 0, 255) without the library call: for 0 < c < 255 lround rounds half away
+// from zero, i.e. up, and c - long(c) is exact.
+uint8_t to_byte(double c) {
+    if (!(c > 0)) return 0;
+    if (c >= 255) return 255;
+    const long whole = long(c);
+    return uint8_t(whole + (c - double(whole) >= 0.5));
+}
 
 struct terrain_type {
     double base[3];   // mean colour
@@ -112,9 +146,18 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
     const double shadow_x = std::fmod(f * 53.0 + unit(seed, 500) * w, w * 1.6) - w * 0.3;
     const double shadow_half = 25 + 20 * unit(seed, 501, uint64_t(index / 3));
 
+    // Per row: the noise rows, and the rocks the row crosses with their dy (a rock whose
+    // |dy| > 1 cannot hold a pixel of the row, as d2 >= dy * dy > 1).
+    std::vector<std::pair<const rock*, double>> row_rocks;
     for (int y = 0; y < height; ++y) {
         uint8_t* px = out.image.row(y);
         uint8_t* truth = out.truth.px.data() + std::size_t(y) * width;
+        const value_noise::row coarse_row(coarse, y), fine_row(fine, y), clouds_row(clouds, y);
+        row_rocks.clear();
+        for (const rock& r : rocks) {
+            const double dy = (y - r.cy) / r.ry;
+            if (dy * dy <= 1) row_rocks.emplace_back(&r, dy);
+        }
         for (int x = 0; x < width; ++x, px += 3) {
             const double hy = horizon_mid + tilt * (x - w / 2);
             const double grain =
@@ -123,18 +166,19 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
             bool navigable = false;
             if (y < hy) {
                 const double s = double(y) / std::max(hy, 1.0);
-                const double cl = std::max(0.0, clouds.at(x, y) - 0.55) * 2.2;
+                const double cl = std::max(0.0, clouds_row.at(x) - 0.55) * 2.2;
                 const double sky[3] = {110 + 60 * s, 150 + 45 * s, 215 + 25 * s};
                 for (int k = 0; k < 3; ++k) c[k] = sky[k] * (1 - cl) + 235 * cl + grain * 4;
             } else {
                 const double blend =
-                    std::clamp(coarse.at(x, y) * 0.7 + fine.at(x, y) * 0.3, 0.0, 1.0);
+                    std::clamp(coarse_row.at(x) * 0.7 + fine_row.at(x) * 0.3, 0.0, 1.0);
                 for (int k = 0; k < 3; ++k)
                     c[k] = (t.base[k] * (1 - blend) + t.second[k] * blend + drift) * sun +
                            grain * 2 * t.grain;
                 navigable = true;
-                for (const rock& r : rocks) {
-                    const double dx = (x - r.cx) / r.rx, dy = (y - r.cy) / r.ry;
+                for (const auto& [rp, dy] : row_rocks) {
+                    const rock& r = *rp;
+                    const double dx = (x - r.cx) / r.rx;
                     const double d2 = dx * dx + dy * dy;
                     if (d2 > 1) continue;
                     const double shade = 1.15 - 0.45 * (dy + 1) / 2 - 0.1 * dx;
@@ -146,7 +190,7 @@ synthetic_frame render_synthetic(uint32_t seed, int index, int width, int height
                 if (std::abs(sx) < shadow_half)
                     for (double& v : c) v *= 0.7;
             }
-            for (int k = 0; k < 3; ++k) px[k] = uint8_t(std::clamp(std::lround(c[k]), 0l, 255l));
+            for (int k = 0; k < 3; ++k) px[k] = to_byte(c[k]);
             truth[x] = navigable ? 255 : 0;
         }
     }
