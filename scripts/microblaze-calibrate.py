@@ -15,13 +15,19 @@ agree). Per kernel, a least-squares fit over the code between markers of execute
 the loops) gives each loop's instructions per trip; a second one, over the calls, what each
 report of a loop costs besides its trips.
 
+The firmware's own loops (loop_costs.hpp's firmware_loop entries: copies, the LUT's words, a
+poll round, the interrupt handler) are measured the same way on calibration/hal.cpp, the HAL
+routines as the firmware's C++ would be, called at several sizes: a fit per loop over its calls
+gives its instructions per trip. What cannot run in Linux user mode (the interrupt handler's
+prologue and epilogue, a poll round that is not the last) is counted in the linked ELF.
+
 Writes, in --out (default models/microblaze/calibration):
   loop-costs.csv      per option set and term (a loop, or loops whose trips only the sum of is
                       told): measured instructions per trip and per report by class, the fits'
                       rms residuals and the overhead per call
   stage-counts.csv    per option set, source, frame and stage: the executed instructions of the
                       firmware's calls by class, and each loop's trips and reports in them
-  measured-mixes.inc  the firmware option set's mixes for loop_costs.cpp (C++ initializers)
+  measured-mixes.inc  every option set's mixes for loop_costs.cpp (LNT_OPTION_SET, LNT_MIX)
 Usage: scripts/microblaze-calibrate.py [--frames N] [--seed S] [--shared-folder F]
                                        [--shared-frames M] [--options NAME,...] [--out DIR]
                                        [--work DIR] | --self-test
@@ -43,8 +49,8 @@ TARGET = "microblazeel-elf"
 
 # The PU options the firmware's PUs can have (models/microblaze parameters use_hw_mul,
 # use_barrel, use_div; multiply-high and pattern compare are compiler options the model has no
-# parameter for). "firmware" is the model's default PU; its mixes assume mulh for 64-bit
-# products ("mul, mulhu").
+# parameter for). "firmware" is the model's default PU, whose mixes assume mulh for 64-bit
+# products ("mul, mulhu"); a PU with use_div charges "divider" (microblaze.cpp read_params).
 OPTION_SETS = {
     "firmware": ("barrel shifter, multiplier with multiply-high, no divider",
                  ["-mxl-barrel-shift", "-mno-xl-soft-mul", "-mxl-multiply-high"]),
@@ -549,25 +555,26 @@ def calibrate(args, chosen, work):
                 fitted, [r for r in records if r[2] == kernel and not r[4]])
             for group, trips, per_trip, includes_call in fitted:
                 rows.append((name, kernel, "+".join(group), group, n_calls, trips, per_trip, rms,
-                             includes_call, overhead, per_report.get(group[0]), report_rms))
+                             includes_call, overhead, per_report.get(group[0]), report_rms, None))
                 if per_trip is not None:
                     per_trip_of["+".join(group)] = per_trip
             per_report_of.update(per_report)
         covered = {l for row in rows if row[0] == name for l in row[3]}
         for l in names:  # a loop reported only when it runs (halve_model) may not have run
             if l not in covered:
-                rows.append((name, "", l, [l], 0, 0, None, 0.0, False, None, None, None))
+                rows.append((name, "", l, [l], 0, 0, None, 0.0, False, None, None, None, None))
         stage_rows += stage_totals(name, records)
-        mixes[name] = (per_trip_of, per_report_of)
+        firmware_rows, firmware_mixes = measure_firmware_loops(name, flags, work, tool, qemu,
+                                                               counter)
+        rows += firmware_rows
+        mixes[name] = (per_trip_of, per_report_of, firmware_mixes)
     os.makedirs(args.out, exist_ok=True)
     described = "; ".join(f"{source}, frames 0..{frames - 1}" for _, source, frames in
                           [(t, os.path.relpath(s, REPO) if os.path.isabs(s) else s, f)
                            for t, s, f in sources])
     write_csv(os.path.join(args.out, "loop-costs.csv"), rows, names, version, described)
     write_stage_csv(os.path.join(args.out, "stage-counts.csv"), stage_rows, version, described)
-    if "firmware" in mixes:
-        write_mixes(os.path.join(args.out, "measured-mixes.inc"), *mixes["firmware"], names,
-                    version, described)
+    write_mixes(os.path.join(args.out, "measured-mixes.inc"), mixes, names, version, described)
 
 
 def report_costs(fitted, kernel_records):
@@ -599,6 +606,148 @@ def report_costs(fitted, kernel_records):
     residual = (y - a @ coef)[:, :len(CLASSES)].sum(axis=1)
     return ({g[0]: coef[j] for j, (g, _) in enumerate(columns)},
             float(np.sqrt(np.mean(residual ** 2))))
+
+
+# ---- the firmware's own loops (hal.cpp) ----------------------------------------------------
+# loop_costs.hpp's firmware_loop entries, in their order; what hal.cpp's cases measure besides
+# (not charged by the model: the firmware's clears charge copy_element, and bsp.cpp charges a
+# source only when it is pending).
+FIRMWARE_LOOPS = ["copy_element", "copy_segment", "lut_word", "poll_round", "irq_context",
+                  "irq_dispatch"]
+FIRMWARE_EXTRA = ["clear_element", "irq_source_scan"]
+
+
+def elf_function(objdump, elf, symbol):
+    """The instructions of function `symbol` in the linked ELF: [(address, mnemonic, operands)]."""
+    listing, inside = [], False
+    line_re = re.compile(r"^\s*([0-9a-f]+):\s+[0-9a-f]{8}\s+(\S+)\s*(.*)$")
+    for line in run([objdump, "-d", "-C", elf]).splitlines():
+        header = re.match(r"^[0-9a-f]+ <(.*)>:$", line)
+        if header:
+            function = header.group(1)
+            inside = function == symbol or function.startswith(symbol + "(") or \
+                f"::{symbol}(" in function
+            continue
+        m = line_re.match(line) if inside else None
+        if m:
+            listing.append((int(m.group(1), 16), m.group(2), m.group(3).split("//")[0].strip()))
+    if not listing:
+        die(f"{elf}: no function {symbol} in the disassembly")
+    return listing
+
+
+def count_listing(listing):
+    """Counts (COLUMNS) of executing `listing` once, every branch in it taken."""
+    counts = np.zeros(len(COLUMNS))
+    slot_next = False
+    for _, mnemonic, operands in listing:
+        cls, branch, _, slot = classify(mnemonic, operands)
+        if slot_next:
+            counts[COL["delay_slot"]] += 1
+            counts[COL["delay_slot_nop"]] += mnemonic == "or" and operands == "r0, r0, r0"
+        if branch:
+            counts[COL["branch_taken" if slot else "branch_taken_unfilled"]] += 1
+        else:
+            counts[COL[cls]] += 1
+        slot_next = branch and slot
+    return counts
+
+
+def handler_counts(objdump, elf):
+    """The interrupt handler's own instructions (its prologue, the call, its epilogue, rtid):
+    straight-line code, counted from the ELF (rtid and the MSR restore cannot run in user mode)."""
+    listing = elf_function(objdump, elf, "lnt_interrupt_handler")
+    for _, mnemonic, operands in listing:
+        if classify(mnemonic, operands)[2]:
+            die("lnt_interrupt_handler has a conditional branch: not straight-line code")
+    if listing[-2][1] != "rtid":
+        die("lnt_interrupt_handler does not end in rtid and its delay slot")
+    return count_listing(listing)
+
+
+def poll_round_counts(objdump, elf):
+    """A poll round that is not the last: poll32's loop from its head to the backward branch
+    (taken) and its delay slot, from the ELF (no device changes the register in user mode)."""
+    listing = elf_function(objdump, elf, "poll32")
+    for i, (address, mnemonic, operands) in enumerate(listing):
+        cls, branch, cond, slot = classify(mnemonic, operands)
+        target = re.search(r"(-?\d+)\s*$", operands)
+        if branch and cond and target and int(target.group(1)) < 0:
+            head = address + int(target.group(1))
+            body = [x for x in listing if head <= x[0] <= address + (4 if slot else 0)]
+            return count_listing(body)
+    die("poll32 has no backward branch in the disassembly")
+
+
+def hal_fit(cases, columns):
+    """Least squares of the cases' counts on `columns` (names of case fields, 'one' the
+    constant): the coefficients by name (each a COLUMNS vector) and the rms residual."""
+    a = np.array([[1.0 if c == "one" else float(case[c]) for c in columns] for case in cases])
+    y = np.array([case["counts"] for case in cases])
+    coef, _, rank, _ = np.linalg.lstsq(a, y, rcond=None)
+    if rank < len(columns):
+        die(f"hal.cpp's cases of {cases[0]['loop']} cannot tell {', '.join(columns)} apart")
+    residual = (y - a @ coef)[:, :len(CLASSES)].sum(axis=1)
+    return dict(zip(columns, coef)), float(np.sqrt(np.mean(residual ** 2)))
+
+
+def measure_firmware_loops(name, flags, work, tool, qemu, counter):
+    """The firmware's loops for option set `name`: rows of loop-costs.csv (as calibrate's) and
+    {loop: per-trip counts} of FIRMWARE_LOOPS."""
+    src = os.path.join(REPO, "src")
+    elf = os.path.join(work, f"hal-{name}.elf")
+    run([tool("g++"), *COMMON_FLAGS, *flags, "-I", src, "-nostdlib", "-Wl,--no-omagic", "-o", elf,
+         os.path.join(CALIBRATION, "start.S"), os.path.join(CALIBRATION, "hal.cpp"),
+         os.path.join(CALIBRATION, "runtime.cpp"),
+         "-Wl,--start-group", "-lc", "-lm", "-lgcc", "-Wl,--end-group"])
+    output, segments = trace(qemu, tool("strip"), elf, work, disassemble(tool("objdump"), elf),
+                             markers(tool("nm"), elf), counter)
+    cases = []
+    for line in output.splitlines():
+        parts = line.split()
+        if parts and parts[0] == "case":
+            cases.append({"loop": parts[1], "trips": int(parts[2]), "segments": int(parts[3]),
+                          "sources": int(parts[4])})
+    ends = [counts for event, counts in segments if event == "end"]
+    if [e for e, _ in segments] != ["begin", "end"] * len(cases) or len(ends) != len(cases):
+        die(f"hal.cpp ({name}): {len(cases)} cases, but the markers ran "
+            f"{len(segments)} times")
+    for case, counts in zip(cases, ends):
+        case["counts"] = np.array(counts, float)
+    of = lambda loop: [c for c in cases if c["loop"] == loop]
+    per_trip, rows = {}, []
+
+    def row(term, n_calls, trips, counts, rms, overhead, status):
+        per_trip[term] = counts
+        rows.append((name, "firmware", term, [term], n_calls, trips, counts, rms, False, overhead,
+                     None, None, status))
+
+    for term, loop in (("copy_element", "copy_element"), ("clear_element", "clear_element")):
+        c, rms = hal_fit(of(loop), ["one", "trips"])
+        row(term, len(of(loop)), sum(x["trips"] for x in of(loop)), c["trips"], rms,
+            c["one"][:len(CLASSES)].sum(), "measured")
+    c, rms = hal_fit(of("copy_segment"), ["one", "segments", "trips"])
+    row("copy_segment", len(of("copy_segment")), sum(x["segments"] for x in of("copy_segment")),
+        c["segments"], rms, c["one"][:len(CLASSES)].sum(), "measured")
+    # One entry for both directions: the mean of a word stored and a word loaded.
+    lut = [hal_fit(of(loop), ["one", "trips"]) for loop in ("lut_store_word", "lut_load_word")]
+    lut_cases = of("lut_store_word") + of("lut_load_word")
+    row("lut_word", len(lut_cases), sum(x["trips"] for x in lut_cases),
+        (lut[0][0]["trips"] + lut[1][0]["trips"]) / 2, max(lut[0][1], lut[1][1]),
+        (lut[0][0]["one"] + lut[1][0]["one"])[:len(CLASSES)].sum() / 2, "measured")
+    polled = of("poll_round")
+    row("poll_round", 0, 0, poll_round_counts(tool("objdump"), elf), 0.0,
+        polled[0]["counts"][:len(CLASSES)].sum(), "counted_from_elf")
+    c, rms = hal_fit(of("irq_dispatch"), ["one", "sources", "trips"])
+    dispatched = of("irq_dispatch")
+    row("irq_context", len(dispatched), len(dispatched),
+        handler_counts(tool("objdump"), elf) + c["one"], rms, None, "measured_and_elf")
+    row("irq_dispatch", len(dispatched), sum(x["trips"] for x in dispatched),
+        c["trips"] + c["sources"], rms, None, "measured")
+    row("irq_source_scan", len(dispatched), sum(x["sources"] for x in dispatched),
+        c["sources"], rms, None, "measured")
+    print(f"microblaze-calibrate: {name}, hal.cpp: {len(cases)} calls")
+    return rows, {l: per_trip[l] for l in FIRMWARE_LOOPS}
 
 
 def stage_totals(options, records):
@@ -641,7 +790,7 @@ def fmt(v):
 
 
 def write_csv(path, rows, names, version, described):
-    order = {n: i for i, n in enumerate(names)}
+    order = {n: i for i, n in enumerate(names + FIRMWARE_LOOPS + FIRMWARE_EXTRA)}
     rows.sort(key=lambda r: (list(OPTION_SETS).index(r[0]), order[r[3][0]]))
     lines = [
         f"# MicroBlaze loop costs measured by scripts/microblaze-calibrate.py: "
@@ -657,14 +806,17 @@ def write_csv(path, rows, names, version, described):
     header += ["fit_rms_instructions", "call_overhead_instructions", "report_rms_instructions"]
     lines.append(",".join(header))
     for (options, kernel, term, group, n_calls, trips, per_trip, rms, includes_call, overhead,
-         per_report, report_rms) in rows:
-        if per_trip is None:
+         per_report, report_rms, status) in rows:
+        if status is not None:
+            pass  # a firmware loop's (measure_firmware_loops)
+        elif per_trip is None:
             status = "not_exercised" if trips == 0 else "not_identifiable"
         else:
             status = "measured_with_call" if includes_call else "measured"
         measured = [None] * len(COLUMNS) if per_trip is None else list(per_trip)
         report = [None] * len(CLASSES) if per_report is None else list(per_report[:len(CLASSES)])
-        fields = [options, kernel, term, str(STAGE[group[0]]), str(n_calls), str(trips), status,
+        fields = [options, kernel, term, str(STAGE.get(group[0], 0)), str(n_calls), str(trips),
+                  status,
                   fmt(None if per_trip is None else sum(per_trip[:len(CLASSES)]))]
         fields += [fmt(v) for v in measured]
         fields += [fmt(None if per_report is None else sum(report))] + [fmt(v) for v in report]
@@ -706,33 +858,61 @@ def integer_counts(values):
     return [int(x) for x in base]
 
 
-def write_mixes(path, per_trip_of, per_report_of, names, version, described):
-    """The firmware option set's measured mixes for loop_costs.cpp, a C++ initializer per loop:
-    {loop, CSV term, per trip by class (view accesses included), per report by class}. A term
-    of several loops goes to its first loop but a folded one (hist_pixel, whose trips are the
-    others' sum: its entry is empty); the others of the term get empty entries."""
+def fold_fall_through(values):
+    """A firmware loop's fixed part can hold a negative taken branch and one more branch not
+    taken: the last trip of a loop inside it falls through where every other trip branches back
+    (the inner loop's term charges a taken branch per trip). Charged as neither: the
+    instructions stay whole, the fall-through's cycles are its trips' (2 more than measured)."""
+    v = np.array(values, float)
+    for taken in ("branch_taken", "branch_taken_unfilled"):
+        moved = min(max(-v[COL[taken]], 0), max(v[COL["branch_not_taken"]], 0))
+        v[COL[taken]] += moved
+        v[COL["branch_not_taken"]] -= moved
+    return v
+
+
+def write_mixes(path, mixes, names, version, described):
+    """Every measured option set's mixes for loop_costs.cpp: LNT_OPTION_SET(name, description,
+    flags) per set, then LNT_MIX(set, loop, CSV term, per trip by class (view accesses
+    included), per report by class) per loop, the kernel loops' then the firmware loops'. A
+    term of several loops goes to its first loop but a folded one (hist_pixel, whose trips are
+    the others' sum: its entry is empty); the others of the term get empty entries."""
     lines = [
-        "// Generated by scripts/microblaze-calibrate.py from the firmware option set's",
-        "// measurements (loop-costs.csv): do not edit. Per loop: the CSV term it comes from,",
-        "// the executed instructions per trip by class (alu, load, store, mul, bshift, div,",
-        "// branch_taken, branch_taken_unfilled, branch_not_taken, fsl_put, fsl_get; view",
-        "// accesses included) and per report of the loop, rounded to whole instructions.",
+        "// Generated by scripts/microblaze-calibrate.py from its measurements (loop-costs.csv):",
+        "// do not edit. Per option set its PU options and flags; per option set and loop the",
+        "// CSV term it comes from, the executed instructions per trip by class (alu, load,",
+        "// store, mul, bshift, div, branch_taken, branch_taken_unfilled, branch_not_taken,",
+        "// fsl_put, fsl_get; view accesses included) and per report of a kernel loop, rounded",
+        "// to whole instructions. The kernel loops on the frames below, the firmware's own",
+        "// loops on hal.cpp's calls.",
         f"// {provenance(version, described)}",
-        f'#define LNT_MEASURED_PROVENANCE "{version}, {" ".join(COMMON_FLAGS)} '
-        f'{" ".join(OPTION_SETS["firmware"][1])}; {described}"',
+        f'#define LNT_MEASURED_COMPILER "{version}, {" ".join(COMMON_FLAGS)}"',
+        f'#define LNT_MEASURED_FRAMES "{described}"',
     ]
+    for name in OPTION_SETS:
+        if name in mixes:
+            description, flags = OPTION_SETS[name]
+            lines.append(f'LNT_OPTION_SET("{name}", "{description}", "{" ".join(flags)}")')
     zero = [0] * len(CLASSES)
-    for l in names:
-        term = next((t for t in per_trip_of if l in t.split("+")), None)
-        if term is None:
+    as_list = lambda v: "{" + ", ".join(str(x) for x in v) + "}"
+    for name in OPTION_SETS:
+        if name not in mixes:
             continue
-        loops = term.split("+")
-        owner = next(x for x in loops if x not in FOLDED)
-        trip = integer_counts(per_trip_of[term]) if l == owner else zero
-        report = per_report_of.get(l)
-        report = integer_counts(report) if report is not None else zero
-        as_list = lambda v: "{" + ", ".join(str(x) for x in v) + "}"
-        lines.append(f'{{"{l}", "{term}", {as_list(trip)}, {as_list(report)}}},')
+        per_trip_of, per_report_of, firmware = mixes[name]
+        for l in names:
+            term = next((t for t in per_trip_of if l in t.split("+")), None)
+            if term is None:
+                continue
+            loops = term.split("+")
+            owner = next(x for x in loops if x not in FOLDED)
+            trip = integer_counts(per_trip_of[term]) if l == owner else zero
+            report = per_report_of.get(l)
+            report = integer_counts(report) if report is not None else zero
+            lines.append(f'LNT_MIX("{name}", "{l}", "{term}", {as_list(trip)}, '
+                         f'{as_list(report)})')
+        for l in FIRMWARE_LOOPS:
+            trip = integer_counts(fold_fall_through(firmware[l]))
+            lines.append(f'LNT_MIX("{name}", "{l}", "{l}", {as_list(trip)}, {as_list(zero)})')
     write_atomically(path, lines)
 
 

@@ -1,6 +1,7 @@
 #include "models/microblaze/loop_costs.hpp"
 
 #include <array>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -8,26 +9,35 @@
 namespace lnt::models {
 namespace {
 
-constexpr const char* estimate =
-    "estimate: the code mb-gcc -O2 is assumed to emit for the firmware's C++, not compiled code";
-
-constexpr op alu = op::alu, load = op::load, store = op::store, mul = op::mul, bs = op::bshift,
-             taken = op::branch_taken, not_taken = op::branch_not_taken,
-             taken_no_slot = op::branch_taken_unfilled;
+constexpr op load = op::load, store = op::store;
 constexpr bool view = true;
 
-// A kernel loop's measurement (scripts/microblaze-calibrate.py, firmware option set): executed
+// A loop's measurement (scripts/microblaze-calibrate.py) for one option set: executed
 // instructions by class (instructions.hpp's order) per trip, view accesses included, and per
-// report. A term of several loops is measured as one: its first loop holds it (hist_pixel's
-// trips are hist_found's and hist_new's, whose terms hold it), the others are all zeros.
+// report (a kernel loop's). A term of several loops is measured as one: its first loop holds it
+// (hist_pixel's trips are hist_found's and hist_new's, whose terms hold it), the others are all
+// zeros.
 struct measurement {
+    const char* options;
     const char* loop;
     const char* term; // the loop-costs.csv term
     std::array<uint32_t, op_count> per_trip, per_report;
 };
+
+#define LNT_OPTION_SET(...) {__VA_ARGS__},
+#define LNT_MIX(...)
+const option_set measured_sets[] = {
+#include "models/microblaze/calibration/measured-mixes.inc"
+};
+#undef LNT_OPTION_SET
+#undef LNT_MIX
+#define LNT_OPTION_SET(...)
+#define LNT_MIX(...) {__VA_ARGS__},
 const measurement measurements[] = {
 #include "models/microblaze/calibration/measured-mixes.inc"
 };
+#undef LNT_OPTION_SET
+#undef LNT_MIX
 
 // The sequence's line for a class's instructions of the compiled trip besides its view accesses.
 constexpr const char* compiled_line[op_count] = {
@@ -44,35 +54,47 @@ constexpr const char* compiled_line[op_count] = {
     "get",
 };
 
-loop_cost measured(lnt::loop id, std::vector<insn> views, const char* note,
-                   const std::vector<insn>& also_in_term = {}) {
-    const lnt::loop_info& info = lnt::info(id);
-    const measurement* m = nullptr;
+const measurement& measurement_of(const option_set& set, const char* loop) {
     for (const measurement& candidate : measurements)
-        if (std::string(candidate.loop) == info.name) m = &candidate;
-    if (!m) throw std::logic_error(std::string("no measurement of kernel loop ") + info.name);
-    loop_cost c{info.name,
-                info.stage,
-                info.trip,
+        if (std::string(candidate.options) == set.name && std::string(candidate.loop) == loop)
+            return candidate;
+    throw std::logic_error(std::string("no measurement of loop ") + loop + " in option set " +
+                           set.name);
+}
+
+// A loop's entry from its measurement: the sequence is the view accesses listed, then per
+// class what the measurement has besides them (and besides `also_in_term`, the accesses of the
+// term's other loops). A note says what the firmware set's code does; another set's entry says
+// that its flags change it where they apply.
+loop_cost from_measurement(const option_set& set, const char* name, int stage, const char* trip,
+                           std::vector<insn> views, const std::string& where, const char* note,
+                           const std::vector<insn>& also_in_term = {}) {
+    const measurement& m = measurement_of(set, name);
+    const bool firmware_set = std::string(set.name) == measured_sets[0].name;
+    loop_cost c{name,
+                stage,
+                trip,
                 std::move(views),
-                std::string("measured: ") + LNT_MEASURED_PROVENANCE +
-                    "; loop-costs.csv options firmware, term " + m->term,
-                note,
+                std::string("measured: ") + LNT_MEASURED_COMPILER + " " + set.flags + "; " + where +
+                    "; loop-costs.csv options " + set.name + ", term " + m.term,
+                firmware_set ? note
+                             : std::string("Option set ") + set.name + " (" + set.description +
+                                   "): the firmware set's code as its flags change it. " + note,
                 {},
                 {}};
     std::array<int64_t, op_count> rest{};
     bool held = false; // the term's instructions are this loop's
     for (std::size_t k = 0; k < op_count; ++k) {
-        rest[k] = m->per_trip[k];
-        held = held || m->per_trip[k] != 0;
-        c.per_report.n[k] = m->per_report[k];
+        rest[k] = m.per_trip[k];
+        held = held || m.per_trip[k] != 0;
+        c.per_report.n[k] = m.per_report[k];
     }
     if (held) {
         for (const std::vector<insn>* listed : {&std::as_const(c.sequence), &also_in_term})
             for (const insn& i : *listed) rest[static_cast<std::size_t>(i.cls)] -= i.count;
         for (std::size_t k = 0; k < op_count; ++k) {
             if (rest[k] < 0)
-                throw std::logic_error(std::string(info.name) +
+                throw std::logic_error(std::string(name) +
                                        ": fewer measured instructions than view accesses");
             if (rest[k] > 0)
                 c.sequence.push_back({uint32_t(rest[k]), static_cast<op>(k), compiled_line[k]});
@@ -83,17 +105,16 @@ loop_cost measured(lnt::loop id, std::vector<insn> views, const char* note,
     return c;
 }
 
-loop_cost entry(const char* name, int stage, const char* trip, std::vector<insn> sequence,
-                const char* note) {
-    loop_cost c{name, stage, trip, std::move(sequence), estimate, note, {}, {}};
-    for (const insn& i : c.sequence)
-        if (!i.via_view) c.mix.n[static_cast<std::size_t>(i.cls)] += i.count;
-    return c;
-}
-
-std::vector<loop_cost> build() {
+std::vector<loop_cost> build(const option_set& set) {
     using lnt::loop;
     // ---- the kernel loops, in the order of lnt::loop ----
+    const std::string frames = LNT_MEASURED_FRAMES;
+    const auto measured = [&](lnt::loop id, std::vector<insn> views, const char* note,
+                              const std::vector<insn>& also_in_term = {}) {
+        const lnt::loop_info& info = lnt::info(id);
+        return from_measurement(set, info.name, info.stage, info.trip, std::move(views), frames,
+                                note, also_in_term);
+    };
     std::vector<loop_cost> t;
     const insn pixel_loads{3, load, "lbu: R, G, B", view};
     // ---- S1 ----
@@ -220,71 +241,59 @@ std::vector<loop_cost> build() {
             throw std::logic_error(std::string("kernel loop table out of order at ") + t[i].name);
 
     // ---- the HAL's and the firmware's loops, in the order of firmware_loop ----
-    const auto firmware = [&t](firmware_loop f, const char* name, const char* trip,
-                               std::vector<insn> sequence, const char* note = "") {
+    // Measured on models/microblaze/calibration/hal.cpp, the firmware's routines as its C++
+    // would be (accesses through views, or the HAL's M_AXI_DP accesses, charged by those).
+    const std::string hal = "models/microblaze/calibration/hal.cpp's calls";
+    const auto firmware = [&](firmware_loop f, const char* name, const char* trip,
+                              std::vector<insn> views, const std::string& where, const char* note) {
         if (t.size() != lnt::loop_count + static_cast<std::size_t>(f))
             throw std::logic_error(std::string("firmware loop table out of order at ") + name);
-        t.push_back(entry(name, 0, trip, std::move(sequence), note));
+        t.push_back(from_measurement(set, name, 0, trip, std::move(views), where, note));
     };
     firmware(firmware_loop::copy_element, "copy_element",
              "one element of a copy loop: a firmware word copy, a HAL block move",
-             {
-                 {1, load, "lwi (lbu, lhu): the element", view},
-                 {1, store, "swi (sb, sh): the element", view},
-                 {1, alu, "addik: offset"},
-                 {1, alu, "cmp: against the length"},
-                 {1, taken, "bneid: back to the loop head"},
-             },
-             "The element's load and store are the views' or the HAL's accesses.");
+             {{1, load, "lw: the element", view}, {1, store, "sw: the element", view}}, hal,
+             "A word copy between local buffers whose overlap mb-gcc cannot rule out (so no "
+             "memcpy): lw, sw, the offset's addik, xor with the end, bnei back (its delay slot "
+             "unfilled). A clear (the mask rows above the horizon) compiles to newlib's memset, "
+             "1.75 instructions a word (loop-costs.csv clear_element), but is charged as a copy.");
     firmware(firmware_loop::copy_segment, "copy_segment",
-             "one segment of a strided copy (a strip row, a block of mask rows)",
-             {
-                 {1, mul, "mul: segment index * stride"},
-                 {5, alu, "addk, addik: source and destination addresses, the count"},
-                 {1, alu, "cmp: against the segments"},
-                 {1, taken, "bneid: next segment"},
-             });
+             "one segment of a strided copy (a strip row, a block of mask rows)", {}, hal,
+             "Per segment: the segment's addresses (bslli, addk), the inner loop's entry test "
+             "and its last trip falling through, the outer loop's counter and branch (delay slot "
+             "filled); the words are copy_element's.");
     firmware(firmware_loop::lut_word, "lut_word",
              "one 32-bit word of the LUT's serialisation or deserialisation",
-             {
-                 {1, bs, "bsrai: the high half of a 64-bit value"},
-                 {1, alu, "addk: the word (a move for 32-bit values)"},
-                 {1, store, "swi: the word", view},
-                 {1, alu, "addik: word offset"},
-                 {1, alu, "cmp: against the words"},
-                 {1, taken, "bneid: next word"},
-             },
-             "Every word is counted with the shift a 64-bit value's high half needs.");
+             {{1, store, "swi: the word in local memory (lwi when the LUT is loaded)", view}}, hal,
+             "The mean of store_lut and load_lut per word (lut_words.hpp's layout, 34 words a "
+             "slot): the word's copy between the slot's fields and the local memory (a load and "
+             "a store, one of them the view's), the 64-bit pairs' and the slot loop's control.");
     firmware(firmware_loop::poll_round, "poll_round", "one round of poll32",
-             {
-                 {1, load, "lwi: the register (M_AXI_DP, the HAL's access)", view},
-                 {1, alu, "andi: the mask"},
-                 {1, alu, "cmp: against the value wanted"},
-                 {1, taken_no_slot,
-                  "bnei: poll again (nothing independent of it for a delay "
-                  "slot)"},
-             });
+             {{1, load, "lwi: the register (M_AXI_DP, the HAL's access)", view}},
+             hal + " and poll32's loop in the linked ELF (a round that is not the last cannot "
+                   "run in user mode)",
+             "lwi, and with the mask, xor with the value wanted, bnei back (nothing for its "
+             "delay slot); the last round's bnei falls through instead.");
     firmware(firmware_loop::irq_context, "irq_context",
              "an interrupt handler's prologue and epilogue (variants/common/bsp.cpp sleep_on)",
-             {
-                 {17, store,
-                  "swi: r3-r12, r14-r18 and MSR, the registers mb-gcc's interrupt_handler "
-                  "attribute saves"},
-                 {17, load, "lwi: the same, restored"},
-                 {4, alu, "addik r1 twice: the stack frame; mfs, mts: MSR"},
-                 {1, taken, "rtid r14, 0: return from the interrupt"},
-             },
-             "The jump to the vector (0x10) is the PU's irq_entry_cycles.");
+             {{1, load, "lwi: IPR (the HAL's M_AXI_DP access)", view},
+              {1, store, "swi: IAR (the HAL's M_AXI_DP access)", view}},
+             "lnt_interrupt_handler counted in the linked ELF (rtid and the MSR restore are "
+             "privileged: it cannot run in user mode), the dispatch's fixed part in " +
+                 hal,
+             "mb-gcc's interrupt_handler saves and restores r1, r3-r12, r15, r17, r18 and MSR "
+             "(15 stores, 15 loads, mfs, mts), calls the dispatch (brlid) and returns with rtid; "
+             "the dispatch loads the controller's address and the source count and runs the "
+             "source loop's set-up and exit. The jump to the vector (0x10) is the PU's "
+             "irq_entry_cycles.");
     firmware(firmware_loop::irq_dispatch, "irq_dispatch",
              "one pending source of the interrupt controller in the handler",
-             {
-                 {2, alu, "andi, bsrli-free bit test of IPR"},
-                 {1, not_taken, "beqi: the bit is set"},
-                 {1, load, "lwi: the source's handler from the vector table"},
-                 {2, alu, "argument and return address"},
-                 {2, taken, "brald: the handler; rtsd back"},
-             },
-             "The clear at the device and the IAR write are the HAL's AXI accesses.");
+             {{1, store, "swi: the clear at the device (the HAL's M_AXI_DP access)", view}}, hal,
+             "A pending source's trip of the dispatch loop over the PU's sources: its mask loaded "
+             "and tested against IPR, its device register's address and value loaded, the "
+             "store, the loop's control. A source not pending costs 6 instructions "
+             "(loop-costs.csv irq_source_scan), which the model does not charge: sleep_on "
+             "charges the pending sources only.");
     if (t.size() != lnt::loop_count + firmware_loop_count)
         throw std::logic_error("firmware loop table incomplete");
     return t;
@@ -292,9 +301,28 @@ std::vector<loop_cost> build() {
 
 } // namespace
 
+const std::vector<option_set>& option_sets() {
+    static const std::vector<option_set> sets(std::begin(measured_sets), std::end(measured_sets));
+    return sets;
+}
+
+const std::vector<loop_cost>& loop_costs(const std::string& option_set_name) {
+    static const std::vector<std::vector<loop_cost>> tables = [] {
+        std::vector<std::vector<loop_cost>> all;
+        for (const option_set& set : measured_sets) all.push_back(build(set));
+        return all;
+    }();
+    for (std::size_t i = 0; i < tables.size(); ++i)
+        if (option_set_name == measured_sets[i].name) return tables[i];
+    std::string known;
+    for (const option_set& set : measured_sets)
+        known += std::string(known.empty() ? "" : ", ") + set.name;
+    throw std::invalid_argument("no measured MicroBlaze option set '" + option_set_name +
+                                "' (measured: " + known + ")");
+}
+
 const std::vector<loop_cost>& loop_costs() {
-    static const std::vector<loop_cost> table = build();
-    return table;
+    return loop_costs(measured_sets[0].name);
 }
 
 } // namespace lnt::models

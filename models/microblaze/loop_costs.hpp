@@ -4,12 +4,13 @@
 // and outer loops that a report stands for). One table (loop_costs.cpp), so that every
 // instruction mix the model charges can be audited in one place.
 //
-// The kernel loops' mixes are measured (scripts/microblaze-calibrate.py): the project's kernels
-// compiled by mb-gcc for the firmware's PU (barrel shifter, multiplier with multiply-high, no
-// divider) and run under QEMU on calibration frames; per trip and per report, the executed
-// instructions by class, fitted over the kernels' calls (models/microblaze/calibration/
-// loop-costs.csv, measured-mixes.inc). The HAL's and the firmware's own loops are estimates:
-// the instruction sequence mb-gcc -O2 is assumed to emit.
+// Every mix is measured (scripts/microblaze-calibrate.py), for each PU option set it measured
+// (option_sets(): the firmware's PU - barrel shifter, multiplier with multiply-high, no divider
+// - first): the project's kernels compiled by mb-gcc with the set's flags and run under QEMU on
+// calibration frames, per trip and per report the executed instructions by class, fitted over
+// the kernels' calls; the HAL's and the firmware's own loops likewise on
+// calibration/hal.cpp's calls (models/microblaze/calibration/loop-costs.csv,
+// measured-mixes.inc). A PU charges the table of the set its parameters select.
 //
 // A sequence lists the instructions of one trip by what they do. Accesses through the kernel's
 // views are listed but not counted in the mix: the view charges them (an LMB load or store, plus
@@ -57,13 +58,26 @@ struct loop_cost {
     const char* trip;
     std::vector<insn> sequence;
     std::string source; // where the sequence comes from
-    const char* note;   // what the compiled code does that the sequence's lines summarise
+    std::string note;   // what the compiled code does that the sequence's lines summarise
     op_mix mix;         // the sequence's instructions by class, view accesses excluded
     op_mix per_report;  // charged once per report of the loop (none for a firmware loop)
 };
 
-// The kernel loops, in the order of lnt::loop, then the firmware loops, in theirs.
+// A PU option set the loops were measured for: mb-gcc's flags for the PU's hardware options.
+struct option_set {
+    const char* name;        // as loop-costs.csv's options column
+    const char* description; // the PU's options
+    const char* flags;       // besides the common ones (the entries' source names them)
+};
+// The measured option sets, the firmware's PU ("firmware") first.
+const std::vector<option_set>& option_sets();
+
+// An option set's table: the kernel loops, in the order of lnt::loop, then the firmware loops,
+// in theirs. std::invalid_argument for a set not measured, naming the measured ones.
+const std::vector<loop_cost>& loop_costs(const std::string& option_set);
+// The firmware option set's table.
 const std::vector<loop_cost>& loop_costs();
+// Entries of the firmware option set's table.
 inline const loop_cost& cost_of(lnt::loop l) {
     return loop_costs()[static_cast<std::size_t>(l)];
 }

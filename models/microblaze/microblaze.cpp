@@ -28,8 +28,14 @@ microblaze::config_values read_params(const config::scope& p,
                               "hardware multiplier (C_USE_HW_MUL); timing-facts.md mul 1 / 3");
     c.use_barrel = p.get_bool("use_barrel", true,
                               "barrel shifter (C_USE_BARREL); timing-facts.md barrel shift 1 / 2");
-    c.use_div =
-        p.get_bool("use_div", false, "hardware divider (C_USE_DIV); timing-facts.md idiv 34 / 35");
+    c.use_div = p.get_bool("use_div", false,
+                           "hardware divider (C_USE_DIV); timing-facts.md idiv 34 / 35; selects "
+                           "the loop table measured with mb-gcc's -mno-xl-soft-div (option set "
+                           "divider) instead of the firmware set's");
+    // The loop tables were measured with the barrel shifter and the multiplier (libgcc and
+    // newlib are built with them): without one, its instructions in the table are re-costed as
+    // their software sequences (soft_shift_amount, soft_mul_cycles), an estimate.
+    c.option_set = c.use_div ? "divider" : "firmware";
     c.load_use_stall = p.get_real(
         "load_use_stall", 0.5, 0.0, 1.0,
         "average stall cycles per LMB load in the 5-stage pipeline (timing-facts.md: +1 if "
@@ -92,13 +98,13 @@ microblaze::config_values read_params(const config::scope& p,
 microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope& params,
                        const std::vector<int>& kernel_stages)
     : component(name, params), irq("irq"), cfg_(read_params(params, kernel_stages)),
-      lmb_("lmb", params.sub("lmb")), lmb_port_("lmb_port", *this), dp_("M_AXI_DP", *this),
-      instructions_(counter("instructions")), lmb_accesses_(counter("lmb_accesses")),
-      axi_reads_(counter("axi_reads")), axi_writes_(counter("axi_writes")),
-      axi_cycles_(counter("axi_cycles")), axi_stall_(counter("axi_stall_cycles")),
-      fsl_stall_(counter("fsl_stall_cycles")), hazard_stall_(counter("hazard_stall_cycles")),
-      irq_waits_(counter("irq_waits")), wait_cycles_(counter("wait_cycles")),
-      end_cycles_(counter("cycles")) {
+      loops_(loop_costs(cfg_.option_set)), lmb_("lmb", params.sub("lmb")),
+      lmb_port_("lmb_port", *this), dp_("M_AXI_DP", *this), instructions_(counter("instructions")),
+      lmb_accesses_(counter("lmb_accesses")), axi_reads_(counter("axi_reads")),
+      axi_writes_(counter("axi_writes")), axi_cycles_(counter("axi_cycles")),
+      axi_stall_(counter("axi_stall_cycles")), fsl_stall_(counter("fsl_stall_cycles")),
+      hazard_stall_(counter("hazard_stall_cycles")), irq_waits_(counter("irq_waits")),
+      wait_cycles_(counter("wait_cycles")), end_cycles_(counter("cycles")) {
     const bool five = cfg_.pipeline == 5;
     load_use_milli_ = to_milli(cfg_.load_use_stall);
     mul_use_milli_ = to_milli(cfg_.mul_use_stall);
@@ -214,7 +220,7 @@ void microblaze::loop(lnt::loop l, uint64_t trips) {
         throw firmware_error(std::string(name()) + ": kernel loop " + lnt::info(l).name +
                              " belongs to S" + std::to_string(stage) +
                              ", which is not one of this PU's kernel stages");
-    const loop_cost& cost = cost_of(l);
+    const loop_cost& cost = loops_[static_cast<std::size_t>(l)];
     charge(cost.mix, trips, stage_cost_[std::size_t(stage - 1)]);
     charge(cost.per_report, 1, stage_cost_[std::size_t(stage - 1)]);
 }

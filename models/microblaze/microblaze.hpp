@@ -73,6 +73,9 @@ class microblaze : public component {
         double delay_slot_filled; // fraction of fillable taken branches with a filled slot
         uint64_t axi_issue_cycles, axi_response_cycles;
         uint64_t irq_entry_cycles;
+        // The measured option set (loop_costs.hpp) whose loop table the PU charges: the one
+        // compiled for its use_div (the barrel shifter and multiplier re-cost its instructions).
+        std::string option_set;
         std::array<bool, stages> runs_stage;    // S<n> at [n - 1]: its kernel loops run here
         std::array<double, stages> stage_scale; // calibration of those loops' mixes
     };
@@ -108,7 +111,9 @@ class microblaze : public component {
     // stage's `scale.S<n>`.
     void loop(lnt::loop l, uint64_t trips = 1);
     // `trips` of a HAL or firmware loop of the table (no stage: not scaled).
-    void loop(firmware_loop l, uint64_t trips = 1) { charge(cost_of(l).mix, trips); }
+    void loop(firmware_loop l, uint64_t trips = 1) {
+        charge(loops_[lnt::loop_count + static_cast<std::size_t>(l)].mix, trips);
+    }
     // The firmware's own instructions (not scaled).
     void charge(const op_mix& mix, uint64_t times = 1);
     void charge(op o, uint64_t n = 1);
@@ -187,6 +192,8 @@ class microblaze : public component {
     uint64_t cycle() const;
     timeline& time() { return time_; }
     const config_values& settings() const { return cfg_; }
+    // The loop table this PU charges (its option set's, loop_costs.hpp).
+    const std::vector<loop_cost>& loop_table() const { return loops_; }
 
     // ---- Statistics ------------------------------------------------------------------------
     // Counters (components.csv): instr.<class> and cycles.<class> per instruction class,
@@ -215,6 +222,7 @@ class microblaze : public component {
     void waited(const sc_core::sc_time& from);
 
     config_values cfg_;
+    const std::vector<loop_cost>& loops_; // cfg_.option_set's table
     // The hazard stalls in 1/1000 cycle, converted once (charge is on every loop's path).
     uint64_t load_use_milli_ = 0, mul_use_milli_ = 0;
     cost_table cost_{};

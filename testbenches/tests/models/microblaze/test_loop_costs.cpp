@@ -38,8 +38,9 @@ namespace {
 
 // ---- The table itself ---------------------------------------------------------------------
 
-// Kernel loops are measured (their source names the compiler, the flags, the frames and the
-// CSV term); the HAL's and the firmware's loops are estimates and charge nothing per report.
+// Every loop is measured, in every option set's table: a kernel loop's source names the
+// compiler, the flags, the frames and the CSV term; a firmware loop's the calibration source
+// (hal.cpp) and the term, and it charges nothing per report.
 TEST(table, has_every_loop_with_its_sequence_and_its_source) {
     std::set<std::string> names;
     std::set<int> stages;
@@ -57,16 +58,23 @@ TEST(table, has_every_loop_with_its_sequence_and_its_source) {
     }
     EXPECT_EQ(names.size(), lnt::loop_count + lnt::models::firmware_loop_count) << "unique names";
     EXPECT_EQ(stages, (std::set<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
-    for (const auto& c : lnt::models::loop_costs()) {
-        if (c.stage == 0) {
-            EXPECT_EQ(c.source.rfind("estimate", 0), 0u) << c.name;
-            EXPECT_EQ(c.per_report.instructions(), 0u) << c.name;
-        } else {
+    ASSERT_EQ(std::string(lnt::models::option_sets().front().name), "firmware");
+    for (const auto& set : lnt::models::option_sets())
+        for (const auto& c : lnt::models::loop_costs(set.name)) {
             EXPECT_EQ(c.source.rfind("measured: microblazeel-elf-g++", 0), 0u) << c.name;
             EXPECT_NE(c.source.find("-O2"), std::string::npos) << c.name;
-            EXPECT_NE(c.source.find("synthetic:1"), std::string::npos) << c.name;
-            EXPECT_NE(c.source.find("loop-costs.csv"), std::string::npos) << c.name;
+            EXPECT_NE(c.source.find(set.flags), std::string::npos) << set.name << " " << c.name;
+            EXPECT_NE(c.source.find(std::string("loop-costs.csv options ") + set.name + ","),
+                      std::string::npos)
+                << set.name << " " << c.name;
+            if (c.stage == 0) {
+                EXPECT_NE(c.source.find("hal.cpp"), std::string::npos) << c.name;
+                EXPECT_EQ(c.per_report.instructions(), 0u) << c.name;
+            } else {
+                EXPECT_NE(c.source.find("synthetic:1"), std::string::npos) << c.name;
+            }
         }
+    for (const auto& c : lnt::models::loop_costs()) {
         // refresh_inverse runs as often as update_model, which holds its measurement.
         if (std::string(c.name) == "refresh_inverse") {
             EXPECT_EQ(c.mix.instructions() + c.per_report.instructions(), 0u);
@@ -84,8 +92,9 @@ TEST(table, has_every_loop_with_its_sequence_and_its_source) {
         }
         EXPECT_EQ(c.mix.instructions(), listed) << c.name << ": the mix is the listed sequence";
         // Every loop branches somewhere in a trip but hist_pixel, whose trips hist_found and
-        // hist_new hold.
-        if (std::string(c.name) != "hist_pixel") {
+        // hist_new hold, and lut_word, whose loops branch once a slot and once a 64-bit pair
+        // (0.38 branches a word, rounded away in whole instructions).
+        if (std::string(c.name) != "hist_pixel" && std::string(c.name) != "lut_word") {
             EXPECT_GE(c.mix[op::branch_taken] + c.mix[op::branch_taken_unfilled] +
                           c.mix[op::branch_not_taken],
                       1u)
@@ -143,6 +152,7 @@ struct config_case {
     std::vector<std::pair<std::string, std::string>> sets; // under the PU's scope
     class_costs cost;
     std::array<uint64_t, 10> scale_quarters; // scale.S1..S10 times 4
+    const char* option_set; // the measured table the parameters select (use_div: divider)
 };
 
 const config_case configs[] = {
@@ -152,7 +162,8 @@ const config_case configs[] = {
     {"defaults",
      {},
      {1000, 1500, 1000, 2000, 1000, 100000, 2000, 1000},
-     {4, 4, 4, 4, 4, 4, 4, 4, 4, 4}},
+     {4, 4, 4, 4, 4, 4, 4, 4, 4, 4},
+     "firmware"},
     // 3-stage with the divider, half the delay slots filled, every stage scaled differently:
     // load 2, store 2, mul 3, shift 2, idiv 35, taken 0.5 * 2 + 0.5 * 3.
     {"p3_div_half_slots_scaled",
@@ -170,13 +181,15 @@ const config_case configs[] = {
       {"scale.S9", "1.5"},
       {"scale.S10", "0.5"}},
      {1000, 2000, 2000, 3000, 2000, 35000, 2500, 1000},
-     {6, 3, 8, 2, 5, 7, 1, 12, 6, 2}},
+     {6, 3, 8, 2, 5, 7, 1, 12, 6, 2},
+     "divider"},
     // No barrel shifter (a shift: soft_shift_amount 4 single-bit shifts), no delay slot filled
     // (taken 3), every load stalling (load 1 + 1).
     {"no_barrel_no_slots",
      {{"use_barrel", "false"}, {"delay_slot_filled", "0"}, {"load_use_stall", "1"}},
      {1000, 2000, 1000, 2000, 4000, 100000, 3000, 1000},
-     {4, 4, 4, 4, 4, 4, 4, 4, 4, 4}},
+     {4, 4, 4, 4, 4, 4, 4, 4, 4, 4},
+     "firmware"},
 };
 
 // What one stage does, counted by this test: trips and reports (ctx.loop calls) of each loop
@@ -195,12 +208,13 @@ uint64_t expected_milli(const stage_work& w, int stage, const config_case& cfg) 
     uint64_t total = 0;
     for (const auto& [l, trips] : w.trips) {
         EXPECT_EQ(lnt::info(l).stage, stage) << lnt::info(l).name;
-        const auto& mix = cost_of(l).mix;
+        const auto& table = lnt::models::loop_costs(cfg.option_set);
+        const auto& mix = table[std::size_t(l)].mix;
         for (std::size_t c = 0; c < lnt::models::op_count; ++c)
             total += trips * mix.n[c] * cfg.cost.of(op(c)) * cfg.scale_quarters[stage - 1] / 4;
     }
     for (const auto& [l, reports] : w.reports) {
-        const auto& per_report = cost_of(l).per_report;
+        const auto& per_report = lnt::models::loop_costs(cfg.option_set)[std::size_t(l)].per_report;
         for (std::size_t c = 0; c < lnt::models::op_count; ++c)
             total +=
                 reports * per_report.n[c] * cfg.cost.of(op(c)) * cfg.scale_quarters[stage - 1] / 4;

@@ -4,7 +4,8 @@
 // Without the toolchain: the script's attribution and fit recover made-up costs exactly; the
 // committed loop table is complete; the instructions the model charges per stage on the
 // calibration frames (loop_costs.cpp's sequences times the trips, its per-report instructions
-// times the reports) are the measured ones of stage-counts.csv. With the toolchain
+// times the reports) are the measured ones of stage-counts.csv, for each option set a PU can
+// select; each firmware loop's charged sequence is its measurement on hal.cpp. With the toolchain
 // (scripts/microblaze-toolchain.sh has built it, qemu-microblazeel is there): the calibration of
 // the firmware's option set on one frame writes such tables (minutes on a loaded machine: QEMU
 // logs every instruction).
@@ -17,6 +18,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <map>
@@ -78,14 +81,45 @@ double number(const std::map<std::string, std::string>& row, const std::string& 
     return v;
 }
 
-// Every loop of loops.hpp in every option set, the rows well formed.
+// The firmware's loops (loop_costs.hpp's firmware_loop entries, in their order), and what
+// hal.cpp measures besides them.
+std::vector<std::string> firmware_loops() {
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < lnt::models::firmware_loop_count; ++i)
+        names.push_back(lnt::models::cost_of(lnt::models::firmware_loop(i)).name);
+    return names;
+}
+const std::set<std::string> firmware_extras = {"clear_element", "irq_source_scan"};
+
+// A firmware loop's row: stage 0, measured under QEMU or counted in the linked ELF.
+void check_firmware_row(const std::map<std::string, std::string>& row) {
+    const std::string term = row.at("term");
+    const std::vector<std::string> names = firmware_loops();
+    EXPECT_TRUE(std::count(names.begin(), names.end(), term) || firmware_extras.count(term))
+        << "unknown firmware loop " << term;
+    EXPECT_EQ(number(row, "stage"), 0) << term;
+    EXPECT_TRUE((std::set<std::string>{"measured", "counted_from_elf", "measured_and_elf"})
+                    .count(row.at("status")))
+        << term << ": " << row.at("status");
+    double sum = 0;
+    for (const std::string& c : classes) sum += number(row, "measured_" + c);
+    EXPECT_NEAR(number(row, "measured_instructions"), sum, 0.011 * classes.size()) << term;
+    EXPECT_GT(sum, 0) << term;
+}
+
+// Every loop of loops.hpp and every firmware loop in every option set, the rows well formed.
 void check_complete(const table& t) {
     ASSERT_FALSE(t.rows.empty());
     for (const char* c : {"options", "kernel", "term", "stage", "calls", "trips", "status",
                           "measured_instructions", "report_instructions"})
         EXPECT_NE(std::find(t.header.begin(), t.header.end(), c), t.header.end()) << c;
-    std::map<std::string, std::multiset<std::string>> covered; // option set -> loops
+    std::map<std::string, std::multiset<std::string>> covered, firmware; // option set -> loops
     for (const auto& row : t.rows) {
+        if (row.at("kernel") == "firmware") {
+            check_firmware_row(row);
+            firmware[row.at("options")].insert(row.at("term"));
+            continue;
+        }
         for (const std::string& l : split(row.at("term"), '+'))
             covered[row.at("options")].insert(l);
         const std::string first = split(row.at("term"), '+').front();
@@ -113,10 +147,13 @@ void check_complete(const table& t) {
     }
     EXPECT_TRUE(covered.count("firmware")) << "the firmware's option set";
     // A loop is in one term, but hist_pixel (hist_found + hist_new trips) is in two.
-    for (const auto& [options, loops] : covered)
+    for (const auto& [options, loops] : covered) {
         for (const auto& info : lnt::loop_infos)
             EXPECT_EQ(loops.count(info.name), std::string(info.name) == "hist_pixel" ? 2u : 1u)
                 << options << ": " << info.name;
+        for (const std::string& l : firmware_loops())
+            EXPECT_EQ(firmware[options].count(l), 1u) << options << ": " << l;
+    }
 }
 
 const std::string committed_table =
@@ -128,7 +165,7 @@ TEST(calibration, committed_table_covers_every_loop) {
 
 // Charged per stage and frame: loop_costs.cpp's per-trip sequence (view accesses included: the
 // views charge them) times the trips, its per-report instructions times the reports.
-double charged(const std::string& loops) {
+double charged(const std::string& loops, const std::vector<lnt::models::loop_cost>& table) {
     double total = 0;
     for (const std::string& item : split(loops, ' ')) {
         const std::vector<std::string> f = split(item, ':'); // loop:trips:reports
@@ -138,7 +175,7 @@ double charged(const std::string& loops) {
         for (std::size_t i = 0; i < lnt::loop_count; ++i) {
             if (f[0] != lnt::loop_infos[i].name) continue;
             known = true;
-            const lnt::models::loop_cost& c = lnt::models::loop_costs()[i];
+            const lnt::models::loop_cost& c = table[i];
             uint32_t per_trip = 0;
             for (const auto& in : c.sequence) per_trip += in.count;
             total += std::stod(f[1]) * per_trip + std::stod(f[2]) * c.per_report.instructions();
@@ -158,36 +195,47 @@ const std::string committed_stages =
 //   S2  the histogram's per-pixel split between the fit's terms (14 instructions a frame)
 //   S3  roi_var's trip is a byte of a 79-instruction pixel: 26 whole instructions, not 26.33
 //   S4  initial_centroids' std::vector: newlib's malloc takes 748 to 1278 instructions a call
-//       by the heap's state for the same three centroids
+//       by the heap's state for the same three centroids (firmware set; the divider set's calls
+//       are 451 fewer, the same spread): per frame within that spread, 530 instructions
 //   S5  malloc and free of K-means' vectors, __divdi3's loop by the operands, the iterations
 //   S6  the CMS vector's allocation; S7 the per-model cost's rounding (575.63 charged as 576);
 //   S8  the searches' early exits, the replacements' vector
 //   S9  the ground test's early exit by colour; S10 mul_overflow's paths by the operands
 struct bound {
     double frame, total;
+    double frame_instructions = 0; // instead of `frame`: an absolute bound per frame
 };
 const std::map<int, bound> bounds = {
-    {1, {0, 0}},        {2, {1e-4, 1e-4}},   {3, {0.015, 0.015}}, {4, {0.5, 0.01}},
+    {1, {0, 0}},        {2, {1e-4, 1e-4}},   {3, {0.015, 0.015}}, {4, {0, 0.01, 530}},
     {5, {0.15, 0.01}},  {6, {0.05, 0.005}},  {7, {0.01, 0.005}},  {8, {0.1, 0.005}},
     {9, {0.02, 0.005}}, {10, {0.01, 0.001}},
 };
 
-TEST(stage_counts, charged_instructions_are_the_measured_ones) {
+// The option sets a PU selects (microblaze.cpp read_params): firmware by default, divider with
+// use_div.
+class stage_counts : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(stage_counts, charged_instructions_are_the_measured_ones) {
+    const std::string options = GetParam();
+    const auto& loop_table = lnt::models::loop_costs(options);
     const table t = read_table(read_file(committed_stages));
     ASSERT_FALSE(t.rows.empty());
     std::map<int, std::pair<double, double>> totals; // stage -> (charged, measured)
     std::set<std::string> sources;
     for (const auto& row : t.rows) {
-        if (row.at("options") != "firmware") continue;
+        if (row.at("options") != options) continue;
         const int stage = int(number(row, "stage"));
-        const double measured = number(row, "instructions"), model = charged(row.at("loops"));
+        const double measured = number(row, "instructions"),
+                     model = charged(row.at("loops"), loop_table);
         sources.insert(row.at("source"));
         totals[stage].first += model;
         totals[stage].second += measured;
         const std::string where =
             row.at("source") + " frame " + row.at("frame") + " S" + std::to_string(stage);
         ASSERT_TRUE(bounds.count(stage)) << where;
-        if (bounds.at(stage).frame == 0)
+        if (bounds.at(stage).frame_instructions > 0)
+            EXPECT_NEAR(model, measured, bounds.at(stage).frame_instructions) << where;
+        else if (bounds.at(stage).frame == 0)
             EXPECT_EQ(model, measured) << where;
         else
             EXPECT_NEAR(model / measured, 1.0, bounds.at(stage).frame) << where;
@@ -200,6 +248,41 @@ TEST(stage_counts, charged_instructions_are_the_measured_ones) {
             << "S" << stage << " over all frames";
     }
     EXPECT_TRUE(sources.count("synthetic")) << "the synthetic frames";
+}
+INSTANTIATE_TEST_SUITE_P(selected_sets, stage_counts, ::testing::Values("firmware", "divider"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                             return std::string(i.param);
+                         });
+
+// Each firmware loop's charged sequence (view and HAL accesses included: those charge them) is
+// its measurement on hal.cpp, in whole instructions: the total is the measured one rounded, and
+// each class is within one instruction of its measured mean (the rounding keeps the total; a
+// class the fit makes negative, a branch that the last trip of an inner loop does not take, is
+// charged as none).
+TEST(firmware_loops, charged_sequences_are_the_measured_ones) {
+    const table t = read_table(read_file(committed_table));
+    for (const auto& set : lnt::models::option_sets()) {
+        const auto& loop_table = lnt::models::loop_costs(set.name);
+        for (std::size_t f = 0; f < lnt::models::firmware_loop_count; ++f) {
+            const lnt::models::loop_cost& c = loop_table[lnt::loop_count + f];
+            const std::string where = std::string(set.name) + " " + c.name;
+            const std::map<std::string, std::string>* row = nullptr;
+            for (const auto& r : t.rows)
+                if (r.at("options") == set.name && r.at("kernel") == "firmware" &&
+                    r.at("term") == c.name)
+                    row = &r;
+            ASSERT_NE(row, nullptr) << where << ": no row in loop-costs.csv";
+            std::array<double, lnt::models::op_count> by_class{};
+            for (const auto& i : c.sequence) by_class[std::size_t(i.cls)] += i.count;
+            double total = 0;
+            for (std::size_t k = 0; k < lnt::models::op_count; ++k) {
+                total += by_class[k];
+                EXPECT_NEAR(by_class[k], number(*row, "measured_" + classes[k]), 1.0)
+                    << where << " " << classes[k];
+            }
+            EXPECT_EQ(total, std::round(number(*row, "measured_instructions"))) << where;
+        }
+    }
 }
 
 // The script's cutting of the log into loops and its fit, on counts made up from known costs

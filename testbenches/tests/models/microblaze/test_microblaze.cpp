@@ -470,9 +470,10 @@ TEST(axi, block_helpers_cost_the_loop_of_single_accesses) {
     EXPECT_EQ(copied, src);
     EXPECT_EQ(local[0], 0x01);
     EXPECT_EQ(local[1], 0x10);
-    // Per word: AXI load 5 + LMB store 1 + copy_element (2 ALU + taken branch 2).
-    EXPECT_EQ(to_lmb, 16u * (5 + 1 + 4));
-    EXPECT_EQ(bytes_read, 8u * (5 + 4));
+    // Per word: AXI load 5 + LMB store 1 + copy_element (measured: 2 ALU and a taken branch
+    // whose delay slot mb-gcc leaves unfilled, 3).
+    EXPECT_EQ(to_lmb, 16u * (5 + 1 + 5));
+    EXPECT_EQ(bytes_read, 8u * (5 + 5));
 }
 
 TEST(axi, polling_a_register_costs_each_round) {
@@ -492,7 +493,7 @@ TEST(axi, polling_a_register_costs_each_round) {
         done = m.cycle();
     });
     sc_core::sc_start();
-    // Rounds of 5 (load) + 5 (andi, cmp, a taken branch with nothing for its delay slot: 3); the
+    // Rounds of 5 (load) + 5 (and, xor, a taken branch with nothing for its delay slot: 3); the
     // first read at or after 100 succeeds.
     EXPECT_GE(done, 100u);
     EXPECT_LE(done, 100u + 2 * 10);

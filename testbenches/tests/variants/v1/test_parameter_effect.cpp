@@ -18,6 +18,7 @@
 #include "config/params.hpp"
 #include "lnt/golden.hpp"
 #include "lnt/params.hpp"
+#include "models/microblaze/loop_costs.hpp"
 #include "streams/streams.hpp"
 #include "testbench/testbench.hpp"
 
@@ -324,6 +325,22 @@ claim no_divide() {
     };
 }
 
+// The divider option set's table (a PU with use_div) charges every loop but PU1's (S2-S8) as the
+// firmware set's: S1 on PU0, S9 and S10 on the PS PUs, and the firmware's own loops.
+claim same_loops_with_divider() {
+    return [](const sections&, const declared& d) -> std::string {
+        const auto& firmware = models::loop_costs("firmware");
+        const auto& divider = models::loop_costs("divider");
+        for (std::size_t i = 0; i < firmware.size(); ++i) {
+            if (firmware[i].stage >= 2 && firmware[i].stage <= 8) continue; // PU1's stages
+            if (firmware[i].mix.n != divider[i].mix.n ||
+                firmware[i].per_report.n != divider[i].per_report.n)
+                return d.scope() + ": the divider set charges " + firmware[i].name + " otherwise";
+        }
+        return "";
+    };
+}
+
 // The mailbox's FIFOs never held `depth` words, in either direction.
 claim fifo_never_full() {
     return [](const sections& base, const declared& d) -> std::string {
@@ -408,10 +425,12 @@ const std::vector<listed> no_effect = {
      camera_never_stalled()},
     {"v1.camera.policy", "no frame is due while its buffer is held in 2 frames (nothing to drop)",
      camera_never_stalled()},
-    // PU1 divides (S4, S5, S8), but the calibrated mixes are the compiled code of the firmware
-    // option set, which has no divider: its divisions are libgcc calls, charged as the
-    // instructions they execute (models/microblaze/calibration/loop-costs.csv).
-    {"v1.pu*.use_div", "the calibrated code divides only through libgcc calls", no_divide()},
+    // use_div selects the divider option set's measured table (loop_costs.hpp): PU1's S4 changes
+    // (test v1_pu_option_sets); PU0's and the PS PUs' loops compile alike with the divider.
+    {"v1.pu[023].use_div", "the divider set's table charges this PU's loops as the firmware set's",
+     same_loops_with_divider()},
+    // Without the divider the calibrated code divides only through libgcc calls (loop-costs.csv:
+    // no idiv in the firmware set), so no instruction costs soft_div_cycles.
     {"v1.pu*.soft_div_cycles", "the calibrated code divides only through libgcc calls",
      no_divide()},
     {"v1.pu*.soft_mul_cycles", "acts only without the hardware multiplier (use_hw_mul = true)",
