@@ -8,16 +8,20 @@
 namespace lnt::models {
 
 sc_core::sc_time apply_global_quantum(config::registry& reg) {
-    // Every initiator syncs before it waits on an event or touches a shared target, and resumes
-    // at the event's own time, so results do not depend on the quantum (tests quantum.* and
-    // every_variant.cycles_do_not_depend_on_the_quantum): it only sets how often a thread that
-    // runs ahead yields. 100 us (10,000 cycles at 100 MHz) makes those yields rare.
+    // Every initiator syncs before it waits on an event, the crossbar synchronises each
+    // transaction to its arrival, and each PU gets a co-processor's results in the thread that
+    // put its words, so in the variants results do not depend on the quantum (tests quantum.*
+    // and every_variant.cycles_do_not_depend_on_the_quantum): it only sets how often a thread
+    // that runs ahead yields, and 100 us (10,000 cycles at 100 MHz) makes that rare. A rig
+    // without those (a target bound straight to a PU, a co-processor's writer and reader in two
+    // threads) sees another thread's doing up to a quantum late and sets a short one.
     const int64_t ns =
         config::scope(reg, "sim")
             .get_int("quantum_ns", 100000, 10, 1000000,
                      "TLM global quantum in ns: how far an initiator may run ahead of SystemC time "
-                     "before it yields; results do not depend on it (every model syncs before "
-                     "waiting or touching a shared target), it sets simulation speed only");
+                     "before it yields; the variants' results do not depend on it (every "
+                     "initiator syncs before waiting, the crossbar at each transaction), it "
+                     "sets simulation speed only");
     const sc_core::sc_time q(static_cast<double>(ns), sc_core::SC_NS);
     tlm::tlm_global_quantum::instance().set(q);
     return q;

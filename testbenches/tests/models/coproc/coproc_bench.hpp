@@ -15,7 +15,11 @@ namespace lnt::test {
 
 struct coproc_registry {
     config::registry reg;
+    // The writer and the reader are two threads, and a co-processor cannot stall on a full
+    // data_out: the reader drains it only when the writer yields, so the rig keeps the quantum
+    // short (50 cycles) against the FIFOs' depth. (A variant's PU puts and gets in one thread.)
     explicit coproc_registry(std::initializer_list<std::pair<const char*, const char*>> sets = {}) {
+        reg.set("sim.quantum_ns", "500", "test");
         for (const auto& [k, v] : sets) reg.set(k, v, "test");
         models::apply_global_quantum(reg);
     }

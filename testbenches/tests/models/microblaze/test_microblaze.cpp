@@ -477,7 +477,9 @@ TEST(axi, block_helpers_cost_the_loop_of_single_accesses) {
 }
 
 TEST(axi, polling_a_register_costs_each_round) {
-    rig r({}, false);
+    // No crossbar between the PU and the BRAM synchronises each read to its time, so the
+    // quantum bounds how late the PU sees the device's write: one cycle here.
+    rig r({{"sim.quantum_ns", "10"}}, false);
     lnt::models::axi_bram bram("bram", r.scope("bram"));
     r.pu->dp().socket.bind(bram.socket());
     uint64_t done = 0;
