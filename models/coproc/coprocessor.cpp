@@ -21,24 +21,7 @@ coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scop
         utilisation_.push_back(&counter(dsp_name + ".utilisation_permille"));
     }
     in_->attach_reader([this] { take(); });
-}
-
-void coprocessor::take() {
-    // The FSM's free cycle as a time, moved on from the last one (short steps come from the
-    // component's table; sc_time::from_value is out of line).
-    if (cycle_ != time_cycle_) {
-        cycle_time_ = cycle_ > time_cycle_ && cycle_ - time_cycle_ < 64
-                          ? cycle_time_ + cycles(cycle_ - time_cycle_)
-                          : cycles(cycle_);
-        time_cycle_ = cycle_;
-    }
-    sc_core::sc_time taken;
-    const fsl_word w = in_->take(cycle_time_, taken);
-    const uint64_t at = cycle_ + cycles_in_(taken - cycle_time_);
-    if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
-    cycle_ = at + 1;                              // data_in loads on this edge
-    ++words_in_;
-    on_word(w);
+    in_->attach_burst_reader([this](std::size_t n) { on_burst(n); });
 }
 
 void coprocessor::busy_until(uint64_t c) {

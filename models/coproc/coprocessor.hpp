@@ -83,6 +83,15 @@ class coprocessor : public component {
     // The FSM's step for `w`, latched into data_in at cycle(). Throws protocol_error for a
     // word the current state does not take.
     virtual void on_word(const fsl_word& w) = 0;
+    // The FSM's steps for the `n` oldest words of the input link, a burst its PU put at once
+    // (fsl_link::put_burst): each latched (latch()) and stepped in turn, as n words one at a
+    // time. A co-processor whose FSM is on the word path overrides it with its step inline.
+    virtual void on_burst(std::size_t n) {
+        for (std::size_t k = 0; k < n; ++k) on_word(latch());
+    }
+    // Latches the oldest word of the input link into data_in, at the later of cycle() and the
+    // cycle it is readable; cycle() moves past that edge.
+    fsl_word latch();
 
     // The FSM latches no word before cycle `c`. The rule every co-processor follows: a word
     // may latch in the cycle of the last operation that reads the previous one (the slice's
@@ -116,7 +125,7 @@ class coprocessor : public component {
     [[noreturn]] void reject(const fsl_word& w, const std::string& state) const;
 
   private:
-    void take();
+    void take() { on_word(latch()); }
 
     std::unique_ptr<fsl_link> in_, out_;
     dsp48e1::pipeline_registers regs_;
@@ -136,5 +145,23 @@ class coprocessor : public component {
     uint64_t& out_stall_;
     cycle_counter cycles_in_; // cycles_in without a division, for the wait on every word
 };
+
+inline fsl_word coprocessor::latch() {
+    // The FSM's free cycle as a time, moved on from the last one (short steps come from the
+    // component's table; sc_time::from_value is out of line).
+    if (cycle_ != time_cycle_) {
+        cycle_time_ = cycle_ > time_cycle_ && cycle_ - time_cycle_ < 64
+                          ? cycle_time_ + cycles(cycle_ - time_cycle_)
+                          : cycles(cycle_);
+        time_cycle_ = cycle_;
+    }
+    sc_core::sc_time taken;
+    const fsl_word w = in_->take(cycle_time_, taken);
+    const uint64_t at = cycle_ + cycles_in_(taken - cycle_time_);
+    if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
+    cycle_ = at + 1;                              // data_in loads on this edge
+    ++words_in_;
+    return w;
+}
 
 } // namespace lnt::models::coproc

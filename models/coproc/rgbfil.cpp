@@ -19,10 +19,9 @@ dsp::inputs operation(uint8_t opmode, uint64_t c = 0) {
 }
 
 // A:B from two 24-bit lanes: lane 1 in [47:24], lane 0 in [23:0].
-void set_lanes(dsp::inputs& op, uint32_t lane0, uint32_t lane1) {
+dsp::slice::ab_ports lanes(uint32_t lane0, uint32_t lane1) {
     const uint64_t ab = (uint64_t{lane1} << 24) | lane0;
-    op.a = static_cast<uint32_t>(ab >> 18);
-    op.b = static_cast<uint32_t>(ab & 0x3ffff);
+    return {static_cast<uint32_t>(ab >> 18), static_cast<uint32_t>(ab & 0x3ffff)};
 }
 
 constexpr uint8_t first = dsp::opmode::x_ab | dsp::opmode::z_0;      // P = A:B
@@ -68,7 +67,6 @@ void rgbfil::on_word(const fsl_word& w) {
         tap_ = 0;
         // No clearing: a group's vertical sums are written before any horizontal reads them.
         vs_.resize(W);
-        vs_ready_.resize(W);
         outputs_ = 0;
         out_bytes_ = 0;
         out_word_ = 0;
@@ -78,64 +76,79 @@ void rgbfil::on_word(const fsl_word& w) {
     words_[tap_++] = w.data;
     if (tap_ < taps) return;
     tap_ = 0;
-    vertical();
+    group();
+}
+
+void rgbfil::on_burst(std::size_t n) {
+    // The step of on_word, inline: a row is 5 W / 4 words.
+    for (std::size_t k = 0; k < n; ++k) rgbfil::on_word(latch());
+}
+
+void rgbfil::group() {
+    const uint64_t sums = vertical();
     const int g = group_++;
     if (g == 0)
-        horizontal(0, false);
+        horizontal(0, false, sums);
     else
-        horizontal(2 * g - 1, true);
+        horizontal(2 * g - 1, true, sums);
     if (group_ * 4 == width_) {
-        horizontal(width_ / 2 - 1, false); // the drain: the last output
+        horizontal(width_ / 2 - 1, false, sums); // the drain: the last output
         width_ = 0;
     }
 }
 
-void rgbfil::vertical() {
+uint64_t rgbfil::chain(dsp::inputs& head, const ab_ports (&ports)[6], uint64_t at,
+                       uint64_t& ready) {
+    head.a = ports[0].a;
+    head.b = ports[0].b;
+    issue(0, head, at, ready);
+    return slice(0).issue_each(accumulate_, ports + 1, 5, at, ready).p;
+}
+
+uint64_t rgbfil::vertical() {
     // The five words arrived on the edges before cycle(); chain 1 (columns 0, 1) could start
     // as they came, but both chains read the tap registers, so the FSM takes no new word until
     // chain 2 has issued (its last read of them).
     const uint64_t at = cycle();
     const int x0 = group_ * 4;
+    uint64_t ready = 0;
     for (unsigned pair = 0; pair < 2; ++pair) {
-        uint64_t ready = 0;
-        dsp::outputs o;
+        ab_ports ports[6];
         for (unsigned k = 0; k < 6; ++k) {
             const uint32_t word = words_[kernel_ops[k].tap];
             const uint32_t lo = (word >> (16 * pair)) & 0xff;
             const uint32_t hi = (word >> (16 * pair + 8)) & 0xff;
             const unsigned s = kernel_ops[k].shift;
-            dsp::inputs& op = k == 0 ? first_ : accumulate_;
-            set_lanes(op, lo << s, hi << s);
-            o = issue(0, op, at, ready);
+            ports[k] = lanes(lo << s, hi << s);
         }
-        const int x = x0 + int(2 * pair);
-        vs_[std::size_t(x)] = static_cast<uint32_t>(o.segment(dsp::simd_mode::two24, 0));
-        vs_[std::size_t(x + 1)] = static_cast<uint32_t>(o.segment(dsp::simd_mode::two24, 1));
-        vs_ready_[std::size_t(x)] = vs_ready_[std::size_t(x + 1)] = ready;
-        if (pair == 1) busy_until(ready - latency(0)); // the last read of the taps issues then
+        const uint64_t p = chain(first_, ports, at, ready);
+        const std::size_t x = std::size_t(x0) + 2 * pair;
+        vs_[x] = static_cast<uint32_t>(p & 0xffffff);
+        vs_[x + 1] = static_cast<uint32_t>(p >> 24);
     }
+    busy_until(ready - latency(0)); // the last read of the taps issues then
+    return ready;
 }
 
-void rgbfil::horizontal(int j0, bool pair) {
+void rgbfil::horizontal(int j0, bool pair, uint64_t at) {
     // Lane 0: output j0 from v[2j0-2 .. 2j0+2]; lane 1: output j0+1 from v[2j0 .. 2j0+4].
-    uint64_t at = 0;
-    for (int t = 0; t < 5; ++t) {
-        at = std::max(at, vs_ready_[column(2 * j0 - 2 + t)]);
-        if (pair) at = std::max(at, vs_ready_[column(2 * j0 + t)]);
-    }
-    uint64_t ready = 0;
-    dsp::outputs o;
+    // Their sums are ready at `at`: each group's chains issue after the last group's, and the
+    // columns an output reads end with the second chain's (or, at the borders, reflect into
+    // the group's own).
+    ab_ports ports[6];
+    const bool inside = 2 * j0 - 2 >= 0 && 2 * j0 + 4 < width_;
     for (unsigned k = 0; k < 6; ++k) {
         const int t = int(kernel_ops[k].tap);
         const unsigned s = kernel_ops[k].shift;
-        const uint32_t lo = vs_[column(2 * j0 - 2 + t)] << s;
-        const uint32_t hi = pair ? vs_[column(2 * j0 + t)] << s : 0;
-        dsp::inputs& op = k == 0 ? rounded_ : accumulate_;
-        set_lanes(op, lo, hi);
-        o = issue(0, op, at, ready);
+        const int x = 2 * j0 - 2 + t;
+        const uint32_t lo = (inside ? vs_[std::size_t(x)] : vs_[column(x)]) << s;
+        const uint32_t hi = pair ? (inside ? vs_[std::size_t(x + 2)] : vs_[column(x + 2)]) << s : 0;
+        ports[k] = lanes(lo, hi);
     }
-    emit(static_cast<uint8_t>(o.segment(dsp::simd_mode::two24, 0) >> 8), ready);
-    if (pair) emit(static_cast<uint8_t>(o.segment(dsp::simd_mode::two24, 1) >> 8), ready);
+    uint64_t ready = 0;
+    const uint64_t p = chain(rounded_, ports, at, ready);
+    emit(static_cast<uint8_t>((p & 0xffffff) >> 8), ready);
+    if (pair) emit(static_cast<uint8_t>((p >> 24) >> 8), ready);
 }
 
 void rgbfil::emit(uint8_t value, uint64_t ready) {

@@ -38,12 +38,21 @@ class rgbfil : public coprocessor {
 
   protected:
     void on_word(const fsl_word& w) override;
+    void on_burst(std::size_t n) override;
 
   private:
-    void vertical();
-    // Outputs j0 (lane 0) and j0 + 1 (lane 1, when `pair`) from the vertical sums.
-    void horizontal(int j0, bool pair);
+    using ab_ports = dsp48e1::slice::ab_ports;
+    // A group's five words are latched: its two vertical chains and the outputs they complete.
+    void group();
+    // Both chains of the group; returns the cycle the second's sums are ready.
+    uint64_t vertical();
+    // Outputs j0 (lane 0) and j0 + 1 (lane 1, when `pair`) from the vertical sums, which are
+    // all ready at `at` (the sums of the group just done are the last to be).
+    void horizontal(int j0, bool pair, uint64_t at);
     std::size_t column(int x) const; // reflect-101 at both ends
+    // One chain of six operations from `at`: `head` (A:B from ports[0]), then P + A:B for
+    // the others, back to back on the slice; returns P, `ready` its cycle.
+    uint64_t chain(dsp48e1::inputs& head, const ab_ports (&ports)[6], uint64_t at, uint64_t& ready);
     void emit(uint8_t value, uint64_t ready);
 
     // The operations' inputs: P = A:B, P = P + A:B, P = C + A:B with C the rounding.
@@ -52,10 +61,9 @@ class rgbfil : public coprocessor {
     int group_ = 0;    // source group being received
     unsigned tap_ = 0; // next tap word of the group
     std::array<uint32_t, taps> words_{};
-    // Vertical sums with the cycle each is ready. The hardware keeps a window of ten (the
-    // columns two output pairs span); the model keeps the row.
+    // Vertical sums. The hardware keeps a window of ten (the columns two output pairs span);
+    // the model keeps the row.
     std::vector<uint32_t> vs_;
-    std::vector<uint64_t> vs_ready_;
     uint32_t out_word_ = 0;
     unsigned out_bytes_ = 0;
     uint64_t out_ready_ = 0;

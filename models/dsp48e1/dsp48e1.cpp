@@ -489,8 +489,7 @@ slice::decoded slice::decode(uint8_t op, uint8_t alu, uint8_t inm, uint8_t cis) 
 }
 
 // A cache entry for a tuple: out of line, the first use of a tuple or one that throws.
-const slice::decoded& slice::refill(decoded& e, uint8_t op, uint8_t alu, uint8_t inm,
-                                    uint8_t cis) const {
+const slice::decoded& slice::refill(decoded& e, uint8_t op, uint8_t alu, uint8_t inm, uint8_t cis) {
     width(op, 7, "OPMODE");
     width(alu, 4, "ALUMODE");
     width(inm, 5, "INMODE");
@@ -498,24 +497,27 @@ const slice::decoded& slice::refill(decoded& e, uint8_t op, uint8_t alu, uint8_t
     decoded n = decode(op, alu, inm, cis);
     if (n.why != fault::none) throw illegal(message(n.why, op, alu, cis));
     const unsigned xs = op & 3, ys = (op >> 2) & 3, zs = (op >> 4) & 7;
+    evaluators found{};
     // validate() allows SIMD only without the multiplier.
     switch (attr_.use_simd) {
     case simd_mode::one48:
         if (!attr_.multiplier())
-            n.run = evaluator_for<simd_mode::one48, multiplier::none>(n, xs, ys, zs);
+            found = evaluator_for<simd_mode::one48, multiplier::none>(n, xs, ys, zs);
         else if (attr_.use_dport)
-            n.run = evaluator_for<simd_mode::one48, multiplier::preadder>(n, xs, ys, zs);
+            found = evaluator_for<simd_mode::one48, multiplier::preadder>(n, xs, ys, zs);
         else
-            n.run = evaluator_for<simd_mode::one48, multiplier::product>(n, xs, ys, zs);
+            found = evaluator_for<simd_mode::one48, multiplier::product>(n, xs, ys, zs);
         break;
     case simd_mode::two24:
-        n.run = evaluator_for<simd_mode::two24, multiplier::none>(n, xs, ys, zs);
+        found = evaluator_for<simd_mode::two24, multiplier::none>(n, xs, ys, zs);
         break;
     case simd_mode::four12:
-        n.run = evaluator_for<simd_mode::four12, multiplier::none>(n, xs, ys, zs);
+        found = evaluator_for<simd_mode::four12, multiplier::none>(n, xs, ys, zs);
         break;
     }
+    n.run = found.one;
     e = n;
+    each_[&e - cache_] = found.each;
     return e;
 }
 
@@ -866,9 +868,27 @@ slice::result slice::eval_as(slice& s, const decoded& e, const inputs& op) {
 
 // A plain tuple (an addition or subtraction with CARRYIN, Y = 0 or C, Z no shift and no MACC
 // extend) of one of the ordinary shapes gets that shape's evaluator, any other the general one.
+// eval_as() for each operation of a batch: the loop around the inlined evaluator keeps the
+// decoded tuple and the slice's attributes in registers.
+template <simd_mode SM, slice::multiplier Mult, class Shape, slice::after_alu After>
+slice::result slice::eval_each_as(slice& s, const decoded& e, const inputs& op,
+                                  const ab_ports* ports, std::size_t n, uint64_t* p) {
+    inputs each = op;
+    uint32_t inputs::*const a_port = s.a_port_;
+    uint32_t inputs::*const b_port = s.b_port_;
+    result r;
+    for (std::size_t k = 0; k < n; ++k) {
+        each.*a_port = ports[k].a;
+        each.*b_port = ports[k].b;
+        r = eval_as<SM, Mult, Shape, After>(s, e, each);
+        if (p) p[k] = r.p;
+    }
+    return r;
+}
+
 template <simd_mode SM, slice::multiplier Mult>
-slice::evaluator slice::evaluator_for(const decoded& e, unsigned xs, unsigned ys,
-                                      unsigned zs) const {
+slice::evaluators slice::evaluator_for(const decoded& e, unsigned xs, unsigned ys,
+                                       unsigned zs) const {
     using S = source;
     using any = shape<S::any, S::any, S::any>;
     if (e.logic || e.unusual || ys == 2) return evaluator_of<SM, Mult, any>();
@@ -896,18 +916,22 @@ slice::evaluator slice::evaluator_for(const decoded& e, unsigned xs, unsigned ys
 
 // The evaluator of a shape for this slice's P stage and detector.
 template <simd_mode SM, slice::multiplier Mult, class Shape>
-slice::evaluator slice::evaluator_of() const {
+slice::evaluators slice::evaluator_of() const {
     switch (after_alu_) {
     case after_alu::none:
-        return &eval_as<SM, Mult, Shape, after_alu::none>;
+        return {&eval_as<SM, Mult, Shape, after_alu::none>,
+                &eval_each_as<SM, Mult, Shape, after_alu::none>};
     case after_alu::load_p:
-        return &eval_as<SM, Mult, Shape, after_alu::load_p>;
+        return {&eval_as<SM, Mult, Shape, after_alu::load_p>,
+                &eval_each_as<SM, Mult, Shape, after_alu::load_p>};
     case after_alu::detect_load_p:
-        return &eval_as<SM, Mult, Shape, after_alu::detect_load_p>;
+        return {&eval_as<SM, Mult, Shape, after_alu::detect_load_p>,
+                &eval_each_as<SM, Mult, Shape, after_alu::detect_load_p>};
     case after_alu::detect:
         break;
     }
-    return &eval_as<SM, Mult, Shape, after_alu::detect>;
+    return {&eval_as<SM, Mult, Shape, after_alu::detect>,
+            &eval_each_as<SM, Mult, Shape, after_alu::detect>};
 }
 
 slice::result slice::eval_missed(const inputs& op) {
@@ -916,6 +940,21 @@ slice::result slice::eval_missed(const inputs& op) {
     // Throws for an illegal tuple.
     const decoded& n = refill(e, op.opmode, op.alumode, op.inmode, op.carryinsel);
     return n.run(*this, n, op);
+}
+
+outputs slice::eval_each(const inputs& op, const ab_ports* ports, std::size_t n, uint64_t* p) {
+    const uint32_t k = key(op.opmode, op.alumode, op.inmode, op.carryinsel);
+    decoded& cached = cache_[slot(k)];
+    // Throws for an illegal tuple, before any operation.
+    const decoded& e =
+        cached.key == k ? cached : refill(cached, op.opmode, op.alumode, op.inmode, op.carryinsel);
+    const result r = each_[&e - cache_](*this, e, op, ports, n, p);
+    outputs o;
+    o.p = r.p;
+    o.acout = ports[n - 1].a & 0x3FFFFFFF; // the last operation's A and B registers
+    o.bcout = ports[n - 1].b & 0x3FFFF;
+    unpack(o, r.flags);
+    return o;
 }
 
 } // namespace lnt::models::dsp48e1

@@ -229,6 +229,18 @@ class slice {
     // slices driven by eval() only; it ignores and leaves alone `in`, `ce`, `rst`. Inline (end
     // of this file): co-processor models call it millions of times a frame.
     outputs eval(const inputs& op);
+    // The data ports a batch of operations varies (eval_each): A (or ACIN, by A_INPUT) and B
+    // (or BCIN).
+    struct ab_ports {
+        uint32_t a = 0, b = 0;
+    };
+    // `n` >= 1 operations in order, each with `op`'s controls and other ports and the k-th with
+    // A and B from `ports[k]`: what n eval() calls with those ports give, the P stage included,
+    // with the control tuple decoded once and the evaluator's loop inline (a co-processor's
+    // chain of operations sharing one configuration). `p[k]` (when `p` is not null) receives
+    // the k-th P; returns the last operation's outputs. Throws as eval() would, before any.
+    outputs eval_each(const inputs& op, const ab_ports* ports, std::size_t n,
+                      uint64_t* p = nullptr);
     // Why eval(op) would throw `illegal`, or empty when it would not.
     std::string check(const inputs& op) const;
 
@@ -314,8 +326,15 @@ class slice {
         uint64_t m = 0, ab = 0, c = 0, pcin = 0, cin = 0;
         bool multsignin = false, m_defined = true;
     };
-    // eval() for one class of slice and one shape of operation (evaluator_for()).
+    // eval() for one class of slice and one shape of operation (evaluator_for()), and
+    // eval_each() for the same (writing each P to `p` when not null, returning the last).
     using evaluator = result (*)(slice& s, const decoded& e, const inputs& op);
+    using batch_evaluator = result (*)(slice& s, const decoded& e, const inputs& op,
+                                       const ab_ports* ports, std::size_t n, uint64_t* p);
+    struct evaluators {
+        evaluator one;
+        batch_evaluator each;
+    };
     result eval_missed(const inputs& op);
     static void unpack(outputs& o, uint64_t flags);
     // The cache key of a control tuple: the four control bytes side by side, unmasked, so a
@@ -330,7 +349,7 @@ class slice {
     static std::string message(fault f, uint8_t op, uint8_t alu, uint8_t cis);
     std::string reason(const stage& s) const;
     decoded decode(uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis) const;
-    const decoded& refill(decoded& e, uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis) const;
+    const decoded& refill(decoded& e, uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis);
     decoded checked(const stage& s) const;
     uint64_t carry_in(uint8_t cis, bool carryin, bool carrycascin, uint64_t pcin, bool round) const;
     result alu(const stage& s, const inputs& ports, const decoded& e) const;
@@ -352,10 +371,13 @@ class slice {
     enum class multiplier : uint8_t { none, product, preadder };
     template <simd_mode SM, multiplier Mult, class Shape, after_alu After>
     static result eval_as(slice& s, const decoded& e, const inputs& op);
+    template <simd_mode SM, multiplier Mult, class Shape, after_alu After>
+    static result eval_each_as(slice& s, const decoded& e, const inputs& op, const ab_ports* ports,
+                               std::size_t n, uint64_t* p);
     template <simd_mode SM, multiplier Mult>
-    evaluator evaluator_for(const decoded& e, unsigned xs, unsigned ys, unsigned zs) const;
+    evaluators evaluator_for(const decoded& e, unsigned xs, unsigned ys, unsigned zs) const;
     template <simd_mode SM, multiplier Mult, class Shape>
-    evaluator evaluator_of() const;
+    evaluators evaluator_of() const;
     uint64_t detect(uint64_t p, uint64_t c) const;
     result detected(result n, uint64_t c);
     result loaded_detected(result n);
@@ -376,6 +398,9 @@ class slice {
     // eval()'s (and clock()'s) decoded control tuples, direct-mapped by a hash of the tuple. Only
     // legal tuples are stored, so a hit also means every control is within its port width.
     decoded cache_[1u << cache_bits];
+    // eval_each()'s evaluator of each cached tuple, by the same slot (beside the cache: an
+    // entry is 128 bytes without it).
+    batch_evaluator each_[1u << cache_bits] = {};
 };
 
 // The flags word of a `result` into the outputs: CARRYOUT ... OVERFLOW are consecutive bytes of

@@ -74,6 +74,13 @@ void fsl_link::take_empty() const {
     throw std::logic_error(std::string(name()) + ": take from an empty FIFO");
 }
 
+void fsl_link::bad_burst(std::size_t n) const {
+    throw std::logic_error(std::string(name()) + ": put_burst of " + std::to_string(n) +
+                           " words needs a burst reader, no fault planted, an empty FIFO and at "
+                           "most depth = " +
+                           std::to_string(depth_) + " words");
+}
+
 fsl_word fsl_link::get(timeline& t) {
     const sc_core::sc_time asked = t.now();
     while (fifo_.empty()) wait_for(written_, t);

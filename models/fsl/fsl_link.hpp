@@ -97,6 +97,22 @@ class fsl_link : public component {
     // this returns, so the FIFO cannot be full in simulation order and nothing waits.
     sc_core::sc_time put_at(fsl_word w, const sc_core::sc_time& ready);
     bool has_reader() const { return bool(reader_); }
+    // A reader that also takes a burst of words at once: `burst(n)` takes the n oldest, as n
+    // calls of the reader would (a co-processor's FSM running them in one loop).
+    void attach_burst_reader(std::function<void(std::size_t)> burst) {
+        burst_reader_ = std::move(burst);
+    }
+    // Whether put_burst may be used now: a burst reader, and no fault planted (its report comes
+    // between two words).
+    bool takes_bursts() const { return bool(burst_reader_) && faults_.empty(); }
+    // With takes_bursts(): `n` <= depth() puts in turn, the first at writer time `ready` and
+    // each next at `next(k, start of put k)` (called for every put; after the last, its value
+    // is not used), then the reader takes them all.
+    // The same times, words and counts as n put_at() calls: with the reader taking every word
+    // as it is put, put k's slot was freed by a take before the burst (n <= depth), so no put
+    // depends on a take of the same burst.
+    template <class Next>
+    void put_burst(const uint32_t* words, std::size_t n, sc_core::sc_time ready, Next&& next);
     // For the attached reader: takes the oldest word, at the later of `ready` (when the reader
     // can take it) and the time it is readable; `taken` receives that time. The reader is
     // charged no instruction cycles (a co-processor latches data_in on the edge).
@@ -148,6 +164,7 @@ class fsl_link : public component {
     void flip_planted(const sc_core::sc_time& start); // the fault planted for this put, if any
     [[noreturn]] void no_reader() const;
     [[noreturn]] void take_empty() const;
+    [[noreturn]] void bad_burst(std::size_t n) const;
     void wait_for(const sc_core::sc_event& e, timeline& t);
 
     unsigned depth_;
@@ -182,6 +199,7 @@ class fsl_link : public component {
     ring<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
     std::function<void()> reader_;
+    std::function<void(std::size_t)> burst_reader_;
     std::map<uint64_t, std::pair<unsigned, fault_report>> faults_;
     unsigned waiting_ = 0; // threads waiting on written_/read_: notify only then
     sc_core::sc_event written_, read_;
@@ -228,6 +246,18 @@ inline sc_core::sc_time fsl_link::put_at(fsl_word w, const sc_core::sc_time& rea
     push(w, start, ready);
     reader_();
     return start;
+}
+
+template <class Next>
+void fsl_link::put_burst(const uint32_t* words, std::size_t n, sc_core::sc_time ready,
+                         Next&& next) {
+    if (!takes_bursts() || n > depth_ || !fifo_.empty()) bad_burst(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const sc_core::sc_time start = std::max(ready, slot_free());
+        push({words[k], false}, start, ready);
+        ready = next(k, start);
+    }
+    burst_reader_(n);
 }
 
 inline fsl_word fsl_link::take(const sc_core::sc_time& ready, sc_core::sc_time& taken) {

@@ -385,19 +385,43 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
     // The reader takes each word as it is put, so no put waits in simulation order: the loop
     // keeps its time itself and hands it to the timeline once, as a long charge would.
     const uint64_t put_cycles = link.put_cycles();
+    const sc_core::sc_time put_time = cycles(put_cycles);
     sc_core::sc_time now = time_.now();
     uint64_t busy = 0, stall = 0, put_milli = 0;
-    for (std::size_t k = 0; k < n; ++k) {
+    // The trip's instructions before a put, and the put's own cycles after it.
+    const auto before_put = [&] {
         milli_ += body;
         const uint64_t whole = milli_ / milli;
         milli_ %= milli;
         busy += whole;
         now += cycles(whole);
-        const sc_core::sc_time start = link.put_at({words[k], false}, now);
-        const uint64_t waited = cycles_in(start - now);
-        stall += waited;
-        put_milli += (waited + put_cycles) * milli;
-        now = start + cycles(put_cycles);
+    };
+    const auto after_put = [&](const sc_core::sc_time& start) {
+        if (start != now) {
+            const uint64_t waited = cycles_in(start - now);
+            stall += waited;
+            put_milli += waited * milli;
+        }
+        put_milli += put_cycles * milli;
+        now = start + put_time;
+    };
+    if (link.takes_bursts()) {
+        // At most a FIFO's depth at once, the reader's FSM stepping through them in one loop.
+        for (std::size_t k = 0; k < n;) {
+            const std::size_t m = std::min<std::size_t>(n - k, link.depth());
+            before_put();
+            link.put_burst(words + k, m, now, [&](std::size_t j, const sc_core::sc_time& start) {
+                after_put(start);
+                if (j + 1 < m) before_put();
+                return now;
+            });
+            k += m;
+        }
+    } else {
+        for (std::size_t k = 0; k < n; ++k) {
+            before_put();
+            after_put(link.put_at({words[k], false}, now));
+        }
     }
     busy += n * put_cycles + stall;
     // put_milli is the puts' cycles in total; count() takes a per-instruction cost, so add
