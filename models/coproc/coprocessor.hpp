@@ -157,7 +157,7 @@ inline fsl_word coprocessor::latch() {
     }
     sc_core::sc_time taken;
     const fsl_word w = in_->take(cycle_time_, taken);
-    const uint64_t at = cycle_ + cycles_in_(taken - cycle_time_);
+    const uint64_t at = taken == cycle_time_ ? cycle_ : cycle_ + cycles_in_(taken - cycle_time_);
     if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
     cycle_ = at + 1;                              // data_in loads on this edge
     ++words_in_;

@@ -832,8 +832,14 @@ slice::result slice::cleared() {
 // operands are template parameters, so an ordinary operation pays only for what it uses.
 template <simd_mode SM, slice::multiplier Mult, class Shape, slice::after_alu After>
 slice::result slice::eval_as(slice& s, const decoded& e, const inputs& op) {
-    const uint32_t a = op.*s.a_port_ & mask(30);
-    const uint32_t b = op.*s.b_port_ & mask(18);
+    return eval_with<SM, Mult, Shape, After>(s, e, op, op.*s.a_port_, op.*s.b_port_);
+}
+
+template <simd_mode SM, slice::multiplier Mult, class Shape, slice::after_alu After>
+slice::result slice::eval_with(slice& s, const decoded& e, const inputs& op, uint32_t a_in,
+                               uint32_t b_in) {
+    const uint32_t a = a_in & mask(30);
+    const uint32_t b = b_in & mask(18);
     operands v;
     v.ab = (uint64_t{a} << 18) | b;
     v.c = op.c & mask48;
@@ -866,26 +872,19 @@ slice::result slice::eval_as(slice& s, const decoded& e, const inputs& op) {
     return n;
 }
 
-// A plain tuple (an addition or subtraction with CARRYIN, Y = 0 or C, Z no shift and no MACC
-// extend) of one of the ordinary shapes gets that shape's evaluator, any other the general one.
 // eval_as() for each operation of a batch: the loop around the inlined evaluator keeps the
 // decoded tuple and the slice's attributes in registers.
 template <simd_mode SM, slice::multiplier Mult, class Shape, slice::after_alu After>
 slice::result slice::eval_each_as(slice& s, const decoded& e, const inputs& op,
-                                  const ab_ports* ports, std::size_t n, uint64_t* p) {
-    inputs each = op;
-    uint32_t inputs::*const a_port = s.a_port_;
-    uint32_t inputs::*const b_port = s.b_port_;
+                                  const ab_ports* ports, std::size_t n) {
     result r;
-    for (std::size_t k = 0; k < n; ++k) {
-        each.*a_port = ports[k].a;
-        each.*b_port = ports[k].b;
-        r = eval_as<SM, Mult, Shape, After>(s, e, each);
-        if (p) p[k] = r.p;
-    }
+    for (std::size_t k = 0; k < n; ++k)
+        r = eval_with<SM, Mult, Shape, After>(s, e, op, ports[k].a, ports[k].b);
     return r;
 }
 
+// A plain tuple (an addition or subtraction with CARRYIN, Y = 0 or C, Z no shift and no MACC
+// extend) of one of the ordinary shapes gets that shape's evaluator, any other the general one.
 template <simd_mode SM, slice::multiplier Mult>
 slice::evaluators slice::evaluator_for(const decoded& e, unsigned xs, unsigned ys,
                                        unsigned zs) const {
@@ -908,6 +907,7 @@ slice::evaluators slice::evaluator_for(const decoded& e, unsigned xs, unsigned y
             }
         }
     }
+    if (xy == 0x3 && zs == 0) return evaluator_of<SM, Mult, shape<S::ab, S::zero, S::zero>>();
     if (xy == 0x3 && zs == 3) return evaluator_of<SM, Mult, shape<S::ab, S::zero, S::c>>();
     if (xy == 0x3 && zs == 2) return evaluator_of<SM, Mult, shape<S::ab, S::zero, S::p>>();
     if (xy == 0xC && zs == 2) return evaluator_of<SM, Mult, shape<S::zero, S::c, S::p>>();
@@ -942,13 +942,13 @@ slice::result slice::eval_missed(const inputs& op) {
     return n.run(*this, n, op);
 }
 
-outputs slice::eval_each(const inputs& op, const ab_ports* ports, std::size_t n, uint64_t* p) {
+outputs slice::eval_each(const inputs& op, const ab_ports* ports, std::size_t n) {
     const uint32_t k = key(op.opmode, op.alumode, op.inmode, op.carryinsel);
     decoded& cached = cache_[slot(k)];
     // Throws for an illegal tuple, before any operation.
     const decoded& e =
         cached.key == k ? cached : refill(cached, op.opmode, op.alumode, op.inmode, op.carryinsel);
-    const result r = each_[&e - cache_](*this, e, op, ports, n, p);
+    const result r = each_[&e - cache_](*this, e, op, ports, n);
     outputs o;
     o.p = r.p;
     o.acout = ports[n - 1].a & 0x3FFFFFFF; // the last operation's A and B registers

@@ -237,10 +237,9 @@ class slice {
     // `n` >= 1 operations in order, each with `op`'s controls and other ports and the k-th with
     // A and B from `ports[k]`: what n eval() calls with those ports give, the P stage included,
     // with the control tuple decoded once and the evaluator's loop inline (a co-processor's
-    // chain of operations sharing one configuration). `p[k]` (when `p` is not null) receives
-    // the k-th P; returns the last operation's outputs. Throws as eval() would, before any.
-    outputs eval_each(const inputs& op, const ab_ports* ports, std::size_t n,
-                      uint64_t* p = nullptr);
+    // chain of operations sharing one configuration). Returns the last operation's outputs;
+    // throws as eval() would, before any.
+    outputs eval_each(const inputs& op, const ab_ports* ports, std::size_t n);
     // Why eval(op) would throw `illegal`, or empty when it would not.
     std::string check(const inputs& op) const;
 
@@ -327,10 +326,10 @@ class slice {
         bool multsignin = false, m_defined = true;
     };
     // eval() for one class of slice and one shape of operation (evaluator_for()), and
-    // eval_each() for the same (writing each P to `p` when not null, returning the last).
+    // eval_each() for the same (returning the last operation's result).
     using evaluator = result (*)(slice& s, const decoded& e, const inputs& op);
     using batch_evaluator = result (*)(slice& s, const decoded& e, const inputs& op,
-                                       const ab_ports* ports, std::size_t n, uint64_t* p);
+                                       const ab_ports* ports, std::size_t n);
     struct evaluators {
         evaluator one;
         batch_evaluator each;
@@ -371,9 +370,13 @@ class slice {
     enum class multiplier : uint8_t { none, product, preadder };
     template <simd_mode SM, multiplier Mult, class Shape, after_alu After>
     static result eval_as(slice& s, const decoded& e, const inputs& op);
+    // eval_as() with A (or ACIN) and B (or BCIN) given apart from `op`.
+    template <simd_mode SM, multiplier Mult, class Shape, after_alu After>
+    static result eval_with(slice& s, const decoded& e, const inputs& op, uint32_t a_in,
+                            uint32_t b_in);
     template <simd_mode SM, multiplier Mult, class Shape, after_alu After>
     static result eval_each_as(slice& s, const decoded& e, const inputs& op, const ab_ports* ports,
-                               std::size_t n, uint64_t* p);
+                               std::size_t n);
     template <simd_mode SM, multiplier Mult>
     evaluators evaluator_for(const decoded& e, unsigned xs, unsigned ys, unsigned zs) const;
     template <simd_mode SM, multiplier Mult, class Shape>

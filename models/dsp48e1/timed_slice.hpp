@@ -49,12 +49,12 @@ class timed_slice {
     // first cycle >= `at` the slice is free, as `n` issue() calls with that `at` would be;
     // `ready` receives the cycle the last one's result is usable.
     outputs issue_each(const inputs& op, const slice::ab_ports* ports, std::size_t n, uint64_t at,
-                       uint64_t& ready, uint64_t* p = nullptr) {
+                       uint64_t& ready) {
         const uint64_t start = at > free_ ? at : free_;
         free_ = start + n;
         *ops_ += n;
         ready = start + n - 1 + latency_;
-        return core_.eval_each(op, ports, n, p);
+        return core_.eval_each(op, ports, n);
     }
     // The issue cycle `issue` would take, without issuing.
     uint64_t next_issue(uint64_t at) const { return at > free_ ? at : free_; }

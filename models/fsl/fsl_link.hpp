@@ -233,9 +233,11 @@ inline fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_t
     const fsl_word w = unpack(fifo_.front().word);
     fifo_.pop_front();
     freed_.push_back(start + cycles(1)); // the read edge frees the slot
-    const uint64_t stall = stall_cycles_(start - asked);
-    empty_stall_ += stall;
-    add_stall_cycles(stall);
+    if (start != asked) {
+        const uint64_t stall = stall_cycles_(start - asked);
+        empty_stall_ += stall;
+        add_stall_cycles(stall);
+    }
     if (waiting_) read_.notify();
     return w;
 }
@@ -252,11 +254,28 @@ template <class Next>
 void fsl_link::put_burst(const uint32_t* words, std::size_t n, sc_core::sc_time ready,
                          Next&& next) {
     if (!takes_bursts() || n > depth_ || !fifo_.empty()) bad_burst(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        const sc_core::sc_time start = std::max(ready, slot_free());
-        push({words[k], false}, start, ready);
+    // push() for each word, its counts kept in locals (the counters are references the
+    // compiler must store on every word) and added once.
+    const sc_core::sc_time latency = cycles(latency_);
+    uint64_t stall = 0;
+    for (std::size_t k = 0; k < n; ++k, ++puts_) {
+        sc_core::sc_time start = ready;
+        if (puts_ >= depth_) {
+            const sc_core::sc_time free = freed_.front();
+            freed_.pop_front();
+            if (free > start) {
+                start = free;
+                stall += stall_cycles_(start - ready);
+            }
+        }
+        fifo_.push_back({pack({words[k], false}), start + latency});
         ready = next(k, start);
     }
+    words_ += n;
+    for (std::size_t k = 0; k < n; ++k) count_transaction(4);
+    full_stall_ += stall;
+    add_stall_cycles(stall);
+    if (waiting_) written_.notify();
     burst_reader_(n);
 }
 

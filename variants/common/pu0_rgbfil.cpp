@@ -24,6 +24,13 @@ void pu0_rgbfil_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&r
     const int groups = width / 4;
     words_.resize(2 * rgbfil::taps);
     for (unsigned c = 0; c < 3; ++c) {
+        // The tap rows' bytes of this channel, their range checked once (the last byte each
+        // row is read at) rather than on every byte.
+        const uint8_t* tap[rgbfil::taps];
+        for (unsigned t = 0; t < rgbfil::taps; ++t) {
+            rows[t].at(std::size_t(3 * (width - 1)) + c);
+            tap[t] = rows[t].at(c);
+        }
         ctx.charge(channel_setup);
         ctx.put(port[c], command_word(rgbfil::op_filter_row, uint32_t(width)), true);
         int results = 0;
@@ -43,7 +50,7 @@ void pu0_rgbfil_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&r
                 for (unsigned t = 0; t < rgbfil::taps; ++t) {
                     uint32_t word = 0;
                     for (int k = 0; k < 4; ++k)
-                        word |= uint32_t{*rows[t].at(std::size_t(3 * (4 * gg + k)) + c)} << (8 * k);
+                        word |= uint32_t{tap[t][3 * (4 * gg + k)]} << (8 * k);
                     words_[n++] = word;
                 }
             ctx.put_stream(port[c], words_.data(), n, pack_word);

@@ -2,6 +2,8 @@
 // random and extreme rows, and its cycles against the schedule in rgbfil.hpp worked out here.
 #include "coproc_bench.hpp"
 #include "models/coproc/rgbfil.hpp"
+#include "models/memory/bram.hpp"
+#include "models/microblaze/microblaze.hpp"
 
 #include <gtest/gtest.h>
 
@@ -162,6 +164,76 @@ TEST(rgbfil, data_without_a_command_is_a_protocol_error) {
     rgbfil cp("rgbfil", reg.scope());
     EXPECT_THROW(lnt::test::drive(cp, {lnt::test::data(1)}, 0),
                  lnt::models::coproc::protocol_error);
+}
+
+// A PU streaming rows with put_stream hands the co-processor bursts (on_burst, chains
+// evaluated a configuration at a time); one putting word by word takes the FSM's word path.
+// Both must give the same results, times and statistics: the co-processor's, its links' and
+// the PU's. Rows of two widths, a PU loop of two cycles a word (the slice sets the pace, the
+// FIFO fills and puts stall; bursts of the depth, 8, straddle groups of 5 words) and results
+// got only after each row.
+TEST(rgbfil, bursts_from_put_stream_are_the_word_path) {
+    coproc_registry reg({{"stream.fsl_in.depth", "8"}, {"words.fsl_in.depth", "8"}});
+    rgbfil stream("stream", reg.scope("stream")), words("words", reg.scope("words"));
+    using lnt::models::microblaze;
+    microblaze pa("pa", reg.scope("pa")), pb("pb", reg.scope("pb"));
+    lnt::models::axi_bram sa("sa", reg.scope("sa")), sb("sb", reg.scope("sb"));
+    pa.dp().socket.bind(sa.socket());
+    pb.dp().socket.bind(sb.socket());
+    pa.connect_fsl_master(0, stream.from_pu());
+    pa.connect_fsl_slave(0, stream.to_pu());
+    pb.connect_fsl_master(0, words.from_pu());
+    pb.connect_fsl_slave(0, words.to_pu());
+    const std::vector<int> widths = {64, 32, 64};
+    std::vector<std::vector<std::vector<uint8_t>>> rows;
+    for (std::size_t r = 0; r < widths.size(); ++r)
+        rows.push_back(random_rows(widths[r], unsigned(100 + r)));
+    const lnt::models::op_mix trip{1, 0, 0, 0, 0, 0, 0, 0}; // 2 cycles a word: the slice is slower
+    std::vector<uint32_t> got_a, got_b;
+    uint64_t end_a = 0, end_b = 0;
+    const auto firmware = [&](bool burst, std::vector<uint32_t>& got, uint64_t& end) {
+        return [&, burst](microblaze& m) {
+            for (const auto& row : rows) {
+                const auto s = script(row, 0);
+                m.put(0, s[0].word.data, true);
+                std::vector<uint32_t> data;
+                for (std::size_t k = 1; k < s.size(); ++k) data.push_back(s[k].word.data);
+                if (burst) {
+                    m.put_stream(0, data.data(), data.size(), trip);
+                } else {
+                    for (const uint32_t w : data) {
+                        m.charge(trip);
+                        m.put(0, w);
+                    }
+                }
+                for (std::size_t k = 0; k < row[0].size() / 8; ++k) got.push_back(m.get(0).data);
+            }
+            end = m.cycle();
+        };
+    };
+    pa.run(firmware(true, got_a, end_a));
+    pb.run(firmware(false, got_b, end_b));
+    sc_core::sc_start();
+    std::vector<uint32_t> want;
+    for (const auto& row : rows) {
+        const auto out = expected_row(row);
+        for (std::size_t k = 0; k < out.size(); k += 4)
+            want.push_back(uint32_t(out[k]) | uint32_t(out[k + 1]) << 8 |
+                           uint32_t(out[k + 2]) << 16 | uint32_t(out[k + 3]) << 24);
+    }
+    EXPECT_EQ(got_a, want);
+    EXPECT_EQ(got_b, want);
+    EXPECT_EQ(end_a, end_b);
+    EXPECT_GT(stream.from_pu().full_stall_cycles(), 0u); // the FIFO filled within bursts
+    const auto same_stats = [](const lnt::models::component& x, const lnt::models::component& y) {
+        EXPECT_EQ(x.statistics(), y.statistics()) << x.name() << " vs " << y.name();
+    };
+    same_stats(stream, words);
+    same_stats(stream.from_pu(), words.from_pu());
+    same_stats(stream.to_pu(), words.to_pu());
+    same_stats(pa, pb);
+    EXPECT_EQ(stream.slice_ops(0), words.slice_ops(0));
+    EXPECT_EQ(stream.slice_ops(0), 18u * (64 + 32 + 64) / 4 + 6 * 3);
 }
 
 } // namespace

@@ -331,3 +331,80 @@ TEST(eval, illegal_operations_throw_every_time) {
 }
 
 } // namespace
+
+// eval_each() is n eval() calls with one configuration and the batch's A and B: on every
+// configuration, over the legal and ordinary tuples with data at the edges, batches of random
+// lengths must leave the same outputs and P stage as the calls one by one (interleaved with
+// single eval()s of other tuples, so that batches also meet evicted and refilled cache slots),
+// and an illegal tuple must throw the same message without changing P.
+TEST(eval, eval_each_is_eval_on_each_operand) {
+    std::mt19937_64 rng(4242);
+    unsigned batches = 0, ops = 0, rejected = 0;
+    for (const named& cfg : configurations()) {
+        SCOPED_TRACE(cfg.name);
+        for (const unsigned preg : {1u, 0u}) {
+            const d::attributes at = transparent(cfg.attr, preg);
+            d::slice one(at), each(at);
+            const std::vector<d::inputs> legal = legal_controls(one);
+            const std::vector<d::inputs> ordinary = ordinary_controls(one);
+            for (int n = 0; n < 1500; ++n) {
+                d::inputs op;
+                switch (rng() % 8) {
+                case 0: // anything at all, most of it illegal
+                    op = controls(
+                        static_cast<uint8_t>(rng() % 128), static_cast<uint8_t>(rng() % 16),
+                        static_cast<uint8_t>(rng() % 32), static_cast<uint8_t>(rng() % 8));
+                    break;
+                case 1:
+                case 2:
+                    op = legal[rng() % legal.size()];
+                    break;
+                default:
+                    op = ordinary[rng() % ordinary.size()];
+                }
+                op = with_data(rng, op);
+                std::vector<d::slice::ab_ports> ports(1 + rng() % 12);
+                for (auto& p : ports) {
+                    p.a = static_cast<uint32_t>(edgy(rng, 30));
+                    p.b = static_cast<uint32_t>(edgy(rng, 18));
+                }
+                // The same operations one at a time, A and B on the ports the slice reads.
+                const bool cascade_a = at.a_input == d::input_source::cascade;
+                const bool cascade_b = at.b_input == d::input_source::cascade;
+                std::string why_one, why_each;
+                const d::outputs want = attempt(
+                    [&] {
+                        d::outputs o;
+                        for (const auto& p : ports) {
+                            d::inputs k = op;
+                            (cascade_a ? k.acin : k.a) = p.a;
+                            (cascade_b ? k.bcin : k.b) = p.b;
+                            o = one.eval(k);
+                        }
+                        return o;
+                    },
+                    why_one);
+                const d::outputs before = each.p_reg();
+                const d::outputs got = attempt(
+                    [&] { return each.eval_each(op, ports.data(), ports.size()); }, why_each);
+                ASSERT_EQ(why_each, why_one) << "batch " << n << " " << describe(op);
+                if (!why_one.empty()) {
+                    ASSERT_TRUE(same(each.p_reg(), before)) << "batch " << n;
+                    ++rejected;
+                    continue;
+                }
+                ASSERT_TRUE(same(got, want)) << "batch " << n << " " << describe(op) << "\n  each "
+                                             << text(got) << "\n  eval " << text(want);
+                ASSERT_TRUE(same(each.p_reg(), one.p_reg())) << "batch " << n;
+                ++batches;
+                ops += unsigned(ports.size());
+                // A single operation of another tuple between batches, on both slices.
+                d::inputs other = with_data(rng, legal[rng() % legal.size()]);
+                ASSERT_TRUE(same(each.eval(other), one.eval(other))) << "after batch " << n;
+            }
+        }
+    }
+    EXPECT_GT(batches, 20000u);
+    EXPECT_GT(ops, 100000u);
+    EXPECT_GT(rejected, 1000u);
+}

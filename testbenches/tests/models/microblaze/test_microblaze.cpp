@@ -589,6 +589,99 @@ TEST(fsl, put_stream_is_the_loop_of_charges_and_puts_it_stands_for) {
     EXPECT_EQ(la.full_stall_cycles(), lb.full_stall_cycles());
 }
 
+// put_stream to a reader that takes bursts (a co-processor's FSM, fsl_link::put_burst) against
+// the loop of charges and puts it stands for, word by word: the same words, times, counts and
+// stalls, with a FIFO that fills within a burst (depth 4, a reader taking a word every 12 cycles
+// at most), and with a fault planted on the link (the burst path stands aside until it fires).
+void burst_matches_the_loop(bool fault) {
+    lnt::config::registry reg;
+    reg.set("la.depth", "4", "test");
+    reg.set("lb.depth", "4", "test");
+    auto scope = [&](const char* s) { return lnt::config::scope(reg, s); };
+    microblaze a("pa", scope("pa")), b("pb", scope("pb"));
+    lnt::models::axi_bram sa("sa", scope("sa")), sb("sb", scope("sb"));
+    a.dp().socket.bind(sa.socket());
+    b.dp().socket.bind(sb.socket());
+    fsl_link la("la", scope("la")), lb("lb", scope("lb"));
+    std::vector<uint32_t> got_a, got_b;
+    std::vector<std::size_t> bursts;
+    auto slow_reader = [](fsl_link& l, std::vector<uint32_t>& got) {
+        return [&l, &got, free = sc_time()]() mutable {
+            sc_time taken;
+            got.push_back(l.take(free, taken).data);
+            free = taken + cyc(12);
+        };
+    };
+    auto reader_a = slow_reader(la, got_a); // one reader (and its state) for both paths
+    la.attach_reader([&] { reader_a(); });
+    la.attach_burst_reader([&](std::size_t n) {
+        bursts.push_back(n);
+        for (std::size_t k = 0; k < n; ++k) reader_a();
+    });
+    lb.attach_reader(slow_reader(lb, got_b));
+    std::vector<std::string> flips_a, flips_b;
+    if (fault) {
+        la.plant_flip(13, 5,
+                      [&](const std::string& what, const sc_time&) { flips_a.push_back(what); });
+        lb.plant_flip(13, 5,
+                      [&](const std::string& what, const sc_time&) { flips_b.push_back(what); });
+    }
+    a.connect_fsl_master(0, la);
+    b.connect_fsl_master(0, lb);
+    std::vector<uint32_t> words(40);
+    for (uint32_t i = 0; i < 40; ++i) words[i] = i * 3 + 1;
+    const lnt::models::op_mix trip{3, 2, 0, 0, 1, 0, 0, 0}; // 1.5-cycle loads: fractions too
+    uint64_t end_a = 0, end_b = 0;
+    a.run([&](microblaze& m) {
+        m.put_stream(0, words.data(), 17, trip); // bursts of 4 and a last one of 1
+        m.put_stream(0, words.data() + 17, words.size() - 17, trip);
+        end_a = m.cycle();
+    });
+    b.run([&](microblaze& m) {
+        for (uint32_t w : words) {
+            m.charge(trip);
+            m.put(0, w);
+        }
+        end_b = m.cycle();
+    });
+    sc_core::sc_start();
+    EXPECT_EQ(got_a, got_b);
+    EXPECT_EQ(flips_a, flips_b);
+    EXPECT_EQ(flips_a.size(), fault ? 1u : 0u);
+    std::vector<uint32_t> sent = words;
+    if (fault) sent[13] ^= 1u << 5;
+    EXPECT_EQ(got_a, sent);
+    // Without a fault every word goes in bursts of at most the depth; with one, only the words
+    // after it does (the second put_stream's).
+    std::size_t in_bursts = 0;
+    for (const std::size_t n : bursts) {
+        EXPECT_LE(n, 4u);
+        in_bursts += n;
+    }
+    EXPECT_EQ(in_bursts, fault ? words.size() - 17 : words.size());
+    EXPECT_EQ(end_a, end_b);
+    EXPECT_GT(la.full_stall_cycles(), 0u);
+    for (const char* stat : {"fsl_stall_cycles", "busy_cycles", "stall_cycles", "instructions"})
+        EXPECT_EQ(a.stat(stat), b.stat(stat)) << stat;
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i) {
+        const op o = static_cast<op>(i);
+        EXPECT_EQ(a.instructions(o), b.instructions(o)) << lnt::models::op_name(o);
+        const std::string cycles = std::string("cycles.") + lnt::models::op_name(o);
+        EXPECT_EQ(a.stat(cycles), b.stat(cycles)) << cycles;
+    }
+    for (const char* stat : {"words", "full_stall_cycles", "empty_stall_cycles", "transactions",
+                             "bytes", "stall_cycles"})
+        EXPECT_EQ(la.stat(stat), lb.stat(stat)) << stat;
+}
+
+TEST(fsl, put_stream_in_bursts_is_the_loop_of_charges_and_puts) {
+    burst_matches_the_loop(false);
+}
+
+TEST(fsl, put_stream_with_a_fault_planted_is_the_loop_of_charges_and_puts) {
+    burst_matches_the_loop(true);
+}
+
 TEST(fsl, unconnected_port_is_a_firmware_error) {
     rig r;
     std::string message;
