@@ -15,8 +15,8 @@ agree). Per kernel, a least-squares fit over the code between markers of execute
 the loops) gives each loop's instructions per trip; a second one, over the calls, what each
 report of a loop costs besides its trips.
 
-The firmware's own loops (loop_costs.hpp's firmware_loop entries: copies, the LUT's words, a
-poll round, the interrupt handler) are measured the same way on calibration/hal.cpp, the HAL
+The firmware's own loops (loop_costs.hpp's firmware_loop entries: copies, clears, the LUT's
+slots, a poll round, the interrupt handler) are measured the same way on calibration/hal.cpp, the HAL
 routines as the firmware's C++ would be, called at several sizes: a fit per loop over its calls
 gives its instructions per trip. What cannot run in Linux user mode (the interrupt handler's
 prologue and epilogue, a poll round that is not the last) is counted in the linked ELF.
@@ -609,12 +609,11 @@ def report_costs(fitted, kernel_records):
 
 
 # ---- the firmware's own loops (hal.cpp) ----------------------------------------------------
-# loop_costs.hpp's firmware_loop entries, in their order; what hal.cpp's cases measure besides
-# (not charged by the model: the firmware's clears charge copy_element, and bsp.cpp charges a
-# source only when it is pending).
-FIRMWARE_LOOPS = ["copy_element", "copy_segment", "lut_word", "poll_round", "irq_context",
-                  "irq_dispatch"]
-FIRMWARE_EXTRA = ["clear_element", "irq_source_scan"]
+# loop_costs.hpp's firmware_loop entries, in their order.
+FIRMWARE_LOOPS = ["copy_element", "copy_segment", "clear_block", "clear_word", "lut_store_slot",
+                  "lut_load_slot", "poll_round", "irq_context", "irq_dispatch", "irq_source_scan"]
+# newlib's memset, which a clear compiles to: 16 bytes a trip, then the words left over one a trip.
+CLEAR_BLOCK_WORDS = 4
 
 
 def elf_function(objdump, elf, symbol):
@@ -722,19 +721,29 @@ def measure_firmware_loops(name, flags, work, tool, qemu, counter):
         rows.append((name, "firmware", term, [term], n_calls, trips, counts, rms, False, overhead,
                      None, None, status))
 
-    for term, loop in (("copy_element", "copy_element"), ("clear_element", "clear_element")):
-        c, rms = hal_fit(of(loop), ["one", "trips"])
-        row(term, len(of(loop)), sum(x["trips"] for x in of(loop)), c["trips"], rms,
-            c["one"][:len(CLASSES)].sum(), "measured")
+    c, rms = hal_fit(of("copy_element"), ["one", "trips"])
+    row("copy_element", len(of("copy_element")), sum(x["trips"] for x in of("copy_element")),
+        c["trips"], rms, c["one"][:len(CLASSES)].sum(), "measured")
+    # A clear's words: its blocks, the words left over, and the word loop's set-up when any are
+    # (a fixed part, as the call's, which the model does not charge).
+    cleared = of("clear")
+    for case in cleared:
+        case["blocks"], case["words_left"] = divmod(case["trips"], CLEAR_BLOCK_WORDS)
+        case["any_left"] = int(case["words_left"] > 0)
+    c, rms = hal_fit(cleared, ["one", "blocks", "words_left", "any_left"])
+    row("clear_block", len(cleared), sum(x["blocks"] for x in cleared), c["blocks"], rms,
+        c["one"][:len(CLASSES)].sum(), "measured")
+    row("clear_word", len(cleared), sum(x["words_left"] for x in cleared), c["words_left"], rms,
+        (c["one"] + c["any_left"])[:len(CLASSES)].sum(), "measured")
     c, rms = hal_fit(of("copy_segment"), ["one", "segments", "trips"])
     row("copy_segment", len(of("copy_segment")), sum(x["segments"] for x in of("copy_segment")),
         c["segments"], rms, c["one"][:len(CLASSES)].sum(), "measured")
-    # One entry for both directions: the mean of a word stored and a word loaded.
-    lut = [hal_fit(of(loop), ["one", "trips"]) for loop in ("lut_store_word", "lut_load_word")]
-    lut_cases = of("lut_store_word") + of("lut_load_word")
-    row("lut_word", len(lut_cases), sum(x["trips"] for x in lut_cases),
-        (lut[0][0]["trips"] + lut[1][0]["trips"]) / 2, max(lut[0][1], lut[1][1]),
-        (lut[0][0]["one"] + lut[1][0]["one"])[:len(CLASSES)].sum() / 2, "measured")
+    # The LUT per slot (lut_words.hpp's 34 words), the compiled loop's trip: its words' moves
+    # and the loop control of the slot's fields.
+    for term, loop in (("lut_store_slot", "lut_store"), ("lut_load_slot", "lut_load")):
+        c, rms = hal_fit(of(loop), ["one", "segments"])
+        row(term, len(of(loop)), sum(x["segments"] for x in of(loop)), c["segments"], rms,
+            c["one"][:len(CLASSES)].sum(), "measured")
     polled = of("poll_round")
     row("poll_round", 0, 0, poll_round_counts(tool("objdump"), elf), 0.0,
         polled[0]["counts"][:len(CLASSES)].sum(), "counted_from_elf")
@@ -744,7 +753,7 @@ def measure_firmware_loops(name, flags, work, tool, qemu, counter):
         handler_counts(tool("objdump"), elf) + c["one"], rms, None, "measured_and_elf")
     row("irq_dispatch", len(dispatched), sum(x["trips"] for x in dispatched),
         c["trips"] + c["sources"], rms, None, "measured")
-    row("irq_source_scan", len(dispatched), sum(x["sources"] for x in dispatched),
+    row("irq_source_scan", len(dispatched), sum(x["sources"] - x["trips"] for x in dispatched),
         c["sources"], rms, None, "measured")
     print(f"microblaze-calibrate: {name}, hal.cpp: {len(cases)} calls")
     return rows, {l: per_trip[l] for l in FIRMWARE_LOOPS}
@@ -790,7 +799,7 @@ def fmt(v):
 
 
 def write_csv(path, rows, names, version, described):
-    order = {n: i for i, n in enumerate(names + FIRMWARE_LOOPS + FIRMWARE_EXTRA)}
+    order = {n: i for i, n in enumerate(names + FIRMWARE_LOOPS)}
     rows.sort(key=lambda r: (list(OPTION_SETS).index(r[0]), order[r[3][0]]))
     lines = [
         f"# MicroBlaze loop costs measured by scripts/microblaze-calibrate.py: "

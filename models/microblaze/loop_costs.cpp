@@ -1,5 +1,7 @@
 #include "models/microblaze/loop_costs.hpp"
 
+#include "lnt/lut_words.hpp"
+
 #include <array>
 #include <iterator>
 #include <stdexcept>
@@ -255,19 +257,35 @@ std::vector<loop_cost> build(const option_set& set) {
              {{1, load, "lw: the element", view}, {1, store, "sw: the element", view}}, hal,
              "A word copy between local buffers whose overlap mb-gcc cannot rule out (so no "
              "memcpy): lw, sw, the offset's addik, xor with the end, bnei back (its delay slot "
-             "unfilled). A clear (the mask rows above the horizon) compiles to newlib's memset, "
-             "1.75 instructions a word (loop-costs.csv clear_element), but is charged as a copy.");
+             "unfilled).");
     firmware(firmware_loop::copy_segment, "copy_segment",
              "one segment of a strided copy (a strip row, a block of mask rows)", {}, hal,
              "Per segment: the segment's addresses (bslli, addk), the inner loop's entry test "
              "and its last trip falling through, the outer loop's counter and branch (delay slot "
              "filled); the words are copy_element's.");
-    firmware(firmware_loop::lut_word, "lut_word",
-             "one 32-bit word of the LUT's serialisation or deserialisation",
-             {{1, store, "swi: the word in local memory (lwi when the LUT is loaded)", view}}, hal,
-             "The mean of store_lut and load_lut per word (lut_words.hpp's layout, 34 words a "
-             "slot): the word's copy between the slot's fields and the local memory (a load and "
-             "a store, one of them the view's), the 64-bit pairs' and the slot loop's control.");
+    firmware(firmware_loop::clear_block, "clear_block",
+             "16 bytes of a clear (the mask rows above the horizon): a trip of memset's loop",
+             {{4, store, "swi: the four words", view}}, hal,
+             "A clear of local memory compiles to newlib's memset: its main loop stores 16 bytes "
+             "a trip (four swi, the last in the delay slot), steps the pointer (addik), compares "
+             "it with the end (xor) and branches back (bneid). Its set-up and return are the "
+             "call's, as a copy's, not charged.");
+    firmware(firmware_loop::clear_word, "clear_word",
+             "a word of a clear left over after its 16-byte blocks: a trip of memset's word loop",
+             {{1, store, "swi: the word", view}}, hal,
+             "memset's word loop after the blocks: the pointer's addik, xor with the end, bneid "
+             "back with the store in its delay slot.");
+    constexpr uint32_t slot_words = lnt::lut_slot_words;
+    firmware(firmware_loop::lut_store_slot, "lut_store_slot",
+             "one slot of the LUT stored to local memory (lut_words.hpp's 34 words)",
+             {{slot_words, store, "swi: the slot's words in local memory", view}}, hal,
+             "store_lut's slot: each field loaded from the working copy (lwi) and stored as its "
+             "word, the 64-bit values as pairs, the field loops' and the slot loop's control.");
+    firmware(firmware_loop::lut_load_slot, "lut_load_slot",
+             "one slot of the LUT loaded from local memory (lut_words.hpp's 34 words)",
+             {{slot_words, load, "lwi: the slot's words in local memory", view}}, hal,
+             "load_lut's slot: each word loaded and stored into its field of the working copy "
+             "(swi), the 64-bit values as pairs, the field loops' and the slot loop's control.");
     firmware(firmware_loop::poll_round, "poll_round", "one round of poll32",
              {{1, load, "lwi: the register (M_AXI_DP, the HAL's access)", view}},
              hal + " and poll32's loop in the linked ELF (a round that is not the last cannot "
@@ -291,9 +309,12 @@ std::vector<loop_cost> build(const option_set& set) {
              {{1, store, "swi: the clear at the device (the HAL's M_AXI_DP access)", view}}, hal,
              "A pending source's trip of the dispatch loop over the PU's sources: its mask loaded "
              "and tested against IPR, its device register's address and value loaded, the "
-             "store, the loop's control. A source not pending costs 6 instructions "
-             "(loop-costs.csv irq_source_scan), which the model does not charge: sleep_on "
-             "charges the pending sources only.");
+             "store, the loop's control.");
+    firmware(firmware_loop::irq_source_scan, "irq_source_scan",
+             "one source of the interrupt controller that is not pending, in the handler", {}, hal,
+             "A source's trip of the dispatch loop when its input is not pending: its mask "
+             "loaded, the and with IPR and the branch past the clear (no delay slot), the "
+             "table's pointer stepped, the xor with the end and the branch back.");
     if (t.size() != lnt::loop_count + firmware_loop_count)
         throw std::logic_error("firmware loop table incomplete");
     return t;

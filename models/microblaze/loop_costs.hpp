@@ -43,14 +43,20 @@ struct insn {
 
 // Loops of the HAL and of the firmware, outside the kernels.
 enum class firmware_loop : uint8_t {
-    copy_element, // a copy loop's element (firmware word copies, the HAL's block moves)
-    copy_segment, // a segment of a strided copy (strip rows, mask blocks)
-    lut_word,     // a word of the LUT's serialisation or deserialisation
-    poll_round,   // a round of poll32
-    irq_context,  // an interrupt handler's context save, restore and return
-    irq_dispatch, // one pending source in the handler
+    copy_element,    // a copy loop's element (firmware word copies, the HAL's block moves)
+    copy_segment,    // a segment of a strided copy (strip rows, mask blocks)
+    clear_block,     // 4 words of a clear (newlib's memset, 16 bytes a trip)
+    clear_word,      // a word a clear leaves over after its blocks (memset's word loop)
+    lut_store_slot,  // a slot of the LUT stored to local memory (its serialisation)
+    lut_load_slot,   // a slot of the LUT loaded from local memory (its deserialisation)
+    poll_round,      // a round of poll32
+    irq_context,     // an interrupt handler's context save, restore and return
+    irq_dispatch,    // one pending source in the handler
+    irq_source_scan, // one source that is not pending, visited by the handler's loop
 };
-inline constexpr std::size_t firmware_loop_count = 6;
+inline constexpr std::size_t firmware_loop_count = 10;
+// Words of a clear_block trip.
+inline constexpr uint32_t clear_block_words = 4;
 
 struct loop_cost {
     const char* name;

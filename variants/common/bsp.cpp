@@ -65,7 +65,10 @@ void sleep_on(pu_board& board, const irq_source& device, const std::string* what
     const uint32_t base = board.intc_base;
     const uint32_t pending = pu.axi_load32(base + models::axi_intc::IPR);
     for (const auto& [name, src] : board.irqs) {
-        if (!(pending >> src.input & 1)) continue;
+        if (!(pending >> src.input & 1)) {
+            pu.loop(models::firmware_loop::irq_source_scan); // visited, not cleared
+            continue;
+        }
         pu.loop(models::firmware_loop::irq_dispatch);
         pu.axi_store32(uint32_t(src.ack_address), src.ack_value);
     }

@@ -14,14 +14,14 @@ std::vector<learned_model> load_lut(pu_ctx& ctx, const local_region& mem, int sl
     const auto in = ctx.view<uint32_t>(mem);
     std::vector<uint32_t> words(std::size_t(slots) * lut_slot_words);
     for (std::size_t w = 0; w < words.size(); ++w) words[w] = in.load(w);
-    ctx.loop(firmware_loop::lut_word, words.size());
+    ctx.loop(firmware_loop::lut_load_slot, uint64_t(slots));
     return deserialize_lut(words, slots);
 }
 void store_lut(pu_ctx& ctx, const local_region& mem, const std::vector<learned_model>& lut) {
     const std::vector<uint32_t> words = serialize_lut(lut);
     const auto out = ctx.view<uint32_t>(mem);
     for (std::size_t w = 0; w < words.size(); ++w) out.store(w, words[w]);
-    ctx.loop(firmware_loop::lut_word, words.size());
+    ctx.loop(firmware_loop::lut_store_slot, lut.size());
 }
 
 } // namespace
@@ -158,6 +158,7 @@ void pu1_firmware(pu_board& board, pu1_compute& compute, const std::vector<int>&
         ctx.flush();
         if (valid) {
             const rgb3 mu_s{int32_t(stats.load(1)), int32_t(stats.load(2)), int32_t(stats.load(3))};
+            ctx.flush(); // read before S4 is called: not S4's time
             std::vector<rgb3> c0;
             std::vector<training_model> training;
             run_stage(board, ctx, frame, "S4",
@@ -287,9 +288,12 @@ void ps_firmware(pu_board& board, ps_compute& compute, int index, int count) {
             for (int t = 0; t < strips_per_ps; ++t) {
                 const uint32_t buf = to_pu0.expect_buffer(msg_strip, 2) & 0xff;
                 if (t > 0) to_pu0.expect(msg_mask_free);
-                // Nothing above 2h is navigable: those mask rows are cleared, not scored.
-                for (uint32_t i = 0; i < uint32_t(y0) * strip_cols / 4; ++i) mask.store(i, 0);
-                ctx.loop(firmware_loop::copy_element, uint64_t(y0) * strip_cols / 4);
+                // Nothing above 2h is navigable: those mask rows are cleared, not scored
+                // (compiled, a memset: blocks of 4 words, then the words left over).
+                const uint32_t cleared = uint32_t(y0) * strip_cols / 4;
+                for (uint32_t i = 0; i < cleared; ++i) mask.store(i, 0);
+                ctx.loop(firmware_loop::clear_block, cleared / models::clear_block_words);
+                ctx.loop(firmware_loop::clear_word, cleared % models::clear_block_words);
                 for (int r = 0; r < p.height - y0; ++r)
                     compute.score_row(ctx, ctx.view<uint8_t>(*bufs[buf], uint64_t(r) * seg),
                                       strip_cols, p.shift, models, p.th_score,

@@ -183,11 +183,13 @@ uint32_t device_registers[8];
 int run() {
     for (uint32_t i = 0; i < 4096; ++i) source_words[i] = i * 2654435761u;
     // Whole 16-byte blocks, as the firmware's rows and strip segments are.
-    for (uint32_t words : {16u, 48u, 160u, 480u, 960u, 2048u}) {
+    for (uint32_t words : {16u, 48u, 160u, 480u, 960u, 2048u})
         measured("copy_element", words, 1, 0,
                  [&] { copy_words(target_words, source_words, words); });
-        measured("clear_element", words, 1, 0, [&] { clear_words(target_words, words); });
-    }
+    // The clear compiles to newlib's memset, 16 bytes a trip and then a word a trip: whole
+    // blocks, and blocks with 1-3 words left over (the mask rows of S10 are 5 words a row).
+    for (uint32_t words : {16u, 48u, 160u, 480u, 960u, 2048u, 17u, 50u, 163u, 482u, 963u})
+        measured("clear", words, 1, 0, [&] { clear_words(target_words, words); });
     for (uint32_t segments : {1u, 2u, 4u, 8u})
         for (uint32_t words : {16u, 40u, 80u, 160u})
             measured("copy_segment", segments * words, segments, 0, [&] {
@@ -207,10 +209,9 @@ int run() {
     }
     for (int slots : {1, 2, 4, 8, 16}) {
         const uint32_t words = uint32_t(slots) * lnt::lut_slot_words;
-        measured("lut_store_word", words, uint32_t(slots), 0,
+        measured("lut_store", words, uint32_t(slots), 0,
                  [&] { store_lut(lut_in, slots, lut_mem); });
-        measured("lut_load_word", words, uint32_t(slots), 0,
-                 [&] { load_lut(lut_mem, slots, lut_out); });
+        measured("lut_load", words, uint32_t(slots), 0, [&] { load_lut(lut_mem, slots, lut_out); });
         for (int s = 0; s < slots; ++s)
             if (!(lut_out[s] == lut_in[s])) return 3; // the round trip must give the LUT back
     }

@@ -92,9 +92,8 @@ TEST(table, has_every_loop_with_its_sequence_and_its_source) {
         }
         EXPECT_EQ(c.mix.instructions(), listed) << c.name << ": the mix is the listed sequence";
         // Every loop branches somewhere in a trip but hist_pixel, whose trips hist_found and
-        // hist_new hold, and lut_word, whose loops branch once a slot and once a 64-bit pair
-        // (0.38 branches a word, rounded away in whole instructions).
-        if (std::string(c.name) != "hist_pixel" && std::string(c.name) != "lut_word") {
+        // hist_new hold.
+        if (std::string(c.name) != "hist_pixel") {
             EXPECT_GE(c.mix[op::branch_taken] + c.mix[op::branch_taken_unfilled] +
                           c.mix[op::branch_not_taken],
                       1u)

@@ -81,22 +81,19 @@ double number(const std::map<std::string, std::string>& row, const std::string& 
     return v;
 }
 
-// The firmware's loops (loop_costs.hpp's firmware_loop entries, in their order), and what
-// hal.cpp measures besides them.
+// The firmware's loops (loop_costs.hpp's firmware_loop entries, in their order).
 std::vector<std::string> firmware_loops() {
     std::vector<std::string> names;
     for (std::size_t i = 0; i < lnt::models::firmware_loop_count; ++i)
         names.push_back(lnt::models::cost_of(lnt::models::firmware_loop(i)).name);
     return names;
 }
-const std::set<std::string> firmware_extras = {"clear_element", "irq_source_scan"};
 
 // A firmware loop's row: stage 0, measured under QEMU or counted in the linked ELF.
 void check_firmware_row(const std::map<std::string, std::string>& row) {
     const std::string term = row.at("term");
     const std::vector<std::string> names = firmware_loops();
-    EXPECT_TRUE(std::count(names.begin(), names.end(), term) || firmware_extras.count(term))
-        << "unknown firmware loop " << term;
+    EXPECT_TRUE(std::count(names.begin(), names.end(), term)) << "unknown firmware loop " << term;
     EXPECT_EQ(number(row, "stage"), 0) << term;
     EXPECT_TRUE((std::set<std::string>{"measured", "counted_from_elf", "measured_and_elf"})
                     .count(row.at("status")))
@@ -281,6 +278,46 @@ TEST(firmware_loops, charged_sequences_are_the_measured_ones) {
                     << where << " " << classes[k];
             }
             EXPECT_EQ(total, std::round(number(*row, "measured_instructions"))) << where;
+        }
+    }
+}
+
+// The firmware loops whose trip is the compiled loop's (a clear's 16-byte block of memset and its
+// word loop, a LUT slot, a source the dispatch passes over) measure whole instructions in every
+// class: each is charged exactly, class by class. For the firmware set their totals are also
+// read off the disassembly of hal.cpp's ELF: memset's block trip is 4 swi, addik, xor, bneid (7);
+// its word trip addik, xor, bneid with the swi in the slot (4); the dispatch's trip over a source
+// not pending lwi, and, beqi, addik, xor, bnei (6).
+TEST(firmware_loops, whole_trips_are_charged_exactly) {
+    const table t = read_table(read_file(committed_table));
+    const std::map<std::string, double> from_disassembly = {
+        {"clear_block", 7}, {"clear_word", 4}, {"irq_source_scan", 6}};
+    for (const auto& set : lnt::models::option_sets()) {
+        const auto& loop_table = lnt::models::loop_costs(set.name);
+        for (const char* name :
+             {"clear_block", "clear_word", "lut_store_slot", "lut_load_slot", "irq_source_scan"}) {
+            const lnt::models::loop_cost* c = nullptr;
+            for (std::size_t f = 0; f < lnt::models::firmware_loop_count; ++f)
+                if (std::string(loop_table[lnt::loop_count + f].name) == name)
+                    c = &loop_table[lnt::loop_count + f];
+            const std::string where = std::string(set.name) + " " + name;
+            ASSERT_NE(c, nullptr) << where << ": no table entry";
+            const std::map<std::string, std::string>* row = nullptr;
+            for (const auto& r : t.rows)
+                if (r.at("options") == set.name && r.at("kernel") == "firmware" &&
+                    r.at("term") == name)
+                    row = &r;
+            ASSERT_NE(row, nullptr) << where << ": no row in loop-costs.csv";
+            std::array<double, lnt::models::op_count> by_class{};
+            for (const auto& i : c->sequence) by_class[std::size_t(i.cls)] += i.count;
+            for (std::size_t k = 0; k < lnt::models::op_count; ++k) {
+                const double measured = number(*row, "measured_" + classes[k]);
+                EXPECT_NEAR(measured, std::round(measured), 0.005) << where << " " << classes[k];
+                EXPECT_EQ(by_class[k], std::round(measured)) << where << " " << classes[k];
+            }
+            const auto expected = from_disassembly.find(name);
+            if (std::string(set.name) == "firmware" && expected != from_disassembly.end())
+                EXPECT_EQ(number(*row, "measured_instructions"), expected->second) << where;
         }
     }
 }

@@ -4,9 +4,9 @@
 // run's S4 is compared with the cycles derived here from the committed measurement
 // (models/microblaze/calibration/loop-costs.csv, init_centroid's row of the set): per trip and
 // per report the measured instructions by class in whole instructions (largest remainders, the
-// calibration's rounding), at the 5-stage PU's default costs from timing-facts.md, plus the
-// three loads of the shifted means from PU1's local memory just before S4 (processing_firmware
-// reads mu_s through a view; the view's loads are charged at the stage's flush, inside S4).
+// calibration's rounding), at the 5-stage PU's default costs from timing-facts.md. The three
+// loads of the shifted means from PU1's local memory come before S4's call, so not in its span
+// (the harness's S4 call, like the firmware's, reads mu_s through its reference: measured).
 //
 // SystemC elaborates once per process: each TEST runs one simulation (in its own process).
 #include "config/params.hpp"
@@ -113,7 +113,7 @@ double predicted_s4(const std::string& options, int k, bool divider) {
     if (row.empty()) return 0;
     const std::vector<double> trip = whole_instructions(row, "measured_"),
                               report = whole_instructions(row, "report_");
-    double cycles = 3 * class_cycles("load", divider); // mu_s's three view loads
+    double cycles = 0;
     for (std::size_t c = 0; c < classes.size(); ++c)
         cycles += (k * trip[c] + report[c]) * class_cycles(classes[c], divider);
     return cycles;
