@@ -389,14 +389,6 @@ struct listed {
 };
 
 const std::vector<listed> no_effect = {
-    // The camera and the CDMA meet at the DDR port (both have wait_cycles); fixed priority (the
-    // CDMA, master 4, before the camera, master 5) moved wait cycles between them until PU0's
-    // copies took their measured cost (a cycle a word more): since then no conflict of the
-    // 2-frame run goes otherwise (a third frame's does, and 16-beat CDMA bursts' do).
-    {"v1.xbar.arbitration",
-     "no camera/CDMA conflict at the DDR port of the 2-frame run goes otherwise under fixed "
-     "priority",
-     nullptr, "v1.cdma.burst_beats=16"},
     {"sim.quantum_ns",
      "timing is quantum-independent by design: every PU syncs before each wait and bus access "
      "and resumes at the event's own time (test v1.quantum_changes_cycles_by_less_than_a_bound)"},
