@@ -316,13 +316,15 @@ TEST(firmware_loops, whole_trips_are_charged_exactly) {
                 EXPECT_EQ(by_class[k], std::round(measured)) << where << " " << classes[k];
             }
             // The words a trip clears, by which the firmware divides a clear.
-            if (std::string(name) == "clear_block")
+            if (std::string(name) == "clear_block") {
                 EXPECT_EQ(by_class[std::size_t(lnt::models::op::store)],
                           lnt::models::clear_block_words)
                     << where;
+            }
             const auto expected = from_disassembly.find(name);
-            if (std::string(set.name) == "firmware" && expected != from_disassembly.end())
+            if (std::string(set.name) == "firmware" && expected != from_disassembly.end()) {
                 EXPECT_EQ(number(*row, "measured_instructions"), expected->second) << where;
+            }
         }
     }
 }
