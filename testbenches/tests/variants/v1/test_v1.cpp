@@ -134,9 +134,11 @@ TEST(v1, matches_golden_on_the_default_stream) {
                 key.second.compare(key.second.size() - 13, 13, ".acknowledged") == 0)
                 acknowledged += value;
         EXPECT_GT(stat(pu, "irq_waits"), 0u) << pu;
-        // A wake services at least one input; a spurious one (a source already cleared) none.
-        EXPECT_GE(acknowledged, stat(intc, "irq_assertions")) << pu;
-        EXPECT_EQ(stat(pu, "irq_waits"), stat(intc, "irq_assertions")) << pu;
+        // Every assertion wakes the PU; an input that rises while the handler runs (after its
+        // IPR read) keeps the output up, so the PU re-enters without a new assertion; and every
+        // wake acknowledges at least one input.
+        EXPECT_LE(stat(intc, "irq_assertions"), stat(pu, "irq_waits")) << pu;
+        EXPECT_LE(stat(pu, "irq_waits"), acknowledged) << pu;
     }
     EXPECT_EQ(stat("v1.pu0_intc", "camera.raised"), frames.size());
     EXPECT_EQ(stat("v1.pu0_intc", "cdma.raised"), stat("v1.cdma", "irq_raised"));
