@@ -227,8 +227,8 @@ TEST(v1, s2_and_s5_grow_with_histogram_depth) {
 }
 
 TEST(v1, quantum_changes_cycles_by_less_than_a_bound) {
-    // Bound: none at all. Measured: identical stage records at 100 ns, 2 us and the default 100 us, because
-    // every PU syncs before each wait and bus access and resumes at the event's own time
+    // Bound: none at all. Measured: identical stage records at 100 ns, 2 us and the default 100 us,
+    // because every PU syncs before each wait and bus access and resumes at the event's own time
     // (models/README.md, MicroBlaze "Time"); the quantum only sets how often threads switch.
     // So any difference is a regression of that property, not modelling noise.
     constexpr double max_relative_difference = 0;
