@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 #include <systemc>
@@ -536,27 +537,55 @@ TEST(fsl, put_and_get_through_the_hal_with_a_coprocessor) {
     EXPECT_GT(r.pu->stat("fsl_stall_cycles"), 0u); // waited for the co-processor
 }
 
+// Two PUs, each feeding its own FSL link of depth 4 (la, lb): one with put_stream, the other
+// with the loop of charges and puts it stands for.
+struct depth_four_links {
+    lnt::config::registry reg;
+    depth_four_links() {
+        reg.set("la.depth", "4", "test");
+        reg.set("lb.depth", "4", "test");
+    }
+    lnt::config::scope scope(const char* s) { return lnt::config::scope(reg, s); }
+};
+struct two_feeders : depth_four_links {
+    microblaze a{"pa", scope("pa")}, b{"pb", scope("pb")};
+    lnt::models::axi_bram sa{"sa", scope("sa")}, sb{"sb", scope("sb")};
+    fsl_link la{"la", scope("la")}, lb{"lb", scope("lb")};
+    two_feeders() {
+        a.dp().socket.bind(sa.socket());
+        b.dp().socket.bind(sb.socket());
+    }
+};
+
+// A reader that takes a word at most every 12 cycles, into `got`.
+std::function<void()> slow_reader(fsl_link& l, std::vector<uint32_t>& got) {
+    return [&l, &got, free = sc_time()]() mutable {
+        sc_time taken;
+        got.push_back(l.take(free, taken).data);
+        free = taken + cyc(12);
+    };
+}
+
+// The two PUs' time, instructions and cycles by class, and stalls are the same.
+void expect_same_charges(microblaze& a, microblaze& b) {
+    for (const char* stat : {"fsl_stall_cycles", "busy_cycles", "stall_cycles", "instructions"})
+        EXPECT_EQ(a.stat(stat), b.stat(stat)) << stat;
+    for (std::size_t i = 0; i < lnt::models::op_count; ++i) {
+        const op o = static_cast<op>(i);
+        EXPECT_EQ(a.instructions(o), b.instructions(o)) << lnt::models::op_name(o);
+        const std::string cycles = std::string("cycles.") + lnt::models::op_name(o);
+        EXPECT_EQ(a.stat(cycles), b.stat(cycles)) << cycles;
+    }
+}
+
 TEST(fsl, put_stream_is_the_loop_of_charges_and_puts_it_stands_for) {
     // Two PUs, each feeding a reader that takes a word at most every 12 cycles (so the FIFO of
     // depth 4 fills and puts stall): one with put_stream, one with the loop it replaces. Their
     // times, instruction counts and stalls must be identical.
-    lnt::config::registry reg;
-    reg.set("la.depth", "4", "test");
-    reg.set("lb.depth", "4", "test");
-    auto scope = [&](const char* s) { return lnt::config::scope(reg, s); };
-    microblaze a("pa", scope("pa")), b("pb", scope("pb"));
-    lnt::models::axi_bram sa("sa", scope("sa")), sb("sb", scope("sb"));
-    a.dp().socket.bind(sa.socket());
-    b.dp().socket.bind(sb.socket());
-    fsl_link la("la", scope("la")), lb("lb", scope("lb"));
+    two_feeders f;
+    auto &a = f.a, &b = f.b;
+    auto &la = f.la, &lb = f.lb;
     std::vector<uint32_t> got_a, got_b;
-    auto slow_reader = [](fsl_link& l, std::vector<uint32_t>& got) {
-        return [&l, &got, free = sc_time()]() mutable {
-            sc_time taken;
-            got.push_back(l.take(free, taken).data);
-            free = taken + cyc(12);
-        };
-    };
     la.attach_reader(slow_reader(la, got_a));
     lb.attach_reader(slow_reader(lb, got_b));
     a.connect_fsl_master(0, la);
@@ -581,14 +610,7 @@ TEST(fsl, put_stream_is_the_loop_of_charges_and_puts_it_stands_for) {
     EXPECT_EQ(got_b, words);
     EXPECT_EQ(end_a, end_b);
     EXPECT_GT(a.stat("fsl_stall_cycles"), 0u);
-    for (const char* stat : {"fsl_stall_cycles", "busy_cycles", "stall_cycles", "instructions"})
-        EXPECT_EQ(a.stat(stat), b.stat(stat)) << stat;
-    for (std::size_t i = 0; i < lnt::models::op_count; ++i) {
-        const op o = static_cast<op>(i);
-        EXPECT_EQ(a.instructions(o), b.instructions(o)) << lnt::models::op_name(o);
-        const std::string cycles = std::string("cycles.") + lnt::models::op_name(o);
-        EXPECT_EQ(a.stat(cycles), b.stat(cycles)) << cycles;
-    }
+    expect_same_charges(a, b);
     EXPECT_EQ(la.full_stall_cycles(), lb.full_stall_cycles());
 }
 
@@ -597,24 +619,11 @@ TEST(fsl, put_stream_is_the_loop_of_charges_and_puts_it_stands_for) {
 // stalls, with a FIFO that fills within a burst (depth 4, a reader taking a word every 12 cycles
 // at most), and with a fault planted on the link (the burst path stands aside until it fires).
 void burst_matches_the_loop(bool fault) {
-    lnt::config::registry reg;
-    reg.set("la.depth", "4", "test");
-    reg.set("lb.depth", "4", "test");
-    auto scope = [&](const char* s) { return lnt::config::scope(reg, s); };
-    microblaze a("pa", scope("pa")), b("pb", scope("pb"));
-    lnt::models::axi_bram sa("sa", scope("sa")), sb("sb", scope("sb"));
-    a.dp().socket.bind(sa.socket());
-    b.dp().socket.bind(sb.socket());
-    fsl_link la("la", scope("la")), lb("lb", scope("lb"));
+    two_feeders f;
+    auto &a = f.a, &b = f.b;
+    auto &la = f.la, &lb = f.lb;
     std::vector<uint32_t> got_a, got_b;
     std::vector<std::size_t> bursts;
-    auto slow_reader = [](fsl_link& l, std::vector<uint32_t>& got) {
-        return [&l, &got, free = sc_time()]() mutable {
-            sc_time taken;
-            got.push_back(l.take(free, taken).data);
-            free = taken + cyc(12);
-        };
-    };
     auto reader_a = slow_reader(la, got_a); // one reader (and its state) for both paths
     la.attach_reader([&] { reader_a(); });
     la.attach_burst_reader([&](std::size_t n) {
@@ -664,14 +673,7 @@ void burst_matches_the_loop(bool fault) {
     EXPECT_EQ(in_bursts, fault ? words.size() - 17 : words.size());
     EXPECT_EQ(end_a, end_b);
     EXPECT_GT(la.full_stall_cycles(), 0u);
-    for (const char* stat : {"fsl_stall_cycles", "busy_cycles", "stall_cycles", "instructions"})
-        EXPECT_EQ(a.stat(stat), b.stat(stat)) << stat;
-    for (std::size_t i = 0; i < lnt::models::op_count; ++i) {
-        const op o = static_cast<op>(i);
-        EXPECT_EQ(a.instructions(o), b.instructions(o)) << lnt::models::op_name(o);
-        const std::string cycles = std::string("cycles.") + lnt::models::op_name(o);
-        EXPECT_EQ(a.stat(cycles), b.stat(cycles)) << cycles;
-    }
+    expect_same_charges(a, b);
     for (const char* stat : {"words", "full_stall_cycles", "empty_stall_cycles", "transactions",
                              "bytes", "stall_cycles"})
         EXPECT_EQ(la.stat(stat), lb.stat(stat)) << stat;

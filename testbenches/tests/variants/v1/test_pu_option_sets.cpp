@@ -11,6 +11,7 @@
 // SystemC elaborates once per process: each TEST runs one simulation (in its own process).
 #include "config/params.hpp"
 #include "lnt/params.hpp"
+#include "models/microblaze/instructions.hpp"
 #include "support/run_process.hpp"
 #include "testbench/testbench.hpp"
 #include "variants/support/variant_tests.hpp"
@@ -33,16 +34,14 @@ using namespace lnt::test;
 
 namespace {
 
-// loop-costs.csv's classes, in its column order.
-const std::vector<std::string> classes = {"alu",
-                                          "load",
-                                          "store",
-                                          "mul",
-                                          "bshift",
-                                          "div",
-                                          "branch_taken",
-                                          "branch_taken_unfilled",
-                                          "branch_not_taken"};
+// loop-costs.csv's classes, in its column order (the model's own, instructions.hpp), up to
+// the FSL instructions, which PU1's S4 has none of.
+const std::vector<std::string> classes = [] {
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(models::op::fsl_put); ++i)
+        names.push_back(models::op_name(static_cast<models::op>(i)));
+    return names;
+}();
 
 // Cycles of one instruction of each class on the default 5-stage PU (timing-facts.md
 // "MicroBlaze"): load 1 + load_use_stall 0.5, mul 1 + mul_use_stall 1, idiv 34 with the
