@@ -12,6 +12,7 @@
 // the interrupt handler's prologue and epilogue (rtid and the MSR restore are privileged) and a
 // poll round that is not the last (no device changes the register); the script counts those
 // from the linked ELF's disassembly (`lnt_interrupt_handler`, `poll32`'s loop).
+#include "linux_syscall.hpp" // beside this file: the calibration builds with -I src only
 #include "lnt/lut_words.hpp"
 #include "lnt/types.hpp"
 
@@ -21,16 +22,7 @@
 
 namespace {
 
-// ---- output: Linux's write under qemu-microblazeel (harness.cpp has the same) ----------------
-long linux_syscall(long number, long a, long b, long c) {
-    register long r12 asm("r12") = number;
-    register long r5 asm("r5") = a;
-    register long r6 asm("r6") = b;
-    register long r7 asm("r7") = c;
-    register long r3 asm("r3");
-    asm volatile("brki r14, 0x8" : "=r"(r3) : "r"(r12), "r"(r5), "r"(r6), "r"(r7) : "memory");
-    return r3;
-}
+// ---- output: Linux's write under qemu-microblazeel (linux_syscall.hpp) -----------------------
 
 void print_case(const char* loop, uint32_t trips, uint32_t segments, uint32_t sources) {
     char line[96];

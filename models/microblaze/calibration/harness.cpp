@@ -31,17 +31,7 @@ namespace {
 
 // ---- output: a few hex numbers a line, on both builds --------------------------------------
 #ifdef __microblaze__
-// Linux system calls, as qemu-microblazeel's user mode takes them: brki r14, 0x8, number in
-// r12, arguments from r5.
-long linux_syscall(long number, long a, long b, long c) {
-    register long r12 asm("r12") = number;
-    register long r5 asm("r5") = a;
-    register long r6 asm("r6") = b;
-    register long r7 asm("r7") = c;
-    register long r3 asm("r3");
-    asm volatile("brki r14, 0x8" : "=r"(r3) : "r"(r12), "r"(r5), "r"(r6), "r"(r7) : "memory");
-    return r3;
-}
+#include "linux_syscall.hpp"
 void write_out(const char* s, std::size_t n) {
     linux_syscall(4, 1, long(s), long(n));
 }
