@@ -274,13 +274,14 @@ TEST(SweepSlurm, ATaskCancelledMidwayFailsItsUnfinishedPointsWithSlurmsReason) {
     SKIP_UNLESS_SLURM();
     const temp_dir dir, io;
     const std::string name = dir.path().filename().string();
-    // One task of three points of 30 frames (several seconds each, so that the task is still
+    // One task of three points of 90 frames (several seconds each, so that the task is still
     // running when it is cancelled, as soon as it runs, even on an idle machine: with 4 frames
-    // the task could finish between squeue's R and the scancel).
+    // the task could finish between squeue's R and the scancel, and with V1 simulating 30
+    // frames in about 2 s, a fresh-clone CI run saw three points of 30 do so too).
     const std::vector<std::string> args = {
         "sweep",     "--variant",   "v1",
         "--input",   "synthetic",   "--frames",
-        "30",        "--grid",      "v1.ddr.read_latency_cycles=10,20,30",
+        "90",        "--grid",      "v1.ddr.read_latency_cycles=10,20,30",
         "--backend", "slurm",       "--points-per-task",
         "3",         "--slurm-opt", job_name_option(dir),
         "--out",     dir / "s"};
