@@ -28,15 +28,18 @@ endif()
 # What lnt-sim and the sweep both use: the signal state and the child processes' bookkeeping.
 add_library(lnt_cli_support STATIC cli/children.cpp cli/interrupt.cpp)
 target_include_directories(lnt_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# interrupt.cpp stops a running simulation with sc_stop: the one SystemC use under src/.
-target_link_libraries(lnt_cli_support PUBLIC lnt_systemc)
+# Stopping a running simulation with sc_stop is the one SystemC use under src/; it is a library
+# of its own so that the sweep (and its tests, which have no sc_main) link without SystemC.
+add_library(lnt_cli_simulation STATIC cli/simulation_interrupter.cpp)
+target_link_libraries(lnt_cli_simulation PUBLIC lnt_cli_support lnt_systemc)
 
 file(GLOB LNT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 list(REMOVE_ITEM LNT_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/children.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/simulation_interrupter.cpp)
 if(LNT_CLI_SOURCES)
     add_executable(lnt-sim ${LNT_CLI_SOURCES})
-    target_link_libraries(lnt-sim PRIVATE lnt_cli_support lnt_report lnt_streams lnt_core
+    target_link_libraries(lnt-sim PRIVATE lnt_cli_simulation lnt_report lnt_streams lnt_core
                                           CLI11::CLI11)
     target_compile_definitions(lnt-sim PRIVATE LNT_SIM_VERSION="${PROJECT_VERSION}")
     # lnt_testbench (testbenches/) is linked from the top-level CMakeLists, once it exists.

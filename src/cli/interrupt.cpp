@@ -1,13 +1,10 @@
 #include "cli/interrupt.hpp"
 
-#include <systemc>
-
 #include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
 #include <fcntl.h>
-#include <thread>
 #include <unistd.h>
 
 namespace lnt::cli {
@@ -16,7 +13,8 @@ namespace {
 // Written by the handler, read by any thread: a lock-free atomic is async-signal-safe.
 std::atomic<int> received{0};
 static_assert(std::atomic<int>::is_always_lock_free);
-// The self-pipe: the handler writes a byte a signal; a simulation_interrupter's thread reads.
+// The self-pipe: the handler writes a byte a signal; a simulation_interrupter's thread
+// reads (simulation_interrupter.cpp, through detail::).
 int pipe_read = -1, pipe_write = -1;
 
 extern "C" void on_signal(int sig) {
@@ -41,18 +39,6 @@ void make_pipe() {
     pipe_read = fds[0];
     pipe_write = fds[1];
 }
-
-// The one primitive channel lnt-sim adds to a simulation: its update (in the kernel's update
-// phase, on the simulation's thread) stops the simulation.
-struct stop_channel : sc_core::sc_prim_channel {
-    stop_channel() : sc_core::sc_prim_channel("lnt_sim_interrupt") {}
-    void update() override {
-        if (stopped_) return; // a second sc_stop is a SystemC warning
-        stopped_ = true;
-        sc_core::sc_stop();
-    }
-    bool stopped_ = false;
-};
 
 } // namespace
 
@@ -93,40 +79,18 @@ void throw_if_interrupted() {
     if (const int sig = received.load()) throw interrupted(sig);
 }
 
-struct simulation_interrupter::impl {
-    stop_channel channel;
-    std::atomic<bool> quit{false};
-    std::thread watcher;
-};
+namespace detail {
 
-simulation_interrupter::simulation_interrupter() {
+int signal_pipe_read_end() {
     make_pipe();
-    // sc_stop() makes the kernel report "Simulation stopped by user." as an info on stdout.
-    sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO,
-                                            sc_core::SC_DO_NOTHING);
-    impl_ = std::make_unique<impl>();
-    impl* p = impl_.get();
-    p->watcher = std::thread([p] {
-        for (;;) {
-            char byte;
-            const ssize_t n = ::read(pipe_read, &byte, 1);
-            if (n < 0 && errno == EINTR) continue;
-            if (p->quit.load() || n <= 0) return;
-            if (received.load()) {
-                p->channel.async_request_update(); // once is enough: the stop is for good
-                return;
-            }
-        }
-    });
+    return pipe_read;
 }
 
-simulation_interrupter::~simulation_interrupter() {
-    if (impl_->watcher.joinable()) {
-        impl_->quit.store(true);
-        const char byte = 0;
-        [[maybe_unused]] const ssize_t n = ::write(pipe_write, &byte, 1); // wakes the watcher
-        impl_->watcher.join();
-    }
+void wake_signal_pipe() {
+    const char byte = 0;
+    [[maybe_unused]] const ssize_t n = ::write(pipe_write, &byte, 1);
 }
+
+} // namespace detail
 
 } // namespace lnt::cli

@@ -30,12 +30,19 @@ void throw_if_interrupted();
 // "SIGINT", "SIGTERM".
 std::string signal_name(int sig);
 
-// While it lives, a signal stops the SystemC simulation at the end of the delta cycle it
-// arrives in (mid-frame): a thread waits on the handler's pipe and asks the kernel, through a
-// primitive channel's async_request_update (the thread-safe way into a running simulation),
-// to sc_stop(). sc_start then returns as if the units had run out of work; the caller checks
-// interrupt_signal() before reading anything into that. Construct it before the simulation is
-// elaborated (sc_start) and at most once per process.
+// The self-pipe as simulation_interrupter (simulation_interrupter.cpp) uses it: the end its
+// watcher reads (created on first use), and a byte that wakes the watcher without a signal.
+namespace detail {
+int signal_pipe_read_end();
+void wake_signal_pipe();
+} // namespace detail
+
+// In lnt_cli_simulation, the one part that needs SystemC. While it lives, a signal stops the
+// SystemC simulation at the end of the delta cycle it arrives in (mid-frame): a thread waits on the
+// handler's pipe and asks the kernel, through a primitive channel's async_request_update (the
+// thread-safe way into a running simulation), to sc_stop(). sc_start then returns as if the units
+// had run out of work; the caller checks interrupt_signal() before reading anything into that.
+// Construct it before the simulation is elaborated (sc_start) and at most once per process.
 class simulation_interrupter {
   public:
     simulation_interrupter();

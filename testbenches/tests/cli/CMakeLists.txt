@@ -7,4 +7,4 @@ add_dependencies(test_cli lnt-sim)
 # The signal handling of lnt-sim (src/cli/interrupt.cpp) against a real simulation: a signal
 # stops it inside a frame.
 lnt_add_gtest(cli_interrupt LABEL cli SOURCES test_interrupt.cpp
-    LIBS lnt_cli_support lnt_testbench SYSTEMC)
+    LIBS lnt_cli_simulation lnt_testbench SYSTEMC)
