@@ -19,13 +19,19 @@ find_package(Threads REQUIRED)
 
 # OpenCV: only core, imgproc, imgcodecs and videoio. Their -dev packages ship no CMake config
 # (that comes with the umbrella libopencv-dev, which pulls in GTK and Qt), so find them directly.
+# lnt_opencv_core is core and imgproc; lnt_opencv adds the codecs, which pull in about 240 shared
+# libraries (GDAL, FFmpeg, GStreamer): only the codecs plugin (src/codecs) and tests that decode
+# or write files themselves link it.
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-add_library(lnt_opencv INTERFACE)
-target_include_directories(lnt_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
 foreach(module core imgproc imgcodecs videoio)
     find_library(OPENCV_${module}_LIBRARY NAMES opencv_${module} REQUIRED)
-    target_link_libraries(lnt_opencv INTERFACE ${OPENCV_${module}_LIBRARY})
 endforeach()
+add_library(lnt_opencv_core INTERFACE)
+target_include_directories(lnt_opencv_core SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(lnt_opencv_core INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
+add_library(lnt_opencv INTERFACE)
+target_link_libraries(lnt_opencv INTERFACE lnt_opencv_core ${OPENCV_imgcodecs_LIBRARY}
+                                           ${OPENCV_videoio_LIBRARY})
 
 find_package(GTest REQUIRED)
 find_package(benchmark QUIET)

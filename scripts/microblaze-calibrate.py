@@ -385,11 +385,18 @@ def host_side(work, tag, source, frames):
     src = os.path.join(REPO, "src")
     make_input = os.path.join(work, "make_input")
     if not os.path.exists(make_input):
+        # The streams load OpenCV's codecs as a plugin (src/streams/codecs.hpp): build it here.
+        codecs = os.path.join(work, "liblnt_codecs.so")
+        run([gxx, "-std=c++17", "-O0", "-shared", "-fPIC", "-I", src, "-I", "/usr/include/opencv4",
+             "-o", codecs, os.path.join(src, "codecs", "plugin.cpp"),
+             *[f"-lopencv_{m}" for m in ("core", "imgcodecs", "videoio")]])
         run([gxx, "-std=c++17", "-O0", "-I", src, "-I", "/usr/include/opencv4", "-o", make_input,
+             f'-DLNT_CODECS_BUILD_PATH="{codecs}"', '-DLNT_CODECS_FILE_NAME="liblnt_codecs.so"',
              os.path.join(CALIBRATION, "make_input.cpp"),
              os.path.join(src, "streams", "streams.cpp"),
              os.path.join(src, "streams", "synthetic.cpp"),
-             *[f"-lopencv_{m}" for m in ("core", "imgproc", "imgcodecs", "videoio")]])
+             os.path.join(src, "streams", "codecs.cpp"),
+             *[f"-lopencv_{m}" for m in ("core", "imgproc")], "-ldl"])
     blob = os.path.join(work, f"input-{tag}.bin")
     frame_names = run([make_input, source, str(frames), blob]).splitlines()
     host_harness = os.path.join(work, "harness-host")

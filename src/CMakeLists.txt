@@ -13,10 +13,21 @@ if(LNT_CORE_SOURCES)
     target_link_libraries(lnt_core PUBLIC lnt_config Eigen3::Eigen)
 endif()
 
+# OpenCV's image and video codecs, in a plugin the streams load when they first decode or write
+# a file (streams/codecs.hpp): linking them costs every process 0.25-0.3 s of CPU at start. It
+# is built next to lnt-sim, where the loader looks first.
+add_library(lnt_codecs MODULE codecs/plugin.cpp)
+target_include_directories(lnt_codecs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lnt_codecs PRIVATE lnt_opencv)
+
 file(GLOB LNT_STREAM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/streams/*.cpp)
 if(LNT_STREAM_SOURCES)
     add_library(lnt_streams STATIC ${LNT_STREAM_SOURCES})
-    target_link_libraries(lnt_streams PUBLIC lnt_core lnt_opencv)
+    target_link_libraries(lnt_streams PUBLIC lnt_core lnt_opencv_core ${CMAKE_DL_LIBS})
+    target_compile_definitions(lnt_streams PRIVATE
+        LNT_CODECS_BUILD_PATH="$<TARGET_FILE:lnt_codecs>"
+        LNT_CODECS_FILE_NAME="$<TARGET_FILE_NAME:lnt_codecs>")
+    add_dependencies(lnt_streams lnt_codecs)
 endif()
 
 file(GLOB LNT_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp)

@@ -1,7 +1,8 @@
 #include "report/report.hpp"
 
+#include "streams/codecs.hpp"
+
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cerrno>
@@ -102,14 +103,15 @@ rgb_image overlay(const rgb_image& frame, const mask_image& mask, int horizon) {
 
 void write_mask_png(const std::string& path, const mask_image& m) {
     const cv::Mat img(m.height, m.width, CV_8UC1, const_cast<uint8_t*>(m.px.data()));
-    if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write the mask");
+    if (!codecs::write_image(path, img)) throw std::runtime_error(path + ": cannot write the mask");
 }
 
 void write_rgb_png(const std::string& path, const rgb_image& f) {
     const cv::Mat rgb(f.height, f.width, CV_8UC3, const_cast<uint8_t*>(f.px.data()));
     cv::Mat bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    if (!cv::imwrite(path, bgr)) throw std::runtime_error(path + ": cannot write the image");
+    if (!codecs::write_image(path, bgr))
+        throw std::runtime_error(path + ": cannot write the image");
 }
 
 namespace {

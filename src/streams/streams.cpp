@@ -1,9 +1,9 @@
 #include "streams/streams.hpp"
 
+#include "streams/codecs.hpp"
+
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -225,9 +226,9 @@ cv::Mat read_image(const std::string& path, const warn_fn& warn = {}) {
     {
         captured_stderr decoder;
         try {
-            img = cv::imread(path, cv::IMREAD_UNCHANGED);
-        } catch (const cv::Exception&) {
-            img.release();
+            img = codecs::read_image(path);
+        } catch (const codecs::error& e) {
+            throw stream_error(path + ": " + e.what());
         }
         said = decoder.first_line();
     }
@@ -331,16 +332,20 @@ class video_stream : public frame_stream {
         // error line is lnt-sim's. OpenCV reads this when its FFmpeg backend starts; a user's
         // own setting wins.
         setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0); // AV_LOG_QUIET
-        if (!cap_.open(path) || !cap_.isOpened())
-            throw stream_error(path + ": cannot be opened as a video");
-        const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+        try {
+            cap_ = std::make_unique<codecs::video>(path);
+        } catch (const codecs::error& e) {
+            throw stream_error(path + ": " + e.what());
+        }
+        if (!cap_->opened()) throw stream_error(path + ": cannot be opened as a video");
+        const double n = cap_->frame_count();
         declared_frames_ = n > 0 ? int64_t(n) : -1;
     }
 
   protected:
     bool read(frame& f) override {
         cv::Mat img;
-        if (!cap_.read(img) || img.empty()) {
+        if (!cap_->read(img)) {
             if (declared_frames_ > 0 && read_ < declared_frames_)
                 throw stream_error(path_ + ": truncated video: decoded " + std::to_string(read_) +
                                    " of " + std::to_string(declared_frames_) + " frames");
@@ -359,7 +364,7 @@ class video_stream : public frame_stream {
   private:
     std::string path_;
     stream_options opts_;
-    cv::VideoCapture cap_;
+    std::unique_ptr<codecs::video> cap_;
     int64_t declared_frames_ = -1;
     int64_t read_ = 0;
 };
