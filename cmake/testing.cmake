@@ -20,6 +20,10 @@ function(lnt_add_gtest name)
         target_link_libraries(test_${name} PRIVATE GTest::gtest_main ${T_LIBS})
     endif()
     target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/tests)
+    # A test's own code sets up and checks; what it measures runs in the libraries, compiled at
+    # the build type's level. So the test sources are optimised less: Release -O1, Asan -O0
+    # (still instrumented), which halves their compile time (most of the build's).
+    target_compile_options(test_${name} PRIVATE $<$<CONFIG:Release>:-O1> $<$<CONFIG:Asan>:-O0>)
     target_compile_definitions(test_${name} PRIVATE
         LNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         LNT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
