@@ -12,6 +12,7 @@ endif()
 set(CMAKE_CXX_FLAGS_ASAN "-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined")
 set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
 set(CMAKE_SHARED_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
+set(CMAKE_MODULE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined")
 
 # LNT_FUZZ: the libFuzzer harnesses of testbenches/fuzz (clang only), every library instrumented
 # for them and built with AddressSanitizer and UndefinedBehaviorSanitizer; the tests are left out.

@@ -5,14 +5,25 @@
 # (ASAN_OPTIONS/UBSAN_OPTIONS log_path, inherited by the lnt-sim processes the tests start),
 # and any file there is a failure, printed. The output ends with ctest's summary either way (CI
 # reads it there), and the exit status is non-zero on a report or a failed test.
-#   scripts/sanitize.sh [DIR] [ctest arguments...]
+# A new DIR is configured with clang++ (LNT_ASAN_CXX overrides it): clang compiles the
+# instrumented code in about half GCC's time. --build-only stops after the build (CI starts
+# the build early, see .ci/run).
+#   scripts/sanitize.sh [--build-only] [DIR] [ctest arguments...]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+build_only=0
+if [[ ${1:-} == --build-only ]]; then
+    build_only=1
+    shift
+fi
 dir=${1:-build-asan}
 shift || true
 cd "$root"
-cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Asan
+configure=(-DCMAKE_BUILD_TYPE=Asan)
+[[ -f $dir/CMakeCache.txt ]] || configure+=(-DCMAKE_CXX_COMPILER="${LNT_ASAN_CXX:-clang++}")
+cmake -S . -B "$dir" "${configure[@]}"
 cmake --build "$dir" -j"$(nproc)"
+((build_only)) && exit 0
 logs=$(cd "$dir" && pwd)/sanitizer-logs
 rm -rf "$logs"
 mkdir -p "$logs"

@@ -6,6 +6,14 @@
 string(TOUPPER "${CMAKE_BUILD_TYPE}" lnt_build_type)
 if(lnt_build_type STREQUAL "ASAN")
     set(LNT_ASAN ON)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        # clang links its sanitizer runtime statically by default; systemc_fiber_stacks.cpp
+        # must come ahead of the runtime's definitions in symbol lookup and reach them through
+        # dlsym(RTLD_NEXT), as with GCC's libasan.so: so the shared runtime, found by rpath.
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-runtime-dir
+                        OUTPUT_VARIABLE lnt_clang_runtime_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
+        add_link_options(-shared-libasan "LINKER:-rpath,${lnt_clang_runtime_dir}")
+    endif()
     add_library(lnt_asan_fiber_stacks OBJECT ${CMAKE_CURRENT_LIST_DIR}/systemc_fiber_stacks.cpp)
     # The hooks must not be instrumented: ASan would call them from within themselves.
     target_compile_options(lnt_asan_fiber_stacks PRIVATE -fno-sanitize=all)
