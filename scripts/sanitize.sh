@@ -6,7 +6,7 @@
 # and any file there is a failure, printed. The output ends with ctest's summary either way (CI
 # reads it there), and the exit status is non-zero on a report or a failed test.
 # A new DIR is configured with clang++ (LNT_ASAN_CXX overrides it): clang compiles the
-# instrumented code in about half GCC's time. --build-only stops after the build (CI starts
+# instrumented code in about 0.7x GCC's time. --build-only stops after the build (CI starts
 # the build early, see .ci/run).
 #   scripts/sanitize.sh [--build-only] [DIR] [ctest arguments...]
 set -euo pipefail
