@@ -101,17 +101,31 @@ rgb_image overlay(const rgb_image& frame, const mask_image& mask, int horizon) {
     return out;
 }
 
+namespace {
+
+// Writes `image` to `path` (PNG), or throws naming the file and `what` it holds.
+void write_png(const std::string& path, const cv::Mat& image, const char* what) {
+    bool written = false;
+    try {
+        written = codecs::write_image(path, image);
+    } catch (const codecs::error& e) {
+        throw std::runtime_error(path + ": cannot write the " + what + ": " + e.what());
+    }
+    if (!written) throw std::runtime_error(path + ": cannot write the " + what);
+}
+
+} // namespace
+
 void write_mask_png(const std::string& path, const mask_image& m) {
     const cv::Mat img(m.height, m.width, CV_8UC1, const_cast<uint8_t*>(m.px.data()));
-    if (!codecs::write_image(path, img)) throw std::runtime_error(path + ": cannot write the mask");
+    write_png(path, img, "mask");
 }
 
 void write_rgb_png(const std::string& path, const rgb_image& f) {
     const cv::Mat rgb(f.height, f.width, CV_8UC3, const_cast<uint8_t*>(f.px.data()));
     cv::Mat bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    if (!codecs::write_image(path, bgr))
-        throw std::runtime_error(path + ": cannot write the image");
+    write_png(path, bgr, "image");
 }
 
 namespace {
