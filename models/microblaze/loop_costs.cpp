@@ -265,7 +265,7 @@ std::vector<loop_cost> build(const option_set& set) {
              "filled); the words are copy_element's.");
     firmware(firmware_loop::clear_block, "clear_block",
              "16 bytes of a clear (the mask rows above the horizon): a trip of memset's loop",
-             {{4, store, "swi: the four words", view}}, hal,
+             {{clear_block_words, store, "swi: the four words", view}}, hal,
              "A clear of local memory compiles to newlib's memset: its main loop stores 16 bytes "
              "a trip (four swi, the last in the delay slot), steps the pointer (addik), compares "
              "it with the end (xor) and branches back (bneid). Its set-up and return are the "
