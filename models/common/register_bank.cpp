@@ -68,22 +68,24 @@ void register_bank::write(uint32_t offset, uint32_t value) {
 
 void register_bank::access(tlm::tlm_generic_payload& trans, uint64_t offset) {
     const bool reading = trans.is_read();
-    const std::string what =
-        owner_ + ": " + (reading ? "read" : "write") + " at offset " + hex(offset);
+    // Only an error names the access: formatting it on every access cost more than the access.
+    const auto what = [&] {
+        return owner_ + ": " + (reading ? "read" : "write") + " at offset " + hex(offset);
+    };
     if (trans.get_data_length() != 4 || trans.get_streaming_width() < 4 || offset % 4 != 0 ||
         trans.get_byte_enable_ptr() != nullptr) {
         fail(trans, tlm::TLM_BURST_ERROR_RESPONSE,
-             what + ": registers take single aligned 32-bit accesses");
+             what() + ": registers take single aligned 32-bit accesses");
         return;
     }
     reg* r = find(offset);
     if (!r) {
-        fail(trans, tlm::TLM_ADDRESS_ERROR_RESPONSE, what + ": no register there");
+        fail(trans, tlm::TLM_ADDRESS_ERROR_RESPONSE, what() + ": no register there");
         return;
     }
     if (!reading && r->access_ == reg::access::read_only) {
         fail(trans, tlm::TLM_COMMAND_ERROR_RESPONSE,
-             what + ": register " + r->name_ + " is read-only");
+             what() + ": register " + r->name_ + " is read-only");
         return;
     }
     uint32_t v = 0;
