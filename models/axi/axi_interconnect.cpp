@@ -104,6 +104,15 @@ unsigned axi_interconnect::pick(const slave_state& s) const {
 }
 
 void axi_interconnect::arbitrate(slave_state& s, unsigned master) {
+    // Alone, at a free port, with no other process left to run at this time (none runnable,
+    // no delta notification, no update): the delta wait below could let no request join, so
+    // this one would be granted after it anyway. Granting now saves two context switches a
+    // transaction; its notification of `granted` would wake no one (no master waits).
+    if (s.waiting.empty() && sc_core::sc_time_stamp() >= s.free_at &&
+        !sc_core::sc_pending_activity_at_current_time()) {
+        s.last_granted = master;
+        return;
+    }
     s.waiting.push_back(master);
     for (;;) {
         wait(sc_core::SC_ZERO_TIME); // every request arriving at this time joins first
@@ -148,7 +157,10 @@ void axi_interconnect::b_transport(int master, tlm::tlm_generic_payload& trans,
         return;
     }
 
-    wait(delay);
+    // Synchronised to the arrival. A zero delay's delta wait lets the processes of this
+    // time run first; with none left to run it changes nothing and is skipped.
+    if (delay != sc_core::SC_ZERO_TIME || sc_core::sc_pending_activity_at_current_time())
+        wait(delay);
     delay = sc_core::SC_ZERO_TIME;
     const sc_core::sc_time arrival = sc_core::sc_time_stamp();
     arbitrate(*s, m);

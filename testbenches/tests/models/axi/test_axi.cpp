@@ -222,3 +222,37 @@ TEST_P(arbitration_bubbles, delay_the_second_master_by_exactly_the_parameter) {
     EXPECT_EQ(b.at(1, 0), at_bram + mem + t.r_cycles);
 }
 INSTANTIATE_TEST_SUITE_P(axi, arbitration_bubbles, ::testing::Values(0, 2, 5, 9));
+
+// A request alone at its time, at a free port, with no other process left to run then, is
+// granted without the arbitration's delta cycles; with a bystander process running at the
+// same times it takes the waiting path. Both give the formula's cycles: three reads, the
+// formula's latency each, from cycles 0, 100 and 200.
+class lone_request : public ::testing::TestWithParam<bool> {};
+TEST_P(lone_request, is_granted_at_the_same_cycles_with_or_without_the_delta_wait) {
+    const bool bystander = GetParam();
+    bench s(1);
+    s.masters[0]->jobs = {{0, bram_base, 64}, {100, bram_base + 64, 64}, {200, ddr_base, 4}};
+    if (bystander)
+        sc_core::sc_spawn([&] {
+            // Runnable at each start and for three deltas after: the crossbar cannot prove
+            // the request alone.
+            for (uint64_t c : {0, 100, 200}) {
+                sc_core::wait(s.xbar->cycles(c) - sc_core::sc_time_stamp());
+                for (int d = 0; d < 3; ++d) sc_core::wait(sc_core::SC_ZERO_TIME);
+            }
+        });
+    sc_core::sc_start();
+    const auto& t = s.xbar->timing();
+    const uint64_t bram = t.addr_cycles + s.bram->timing().cycles(64) + t.r_cycles;
+    EXPECT_EQ(s.at(0, 0), bram);
+    EXPECT_EQ(s.at(0, 1), 100 + bram);
+    EXPECT_EQ(s.at(0, 2),
+              200 + t.addr_cycles + s.dram->nominal_cycles(tlm::TLM_READ_COMMAND, 4) + t.r_cycles);
+    EXPECT_EQ(s.xbar->stat("cpu0.wait_cycles"), 0u);
+    // Each timed wake is a delta cycle: the start and the master's three resumes make four.
+    // The waiting path adds at least one a transaction (its wait before the grant).
+    if (!bystander) {
+        EXPECT_LE(sc_core::sc_delta_count(), 4u);
+    }
+}
+INSTANTIATE_TEST_SUITE_P(axi, lone_request, ::testing::Bool());
