@@ -394,13 +394,23 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
     const sc_core::sc_time put_time = cycles(put_cycles);
     sc_core::sc_time now = time_.now();
     uint64_t busy = 0, stall = 0, put_milli = 0;
-    // The trip's instructions before a put, and the put's own cycles after it.
+    // The trip's instructions before a put, and the put's own cycles after it. The trip is
+    // split once into whole cycles and a fraction: with the fraction kept below a cycle (as
+    // spend() keeps milli_), a trip adds one cycle more when the fractions carry, which is
+    // spend()'s division without dividing on every word.
+    const uint64_t body_cycles = body / milli, body_fraction = body % milli;
+    const sc_core::sc_time body_time = cycles(body_cycles), carried_time = cycles(body_cycles + 1);
+    uint64_t fraction = milli_;
     const auto before_put = [&] {
-        milli_ += body;
-        const uint64_t whole = milli_ / milli;
-        milli_ %= milli;
-        busy += whole;
-        now += cycles(whole);
+        fraction += body_fraction;
+        if (fraction >= milli) {
+            fraction -= milli;
+            busy += body_cycles + 1;
+            now += carried_time;
+        } else {
+            busy += body_cycles;
+            now += body_time;
+        }
     };
     const auto after_put = [&](const sc_core::sc_time& start) {
         if (start != now) {
@@ -429,6 +439,7 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
             after_put(link.put_at({words[k], false}, now));
         }
     }
+    milli_ = fraction;
     busy += n * put_cycles + stall;
     // put_milli is the puts' cycles in total; count() takes a per-instruction cost, so add
     // the instructions and their cycles directly.
