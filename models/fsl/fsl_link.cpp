@@ -83,8 +83,12 @@ void fsl_link::bad_burst(std::size_t n) const {
 
 fsl_word fsl_link::get(timeline& t) {
     const sc_core::sc_time asked = t.now();
-    while (fifo_.empty()) wait_for(written_, t);
-    const sc_core::sc_time start = std::max(t.now(), fifo_.front().readable);
+    sc_core::sc_time now = asked; // timeline::now() reads SystemC's time, out of line
+    if (fifo_.empty()) {
+        while (fifo_.empty()) wait_for(written_, t);
+        now = t.now();
+    }
+    const sc_core::sc_time start = std::max(now, fifo_.front().readable);
     const fsl_word w = pop(start, asked);
     t.advance_to(start + cycles(get_cycles_));
     return w;

@@ -104,7 +104,8 @@ microblaze::microblaze(const sc_core::sc_module_name& name, const config::scope&
       axi_writes_(counter("axi_writes")), axi_cycles_(counter("axi_cycles")),
       axi_stall_(counter("axi_stall_cycles")), fsl_stall_(counter("fsl_stall_cycles")),
       hazard_stall_(counter("hazard_stall_cycles")), irq_waits_(counter("irq_waits")),
-      wait_cycles_(counter("wait_cycles")), end_cycles_(counter("cycles")) {
+      wait_cycles_(counter("wait_cycles")), end_cycles_(counter("cycles")),
+      cycles_of_(clock_period()) {
     const bool five = cfg_.pipeline == 5;
     load_use_milli_ = to_milli(cfg_.load_use_stall);
     mul_use_milli_ = to_milli(cfg_.mul_use_stall);
@@ -351,8 +352,9 @@ fsl_link& microblaze::fsl_port(std::array<fsl_link*, 16>& ports, unsigned i, con
     return *ports[i];
 }
 
-void microblaze::after_fsl(const sc_core::sc_time& start, unsigned nominal_cycles) {
-    const uint64_t took = cycles_in(time_.now() - start);
+void microblaze::after_fsl(op o, const sc_core::sc_time& start, unsigned nominal_cycles) {
+    const uint64_t took = cycles_of_(time_.now() - start);
+    count(o, 1, took * milli);
     const uint64_t stall = took > nominal_cycles ? took - nominal_cycles : 0;
     fsl_stall_ += stall;
     add_stall_cycles(stall);
@@ -363,8 +365,7 @@ void microblaze::put(unsigned port, uint32_t data, bool control) {
     fsl_link& link = fsl_port(fsl_masters_, port, "master");
     const sc_core::sc_time start = time_.now();
     link.put({data, control}, time_);
-    count(op::fsl_put, 1, cycles_in(time_.now() - start) * milli);
-    after_fsl(start, link.put_cycles());
+    after_fsl(op::fsl_put, start, link.put_cycles());
 }
 
 void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
@@ -414,7 +415,7 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
     };
     const auto after_put = [&](const sc_core::sc_time& start) {
         if (start != now) {
-            const uint64_t waited = cycles_in(start - now);
+            const uint64_t waited = cycles_of_(start - now);
             stall += waited;
             put_milli += waited * milli;
         }
@@ -458,8 +459,7 @@ fsl_word microblaze::get(unsigned port) {
     fsl_link& link = fsl_port(fsl_slaves_, port, "slave");
     const sc_core::sc_time start = time_.now();
     const fsl_word w = link.get(time_);
-    count(op::fsl_get, 1, cycles_in(time_.now() - start) * milli);
-    after_fsl(start, link.get_cycles());
+    after_fsl(op::fsl_get, start, link.get_cycles());
     return w;
 }
 

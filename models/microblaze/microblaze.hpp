@@ -214,7 +214,9 @@ class microblaze : public component {
     void access_lmb(tlm::tlm_command cmd, uint32_t addr, void* data, unsigned len);
     void access_axi(tlm::tlm_command cmd, uint32_t addr, void* data, unsigned len);
     fsl_link& fsl_port(std::array<fsl_link*, 16>& ports, unsigned i, const char* kind);
-    void after_fsl(const sc_core::sc_time& start, unsigned nominal_cycles);
+    // Counts an FSL instruction of class `o` that started at `start` and ended now, its
+    // cycles beyond `nominal_cycles` a stall.
+    void after_fsl(op o, const sc_core::sc_time& start, unsigned nominal_cycles);
     using cost_table = std::array<uint64_t, op_count>; // per instruction, 1/1000 cycle
     void charge(const op_mix& mix, uint64_t times, const cost_table& cost);
     void count(op o, uint64_t n, uint64_t milli);
@@ -232,7 +234,7 @@ class microblaze : public component {
     initiator_port dp_;
     uint64_t lmb_extra_milli_ = 0; // LMB latency beyond the pipeline's memory stage
     timeline time_;
-    uint64_t milli_ = 0; // fraction of a cycle not yet on the timeline
+    uint64_t milli_ = 0;      // fraction of a cycle not yet on the timeline
     std::array<fsl_link*, 16> fsl_masters_{};
     std::array<fsl_link*, 16> fsl_slaves_{};
     firmware fw_;
@@ -257,6 +259,7 @@ class microblaze : public component {
     uint64_t& irq_waits_;
     uint64_t& wait_cycles_;
     uint64_t& end_cycles_;
+    cycle_counter cycles_of_; // cycles_in without a division, for the FSL instructions' times
 };
 
 // Kernel views (lnt/exec.hpp) over arrays of T in the LMB or behind M_AXI_DP: each element
