@@ -14,6 +14,12 @@ std::vector<dsp48e1::attributes> hd::slice_attributes() {
     return {dsp48e1::hd_slices::d_attributes(), q, q, q};
 }
 
+void hd::on_burst(std::size_t n) {
+    // The step of on_word, called directly (no virtual call a word): a row's pixels come in
+    // bursts of a FIFO's depth.
+    for (std::size_t k = 0; k < n; ++k) hd::on_word(latch());
+}
+
 void hd::on_word(const fsl_word& w) {
     if (w.control) {
         if (state_ != state::idle) reject(w, "(a command before the previous one's words)");

@@ -63,6 +63,7 @@ class hd : public coprocessor {
 
   protected:
     void on_word(const fsl_word& w) override;
+    void on_burst(std::size_t n) override;
 
   private:
     void stats_word(uint32_t data);

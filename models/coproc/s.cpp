@@ -35,6 +35,12 @@ unsigned scorer::verdict_cycles() const {
     return lD_ + lE_ + lL_ + lH_ + 5;
 }
 
+void scorer::on_burst(std::size_t n) {
+    // The step of on_word, called directly (no virtual call a word): a row's pixels come in
+    // bursts of a FIFO's depth.
+    for (std::size_t k = 0; k < n; ++k) scorer::on_word(latch());
+}
+
 void scorer::on_word(const fsl_word& w) {
     if (w.control) {
         if (state_ != state::idle) reject(w, "(a command before the previous one's words)");

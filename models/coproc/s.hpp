@@ -106,6 +106,7 @@ class scorer : public coprocessor {
 
   protected:
     void on_word(const fsl_word& w) override;
+    void on_burst(std::size_t n) override;
 
   private:
     // A model's registers: mu_k in 12-bit lanes (D's A:B), A_lo_i, A_hi_i, K (patterns).
