@@ -52,7 +52,7 @@ cdma::cdma(const sc_core::sc_module_name& name, const config::scope& params)
     regs_.add("SA", SA).on_write(address_reg);
     regs_.add("DA", DA).on_write(address_reg);
     regs_.add("BTT", BTT).on_write([this](reg& r, uint32_t v) {
-        auto& sr = regs_["CDMASR"].value;
+        auto& sr = sr_->value;
         const uint32_t errors = SR_DMA_INT_ERR | SR_DMA_SLV_ERR | SR_DMA_DEC_ERR;
         if (!idle() || (v & 0x03ffffff) == 0) {
             raise_error(SR_DMA_INT_ERR);
@@ -63,6 +63,12 @@ cdma::cdma(const sc_core::sc_module_name& name, const config::scope& params)
         sr &= ~SR_IDLE;
         start_.notify(access_time_ - sc_core::sc_time_stamp());
     });
+
+    cr_ = &regs_["CDMACR"];
+    sr_ = &regs_["CDMASR"];
+    sa_ = &regs_["SA"];
+    da_ = &regs_["DA"];
+    btt_ = &regs_["BTT"];
 
     s_axi_lite.register_b_transport(this, &cdma::b_transport);
     s_axi_lite.register_transport_dbg(this, &cdma::transport_dbg);
@@ -81,7 +87,7 @@ unsigned cdma::transport_dbg(tlm::tlm_generic_payload& trans) {
 }
 
 void cdma::update_irq() {
-    const uint32_t sr = regs_["CDMASR"].value, cr = regs_["CDMACR"].value;
+    const uint32_t sr = sr_->value, cr = cr_->value;
     const bool level =
         ((sr & SR_IOC_IRQ) && (cr & CR_IOC_IRQ_EN)) || ((sr & SR_ERR_IRQ) && (cr & CR_ERR_IRQ_EN));
     if (level && !irq_level_) ++irq_raised_;
@@ -90,7 +96,7 @@ void cdma::update_irq() {
 }
 
 void cdma::raise_error(uint32_t bit) {
-    regs_["CDMASR"].value |= bit | SR_ERR_IRQ;
+    sr_->value |= bit | SR_ERR_IRQ;
     ++counter("errors");
     update_irq();
 }
@@ -106,7 +112,7 @@ void cdma::engine() {
     for (;;) {
         sc_core::wait(start_);
         abort_ = false;
-        copy(regs_["SA"].value, regs_["DA"].value, regs_["BTT"].value);
+        copy(sa_->value, da_->value, btt_->value);
     }
 }
 
@@ -114,15 +120,11 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
     timeline& tl = m_axi.time();
     const sc_core::sc_time begin = tl.now();
     const auto room = [](uint64_t a) { return 4096 - a % 4096; };
-    struct burst {
-        uint64_t offset;
-        unsigned bytes;
-        sc_core::sc_time ready; // data read, ready to write
-    };
     // The data in flight, one buffer for the whole copy (reused across copies).
     staging_.resize(len);
     // Bursts in order, each fitting the burst length and no 4 KB page on either side.
-    std::vector<burst> plan;
+    std::vector<burst>& plan = plan_;
+    plan.clear();
     for (uint64_t off = 0; off < len;) {
         const uint64_t n =
             std::min({len - off, uint64_t{burst_bytes()}, room(src + off), room(dst + off)});
@@ -177,7 +179,7 @@ void cdma::copy(uint64_t src, uint64_t dst, uint64_t len) {
         trace::global().add(trace::kind::copy, name(), "copy", begin, end,
                             {{"src", hex(src)}, {"dst", hex(dst)}, {"len", std::to_string(len)}});
     if (abort_) return; // reset during the transfer: registers already at reset values
-    auto& sr = regs_["CDMASR"].value;
+    auto& sr = sr_->value;
     if (failed)
         raise_error(failed);
     else

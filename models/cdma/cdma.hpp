@@ -68,7 +68,7 @@ class cdma : public component {
     sc_core::sc_signal_in_if<bool>& irq() { return irq_; }
     // Notified when a transfer ends (done or error), at its end time.
     const sc_core::sc_event& done_event() const { return done_; }
-    bool idle() const { return (regs_["CDMASR"].value & SR_IDLE) != 0; }
+    bool idle() const { return (sr_->value & SR_IDLE) != 0; }
 
     // Fault injection: transfer `n` (from 0, in the order they start) skips its last burst and
     // still completes, or delivers its last byte with bit `bit` flipped.
@@ -87,6 +87,9 @@ class cdma : public component {
     void update_irq();
 
     mutable register_bank regs_;
+    // The registers, looked up by name once (the bank's map does not move them): every copy
+    // reads and writes them.
+    reg *cr_ = nullptr, *sr_ = nullptr, *sa_ = nullptr, *da_ = nullptr, *btt_ = nullptr;
     unsigned burst_beats_;
     unsigned data_bytes_;
     uint64_t setup_cycles_;
@@ -99,6 +102,12 @@ class cdma : public component {
     uint64_t& bytes_copied_;
     sc_core::sc_time access_time_;       // absolute time of the register access being served
     std::vector<unsigned char> staging_; // data of the copy in flight
+    struct burst {
+        uint64_t offset;
+        unsigned bytes;
+        sc_core::sc_time ready; // data read, ready to write
+    };
+    std::vector<burst> plan_; // the copy's bursts (reused across copies)
     struct planted {
         fault kind;
         unsigned bit;
