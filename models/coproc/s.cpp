@@ -107,6 +107,7 @@ void scorer::load_word(uint32_t data) {
         if (loading_.size() < pending_m_) return;
     }
     models_ = loading_;
+    slots_a_pixel_ = (models_.size() + pipes() - 1) / pipes();
     // The operations a remembered verdict stands for, per slice: D 1, E 6, L 6, H 7 a model
     // on its pipe.
     remembered_ops_.clear();
@@ -125,7 +126,7 @@ void scorer::load_word(uint32_t data) {
 
 void scorer::pixel(uint32_t index, uint32_t r, uint32_t g, uint32_t b, uint64_t ready) {
     ++pixels_;
-    const uint64_t c = (models_.size() + pipes() - 1) / pipes();
+    const uint64_t c = slots_a_pixel_;
     uint64_t f = ready; // no model: the flag is 0 from the start
     bool navigable = false;
     if (c > 0) {
@@ -159,11 +160,15 @@ bool scorer::evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t first_slot) {
     // sign is negative (the flag register's OR).
     const uint64_t px = dsp48e1::four12_lanes(r, g, b);
     bool any = false;
+    // Model k on pipe k % pipes, in its slot k / pipes: counted along, not divided.
+    const std::size_t pipes = this->pipes();
+    std::size_t on = 0, slot = 0;
     for (std::size_t k = 0; k < models_.size(); ++k) {
-        const uint64_t s = first_slot + (k / pipes()) * ii;
-        const std::size_t D = (k % pipes()) * slices_per_pipe;
+        const uint64_t s = first_slot + slot * ii;
+        const std::size_t D = on * slices_per_pipe;
         dsp48e1::score_slices pipe{&slice(D), &slice(D + 1), &slice(D + 2), &slice(D + 3)};
         any = dsp48e1::score_model_accepts(pipe, models_[k], px, s) || any;
+        if (++on == pipes) on = 0, ++slot;
     }
     return any;
 }

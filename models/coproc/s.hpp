@@ -120,6 +120,7 @@ class scorer : public coprocessor {
     unsigned lD_, lE_, lL_, lH_;
     // Models: the register file, and the one being loaded.
     std::vector<model> models_, loading_;
+    uint64_t slots_a_pixel_ = 0; // ceil(models / pipes), set as the models load
     // Per slice, the operations of a pixel whose verdict is remembered (count_ops).
     std::vector<std::pair<std::size_t, uint64_t>> remembered_ops_;
     unsigned pending_shift_ = 0, pending_m_ = 0, load_got_ = 0;
