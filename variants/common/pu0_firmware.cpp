@@ -106,7 +106,7 @@ void pu0_firmware(pu_board& board, pu0_compute& compute, const processing_target
                 // Into the decimation window, and segment by segment into the partition buffer.
                 const auto in = ctx.view<uint32_t>(*b[q % 2]);
                 const auto win = ctx.view<uint32_t>(ring, uint64_t(q % 3) * pair);
-                for (uint32_t w = 0; w < pair / 4; ++w) win.store(w, in.load(w));
+                copy_elements(win, 0, in, 0, pair / 4);
                 ctx.loop(firmware_loop::copy_element, pair / 4);
                 const int y0 = 2 * q, block = y0 / partition_rows, x = block % 2;
                 if (y0 % partition_rows == 0) dma.ensure_done(p_seq[x]);
@@ -116,7 +116,7 @@ void pu0_firmware(pu_board& board, pu0_compute& compute, const processing_target
                         const auto to = ctx.view<uint32_t>(
                             *part[x], (uint64_t(s) * partition_rows + in_block) * seg);
                         const uint32_t from = (uint32_t(r) * row + uint32_t(s) * seg) / 4;
-                        for (uint32_t w = 0; w < seg / 4; ++w) to.store(w, in.load(from + w));
+                        copy_elements(to, 0, in, from, seg / 4);
                     }
                     ctx.loop(firmware_loop::copy_segment, uint64_t(strips));
                     ctx.loop(firmware_loop::copy_element, uint64_t(strips) * seg / 4);
@@ -211,11 +211,9 @@ void pu0_firmware(pu_board& board, pu0_compute& compute, const processing_target
             const auto to = ctx.view<uint32_t>(*part[1]);
             for (int r = 0; r < consolidation_rows; ++r)
                 for (int s = 0; s < strips; ++s)
-                    for (uint32_t w = 0; w < strip_cols / 4; ++w)
-                        to.store((uint32_t(r) * p.width + uint32_t(s) * strip_cols) / 4 + w,
-                                 from.load((uint32_t(s) * consolidation_rows + uint32_t(r)) *
-                                               strip_cols / 4 +
-                                           w));
+                    copy_elements(to, (uint32_t(r) * p.width + uint32_t(s) * strip_cols) / 4, from,
+                                  (uint32_t(s) * consolidation_rows + uint32_t(r)) * strip_cols / 4,
+                                  strip_cols / 4);
             ctx.loop(firmware_loop::copy_segment, uint64_t(consolidation_rows) * strips);
             ctx.loop(firmware_loop::copy_element,
                      uint64_t(consolidation_rows) * strips * strip_cols / 4);

@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -80,6 +81,30 @@ struct local_view {
         *at(i) = v;
     }
 };
+
+// `n` elements from `from` (from element `i` on) to `to` (from element `j` on): the loop of
+// one load and one store an element it stands for, with the same counts and data, range-checked
+// once. When either range does not fit, the loop itself runs, so the error names the first
+// element out of range, after the ones before it were copied, as the loop's would.
+template <class T>
+void copy_elements(const local_view<T>& to, std::size_t j, const local_view<T>& from, std::size_t i,
+                   std::size_t n) {
+    const uint64_t bytes = uint64_t(n) * sizeof(T);
+    const auto loop = [&] {
+        for (std::size_t k = 0; k < n; ++k) to.store(j + k, from.load(i + k));
+    };
+    if (uint64_t(i) * sizeof(T) + bytes > from.limit || uint64_t(j) * sizeof(T) + bytes > to.limit)
+        return loop();
+    unsigned char* dst = to.base + uint64_t(j) * sizeof(T);
+    const unsigned char* src = from.base + uint64_t(i) * sizeof(T);
+    // A destination overlapping the source from above is copied forward, as the loop does.
+    if (dst > src && dst < src + bytes) return loop();
+    std::memmove(dst, src, bytes);
+    from.counter->loads += n;
+    from.counter->port_cycles += n * from.extra;
+    to.counter->stores += n;
+    to.counter->port_cycles += n * to.extra;
+}
 
 // The same memory as a view of another element type (e.g. the ROI's bytes read a word at a
 // time): the access cost is the new width's.

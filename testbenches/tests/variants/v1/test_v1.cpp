@@ -11,6 +11,7 @@
 #include "lnt/params.hpp"
 #include "streams/streams.hpp"
 #include "testbench/testbench.hpp"
+#include "variants/common/pu_context.hpp"
 #include "variants/support/variant_tests.hpp"
 
 #include <gtest/gtest.h>
@@ -348,3 +349,73 @@ INSTANTIATE_TEST_SUITE_P(
                           {"v1.pu1.lmb.size_bytes", "estimated"}},
         inconsistent_case{"pipeline_4", {"v1.pu0.pipeline=4"}, {"v1.pu0.pipeline"}}),
     [](const ::testing::TestParamInfo<inconsistent_case>& i) { return i.param.name; });
+
+// PU0's buffer copies (copy_elements) against the loop of loads and stores they stand for, on
+// an LMB BRAM whose accesses cost a cycle beyond the pipeline's one: the same bytes and the
+// same load, store and port-cycle counts; a destination overlapping its source from above
+// copied forward, as the loop copies it; and a range past a region's end failing at the loop's
+// element, after the loop's partial copy.
+TEST(v1_pu_context, copy_elements_is_the_loop_of_loads_and_stores) {
+    using variants::access_counter;
+    using variants::local_region;
+    config::registry reg;
+    reg.set("lmb.latency_cycles", "2", "test");
+    models::lmb_bram mem("lmb", config::scope(reg, "lmb"));
+    const local_region whole(mem, 0, 256), tail(mem, 192, 64); // 64 and 16 words
+    struct outcome {
+        std::vector<uint8_t> memory;
+        access_counter counts;
+        std::string error;
+    };
+    const auto run = [&](bool loop, const local_region& to_r, std::size_t j,
+                         const local_region& from_r, std::size_t i, std::size_t n) {
+        for (int k = 0; k < 256; ++k) whole.bytes()[k] = uint8_t(k * 7 + 3);
+        outcome o;
+        const auto view_of = [&](const local_region& r) {
+            return variants::local_view<uint32_t>{r.bytes(), r.size(), r.port_cycles(4),
+                                                  &o.counts, &r,       0};
+        };
+        const auto to = view_of(to_r), from = view_of(from_r);
+        try {
+            if (loop)
+                for (std::size_t k = 0; k < n; ++k) to.store(j + k, from.load(i + k));
+            else
+                variants::copy_elements(to, j, from, i, n);
+        } catch (const std::out_of_range& e) {
+            o.error = e.what();
+        }
+        o.memory.assign(whole.bytes(), whole.bytes() + 256);
+        return o;
+    };
+    struct copy_case {
+        const char* what;
+        const local_region& to;
+        std::size_t j;
+        const local_region& from;
+        std::size_t i, n;
+    };
+    const copy_case cases[] = {{"apart", whole, 40, whole, 0, 16},
+                               {"overlap from above", whole, 2, whole, 0, 8},
+                               {"overlap from below", whole, 0, whole, 2, 8},
+                               {"past the end", tail, 10, whole, 0, 10}};
+    for (const copy_case& c : cases) {
+        const outcome by_loop = run(true, c.to, c.j, c.from, c.i, c.n);
+        const outcome copied = run(false, c.to, c.j, c.from, c.i, c.n);
+        EXPECT_EQ(copied.memory, by_loop.memory) << c.what;
+        EXPECT_EQ(copied.counts.loads, by_loop.counts.loads) << c.what;
+        EXPECT_EQ(copied.counts.stores, by_loop.counts.stores) << c.what;
+        EXPECT_EQ(copied.counts.port_cycles, by_loop.counts.port_cycles) << c.what;
+        EXPECT_EQ(copied.error, by_loop.error) << c.what;
+    }
+    // The counts themselves: 16 loads and 16 stores, each one port cycle (latency 2 - 1).
+    const outcome apart = run(false, whole, 40, whole, 0, 16);
+    EXPECT_EQ(apart.counts.loads, 16u);
+    EXPECT_EQ(apart.counts.stores, 16u);
+    EXPECT_EQ(apart.counts.port_cycles, 32u);
+    // The tail region holds 16 words: the seventh store (its word 16) is out of range, after
+    // words 0..5 of the memory reached the tail's words 10..15 (bytes 232..255).
+    const outcome past = run(false, tail, 10, whole, 0, 10);
+    EXPECT_NE(past.error, "");
+    for (int k = 0; k < 256; ++k)
+        EXPECT_EQ(past.memory[std::size_t(k)], uint8_t((k >= 232 ? k - 232 : k) * 7 + 3)) << k;
+}
