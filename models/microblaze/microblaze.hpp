@@ -234,7 +234,7 @@ class microblaze : public component {
     initiator_port dp_;
     uint64_t lmb_extra_milli_ = 0; // LMB latency beyond the pipeline's memory stage
     timeline time_;
-    uint64_t milli_ = 0;      // fraction of a cycle not yet on the timeline
+    uint64_t milli_ = 0; // fraction of a cycle not yet on the timeline
     std::array<fsl_link*, 16> fsl_masters_{};
     std::array<fsl_link*, 16> fsl_slaves_{};
     firmware fw_;
