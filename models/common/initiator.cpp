@@ -33,14 +33,13 @@ void timeline::advance(const sc_core::sc_time& t) {
 }
 
 void timeline::advance_to(const sc_core::sc_time& t) {
-    // sc_time_stamp() is out of line in the SystemC library: read it once.
-    const sc_core::sc_time stamp = sc_core::sc_time_stamp();
+    const sc_core::sc_time stamp = systemc_now();
     if (t > stamp + keeper_.get_local_time()) keeper_.set(t - stamp);
     if (keeper_.need_sync()) keeper_.sync();
 }
 
 void timeline::resume_at(const sc_core::sc_time& t) {
-    const sc_core::sc_time now = sc_core::sc_time_stamp();
+    const sc_core::sc_time now = systemc_now();
     keeper_.set(t > now ? t - now : sc_core::SC_ZERO_TIME);
     if (keeper_.need_sync()) keeper_.sync();
 }

@@ -24,11 +24,17 @@ namespace lnt::models {
 // Declares `sim.quantum_ns` in `reg` and makes it the TLM global quantum; returns it.
 sc_core::sc_time apply_global_quantum(config::registry& reg);
 
+// SystemC's time, read inline: sc_core::sc_time_stamp() returns the same but is out of line
+// in the library, and the instruction and word paths read it on every step.
+inline const sc_core::sc_time& systemc_now() {
+    return sc_core::sc_get_curr_simcontext()->time_stamp();
+}
+
 // One thread's simulated time under temporal decoupling. Call from the owning SC_THREAD.
 class timeline {
   public:
     // Absolute local time: sc_time_stamp() + offset.
-    sc_core::sc_time now() const { return sc_core::sc_time_stamp() + keeper_.get_local_time(); }
+    sc_core::sc_time now() const { return systemc_now() + keeper_.get_local_time(); }
     sc_core::sc_time offset() const { return keeper_.get_local_time(); }
     // Adds `t` (compute time, a stall); yields to SystemC when a quantum ahead.
     void advance(const sc_core::sc_time& t);
@@ -45,7 +51,13 @@ class timeline {
     void sync() { keeper_.sync(); }
 
   private:
-    tlm_utils::tlm_quantumkeeper keeper_;
+    // The quantum keeper, its test for a due sync reading SystemC's time inline.
+    struct keeper : tlm_utils::tlm_quantumkeeper {
+        bool need_sync() const override {
+            return systemc_now() + m_local_time >= m_next_sync_point;
+        }
+    };
+    keeper keeper_;
 };
 
 class initiator_port {
