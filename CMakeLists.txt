@@ -28,6 +28,7 @@ endif()
 
 include(cmake/dependencies.cmake)
 include(cmake/testing.cmake)
+include(cmake/compile_time.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
 include(cmake/asan/asan.cmake)
@@ -38,3 +39,4 @@ add_subdirectory(variants)
 add_subdirectory(testbenches)
 target_link_libraries(lnt-sim PRIVATE lnt_testbench)
 lnt_asan_setup()
+lnt_precompile_test_headers()

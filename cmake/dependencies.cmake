@@ -12,6 +12,9 @@ else()
     add_library(lnt_systemc INTERFACE)
     target_link_libraries(lnt_systemc INTERFACE PkgConfig::SYSTEMC)
 endif()
+# sc_spawn for every unit that includes SystemC, not only those that define it first: one
+# <systemc> for all, which its precompiled header can be (compile_time.cmake).
+target_compile_definitions(lnt_systemc INTERFACE SC_INCLUDE_DYNAMIC_PROCESSES)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)

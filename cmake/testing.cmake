@@ -3,6 +3,17 @@
 enable_testing()
 include(GoogleTest)
 
+# The flags of every test unit (and of the targets that precompile the tests' headers, which must
+# match them; see compile_time.cmake). A test's own code sets up and checks; what it measures
+# runs in the libraries, compiled at the build type's level. So the test sources are optimised
+# less: Release -O1, Asan -O0 (still instrumented), which halves their compile time.
+function(lnt_test_compile_settings target)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1> $<$<CONFIG:Asan>:-O0>)
+    target_compile_definitions(${target} PRIVATE
+        LNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        LNT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endfunction()
+
 # lnt_add_gtest(<name> LABEL <label> SOURCES <files...> LIBS <targets...> [SYSTEMC]
 #               [PROPERTIES <property> <value>...])
 #   Builds test_<name>; CTest names each case <name>.<Suite>.<Case> and labels it <label>;
@@ -20,13 +31,8 @@ function(lnt_add_gtest name)
         target_link_libraries(test_${name} PRIVATE GTest::gtest_main ${T_LIBS})
     endif()
     target_include_directories(test_${name} PRIVATE ${PROJECT_SOURCE_DIR}/testbenches/tests)
-    # A test's own code sets up and checks; what it measures runs in the libraries, compiled at
-    # the build type's level. So the test sources are optimised less: Release -O1, Asan -O0
-    # (still instrumented), which halves their compile time (most of the build's).
-    target_compile_options(test_${name} PRIVATE $<$<CONFIG:Release>:-O1> $<$<CONFIG:Asan>:-O0>)
-    target_compile_definitions(test_${name} PRIVATE
-        LNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-        LNT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    lnt_test_compile_settings(test_${name})
+    set_property(GLOBAL APPEND PROPERTY LNT_GTEST_TARGETS test_${name})
     gtest_discover_tests(test_${name}
         TEST_PREFIX "${name}."
         PROPERTIES LABELS "${T_LABEL}" ENVIRONMENT "SC_COPYRIGHT_MESSAGE=DISABLE" ${T_PROPERTIES}

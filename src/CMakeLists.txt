@@ -64,3 +64,4 @@ add_library(lnt_sweep STATIC
 target_link_libraries(lnt_sweep PUBLIC lnt_report lnt_cli_support nlohmann_json::nlohmann_json)
 target_compile_definitions(lnt_sweep PRIVATE LNT_SIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(lnt-sim PRIVATE lnt_sweep)
+lnt_cold_code(lnt_config lnt_report lnt_cli_support lnt-sim lnt_sweep)

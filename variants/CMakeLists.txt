@@ -3,4 +3,5 @@ file(GLOB_RECURSE LNT_VARIANT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_D
 if(LNT_VARIANT_SOURCES)
     add_library(lnt_variants STATIC ${LNT_VARIANT_SOURCES})
     target_link_libraries(lnt_variants PUBLIC lnt_models lnt_core)
+    lnt_precompile_systemc(lnt_variants)
 endif()

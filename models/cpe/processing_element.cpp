@@ -1,4 +1,3 @@
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/cpe/processing_element.hpp"
 
 #include "models/common/trace.hpp"

@@ -1,4 +1,3 @@
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/microblaze/microblaze.hpp"
 
 #include "models/common/tlm_error.hpp"

@@ -4,6 +4,10 @@
 #
 # lnt_fuzz_harness(<name> LIBS <targets...>): the harness <name>.cpp and the libraries it needs.
 add_custom_target(fuzzers)
+if(NOT LNT_FUZZ)
+    # The replays' shared main, compiled once for all of them.
+    add_library(lnt_fuzz_replay_main OBJECT replay_main.cpp)
+endif()
 function(lnt_fuzz_harness name)
     cmake_parse_arguments(F "" "" "LIBS" ${ARGN})
     if(LNT_FUZZ)
@@ -13,7 +17,7 @@ function(lnt_fuzz_harness name)
         add_dependencies(fuzzers ${target})
     else()
         set(target fuzz_replay_${name})
-        add_executable(${target} ${name}.cpp replay_main.cpp)
+        add_executable(${target} ${name}.cpp $<TARGET_OBJECTS:lnt_fuzz_replay_main>)
         add_test(NAME fuzz.${name}
             COMMAND ${target} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
         set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 60)

@@ -10,7 +10,6 @@
 // Prints what it caught, and where ASan then believes the code's stack is if that is not the
 // stack in use (whether ASan warns of that depends on where the stacks were mapped: the belief
 // is checked, not only the reports); any AddressSanitizer report is the test's failure.
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include <sanitizer/asan_interface.h>
 #include <systemc>
 

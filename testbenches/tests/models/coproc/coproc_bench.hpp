@@ -2,7 +2,6 @@
 // (one per test process): a writer thread puts the words, each at the cycle the script gives
 // (or as soon as the link takes it), and a reader thread gets a given number of result words.
 #pragma once
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/common/initiator.hpp"
 #include "models/coproc/coprocessor.hpp"
 

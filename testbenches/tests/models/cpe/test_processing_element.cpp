@@ -1,7 +1,6 @@
 // The V3 elements' base: the timed BRAM port (one access a cycle of its width, read data after
 // its latency, conflicts delay), the element's jobs and statistics, its parameters, and the
 // control FSM's mailbox link (a simulating test: each case runs in its own process).
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/common/initiator.hpp"
 #include "models/cpe/processing_element.hpp"
 #include "models/memory/bram.hpp"

@@ -16,6 +16,9 @@ else()
                   LIBS lnt_models dsp48e1_oracle)
 endif()
 target_compile_definitions(test_dsp48e1_diff PRIVATE LNT_DSP48E1_CONFIGS="${configs}")
+# Verilator's headers call SystemC's sc_time_stamp unqualified when SystemC came first, as the
+# tests' precompiled headers would make it.
+set_source_files_properties(test_dsp48e1_diff.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 
 # ns per slice::eval() for a few configurations (not a test: run it by hand, see the source).
 add_executable(dsp48e1_eval_bench dsp48e1_eval_bench.cpp)

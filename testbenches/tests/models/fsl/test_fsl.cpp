@@ -1,6 +1,5 @@
 // FSL link: order and control bit, blocking on empty/full, non-blocking failures, timing per
 // parameter, and temporal decoupling (either side ahead of SystemC time).
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/fsl/fsl_link.hpp"
 
 #include <gtest/gtest.h>

@@ -7,7 +7,6 @@
 // the PU's scale of the stage, and trip and access counts this test works out itself from the
 // data (its own histogram search, its own replay of the LUT update; K-means iterations, the
 // horizon and the model tests come from the golden model's results).
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/microblaze/loop_costs.hpp"
 
 #include "lnt/golden.hpp"

@@ -1,7 +1,6 @@
 // MicroBlaze PU: instruction-class costs per configuration (expected values computed here from
 // timing-facts.md), LMB and M_AXI_DP access costs, FSL and interrupts through the HAL, spans,
 // and temporal decoupling (same results for any quantum).
-#define SC_INCLUDE_DYNAMIC_PROCESSES // sc_spawn
 #include "models/microblaze/microblaze.hpp"
 
 #include "models/axi/axi_interconnect.hpp"
