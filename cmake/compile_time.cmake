@@ -93,3 +93,16 @@ function(lnt_precompile_test_headers)
         target_compile_options(${test} PRIVATE -Werror=invalid-pch)
     endforeach()
 endfunction()
+
+# The linker: lld where it is installed (setup.sh installs it), which links a test executable in
+# about a fifth of GNU ld's CPU time. LNT_LLD=OFF links with the compiler's default.
+option(LNT_LLD "Link with lld where it is installed" ON)
+if(LNT_LLD)
+    include(CheckCXXSourceCompiles)
+    set(CMAKE_REQUIRED_LINK_OPTIONS -fuse-ld=lld)
+    check_cxx_source_compiles("int main() { return 0; }" LNT_HAVE_LLD)
+    unset(CMAKE_REQUIRED_LINK_OPTIONS)
+    if(LNT_HAVE_LLD)
+        add_link_options(-fuse-ld=lld)
+    endif()
+endif()

@@ -18,6 +18,7 @@ target_compile_definitions(lnt_systemc INTERFACE SC_INCLUDE_DYNAMIC_PROCESSES)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(ZLIB REQUIRED) # the PNG files a run writes (src/report/png.cpp)
 find_package(Threads REQUIRED)
 
 # OpenCV: only core, imgproc, imgcodecs and videoio. Their -dev packages ship no CMake config

@@ -9,9 +9,11 @@ packages=(
     libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
     libgtest-dev libbenchmark-dev
     nlohmann-json3-dev
+    zlib1g-dev # the PNG files a run writes
     libcli11-dev libtomlplusplus-dev # the command line (CLI11) and config files (TOML)
     yosys verilator
-    clang libclang-rt-dev # the fuzz build (-DLNT_FUZZ=ON): clang and its libFuzzer runtime
+    clang libclang-rt-dev # the sanitizer build (scripts/sanitize.sh) and the fuzz build (-DLNT_FUZZ=ON)
+    lld # the linker where installed (cmake/compile_time.cmake)
     python3-matplotlib python3-numpy # scripts/soak-report.py (figures)
     slurm-wlm munge # sweep --backend slurm and its tests' single-node Slurm (scripts/slurm-local.sh)
 )

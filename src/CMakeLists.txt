@@ -33,7 +33,8 @@ endif()
 file(GLOB LNT_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp)
 if(LNT_REPORT_SOURCES)
     add_library(lnt_report STATIC ${LNT_REPORT_SOURCES})
-    target_link_libraries(lnt_report PUBLIC lnt_core lnt_streams nlohmann_json::nlohmann_json)
+    target_link_libraries(lnt_report PUBLIC lnt_core lnt_streams nlohmann_json::nlohmann_json
+                          PRIVATE ZLIB::ZLIB)
 endif()
 
 # What lnt-sim and the sweep both use: the signal state and the child processes' bookkeeping.

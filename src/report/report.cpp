@@ -1,9 +1,6 @@
 #include "report/report.hpp"
 
-#include "streams/codecs.hpp"
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
+#include "report/png.hpp"
 
 #include <cerrno>
 #include <csignal>
@@ -103,29 +100,29 @@ rgb_image overlay(const rgb_image& frame, const mask_image& mask, int horizon) {
 
 namespace {
 
-// Writes `image` to `path` (PNG), or throws naming the file and `what` it holds.
-void write_png(const std::string& path, const cv::Mat& image, const char* what) {
-    bool written = false;
-    try {
-        written = codecs::write_image(path, image);
-    } catch (const codecs::error& e) {
-        throw std::runtime_error(path + ": cannot write the " + what + ": " + e.what());
+// Writes the PNG of `pixels` to `path`, or throws naming the file, `what` it holds and the
+// system's reason.
+void write_png(const std::string& path, int width, int height, int channels, const uint8_t* pixels,
+               const char* what) {
+    const std::string png = encode_png(width, height, channels, pixels);
+    errno = 0;
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    if (out) out.write(png.data(), std::streamsize(png.size()));
+    if (out) out.close();
+    if (!out) {
+        const std::string why = errno ? " (" + std::string(std::strerror(errno)) + ")" : "";
+        throw std::runtime_error(path + ": cannot write the " + what + why);
     }
-    if (!written) throw std::runtime_error(path + ": cannot write the " + what);
 }
 
 } // namespace
 
 void write_mask_png(const std::string& path, const mask_image& m) {
-    const cv::Mat img(m.height, m.width, CV_8UC1, const_cast<uint8_t*>(m.px.data()));
-    write_png(path, img, "mask");
+    write_png(path, m.width, m.height, 1, m.px.data(), "mask");
 }
 
 void write_rgb_png(const std::string& path, const rgb_image& f) {
-    const cv::Mat rgb(f.height, f.width, CV_8UC3, const_cast<uint8_t*>(f.px.data()));
-    cv::Mat bgr;
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    write_png(path, bgr, "image");
+    write_png(path, f.width, f.height, 3, f.px.data(), "image");
 }
 
 namespace {
