@@ -179,5 +179,7 @@ split_var -module \"DSP48E1\" -var \"int_carry_out\"
              TOP_MODULE dsp48e1_oracle PREFIX Vdsp48e1_oracle DIRECTORY ${dir}/verilated
              VERILATOR_ARGS -O3 --x-assign unique --x-initial 0 -Wno-fatal -Wno-lint -Wno-style
                             -Wno-COMBDLY -Wno-MULTIDRIVEN -Wno-INITIALDLY -Wno-UNOPTFLAT)
-    target_compile_options(${target} PRIVATE -w)
+    # Generated from yosys's model, not code of ours to check: an Asan build leaves the
+    # sanitizers out of it (they doubled its compile time); the test driving it stays checked.
+    target_compile_options(${target} PRIVATE -w $<$<CONFIG:Asan>:-fno-sanitize=all>)
 endfunction()
