@@ -33,7 +33,8 @@ endif()
 file(GLOB LNT_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/*.cpp)
 if(LNT_REPORT_SOURCES)
     add_library(lnt_report STATIC ${LNT_REPORT_SOURCES})
-    target_link_libraries(lnt_report PUBLIC lnt_core lnt_streams nlohmann_json::nlohmann_json)
+    target_link_libraries(lnt_report PUBLIC lnt_core lnt_streams nlohmann_json::nlohmann_json
+                          PRIVATE ZLIB::ZLIB)
 endif()
 
 # What lnt-sim and the sweep both use: the signal state and the child processes' bookkeeping.
@@ -64,3 +65,4 @@ add_library(lnt_sweep STATIC
 target_link_libraries(lnt_sweep PUBLIC lnt_report lnt_cli_support nlohmann_json::nlohmann_json)
 target_compile_definitions(lnt_sweep PRIVATE LNT_SIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(lnt-sim PRIVATE lnt_sweep)
+lnt_cold_code(lnt_config lnt_report lnt_cli_support lnt-sim lnt_sweep)
