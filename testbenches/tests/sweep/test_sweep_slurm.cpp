@@ -274,10 +274,10 @@ TEST(SweepSlurm, ATaskCancelledMidwayFailsItsUnfinishedPointsWithSlurmsReason) {
     SKIP_UNLESS_SLURM();
     const temp_dir dir, io;
     const std::string name = dir.path().filename().string();
-    // One task of three points of 90 frames (several seconds each, so that the task is still
-    // running when it is cancelled, as soon as it runs, even on an idle machine: with 4 frames
-    // the task could finish between squeue's R and the scancel, and with V1 simulating 30
-    // frames in about 2 s, a fresh-clone CI run saw three points of 30 do so too).
+    // One task of three points of 90 frames, several seconds each, cancelled as soon as its
+    // first point is done, so that the others are not. (Cancelling when squeue first showed
+    // the task running was a race: a fresh-clone CI run saw the task finish all three points
+    // of 90 frames before the cancel took, and one of three points of 30 before that.)
     const std::vector<std::string> args = {
         "sweep",     "--variant",   "v1",
         "--input",   "synthetic",   "--frames",
@@ -288,10 +288,7 @@ TEST(SweepSlurm, ATaskCancelledMidwayFailsItsUnfinishedPointsWithSlurmsReason) {
     const pid_t pid = start_lnt_sim(args, io / "out", io / "err");
     ASSERT_GT(pid, 0);
     const std::string conf = "SLURM_CONF=" + shell_quote(slurm_dir + "/slurm.conf");
-    const std::string running =
-        conf + " squeue -h -t R -n " + name + " -o %i >" + shell_quote(io / "running");
-    EXPECT_TRUE(wait_until(
-        [&] { return std::system(running.c_str()) == 0 && !read_file(io / "running").empty(); }));
+    EXPECT_TRUE(wait_until([&] { return !cache_files(dir / "s").empty(); }));
     EXPECT_EQ(std::system((conf + " scancel -n " + name).c_str()), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
