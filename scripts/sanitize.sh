@@ -33,7 +33,9 @@ export ASAN_OPTIONS="detect_leaks=0:abort_on_error=0:log_exe_name=1:log_path=$lo
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_exe_name=1:log_path=$logs/ubsan"
 ctest_log=$dir/sanitize-ctest.log
 status=0
-ctest --test-dir "$dir" -j"$(nproc)" --output-on-failure "$@" | tee "$ctest_log" || status=$?
+# One case more than there are cores: the Slurm, signal and child-process cases spend much of
+# their time waiting, which left the cores idle for a minute of the suite at -j(cores).
+ctest --test-dir "$dir" -j"$(($(nproc) + 1))" --output-on-failure "$@" | tee "$ctest_log" || status=$?
 if compgen -G "$logs/*" >/dev/null; then
     echo "sanitize: sanitizer reports in $logs:"
     for report in "$logs"/*; do

@@ -274,14 +274,14 @@ TEST(SweepSlurm, ATaskCancelledMidwayFailsItsUnfinishedPointsWithSlurmsReason) {
     SKIP_UNLESS_SLURM();
     const temp_dir dir, io;
     const std::string name = dir.path().filename().string();
-    // One task of three points of 90 frames, several seconds each, cancelled as soon as its
+    // One task of three points of 30 frames (a second or more each), cancelled as soon as its
     // first point is done, so that the others are not. (Cancelling when squeue first showed
-    // the task running was a race: a fresh-clone CI run saw the task finish all three points
-    // of 90 frames before the cancel took, and one of three points of 30 before that.)
+    // the task running was a race: a fresh-clone CI run saw the task finish all three points,
+    // even of 90 frames, before the cancel took.)
     const std::vector<std::string> args = {
         "sweep",     "--variant",   "v1",
         "--input",   "synthetic",   "--frames",
-        "90",        "--grid",      "v1.ddr.read_latency_cycles=10,20,30",
+        "30",        "--grid",      "v1.ddr.read_latency_cycles=10,20,30",
         "--backend", "slurm",       "--points-per-task",
         "3",         "--slurm-opt", job_name_option(dir),
         "--out",     dir / "s"};
