@@ -9,7 +9,6 @@ namespace lnt::codecs {
 
 struct plugin_api {
     bool (*read_image)(const char* path, cv::Mat* out);
-    bool (*write_image)(const char* path, const cv::Mat* image);
     void* (*video_open)(const char* path); // nullptr when it cannot be opened
     void (*video_close)(void* video);
     double (*video_frame_count)(void* video);

@@ -1,5 +1,5 @@
 // liblnt_codecs.so: OpenCV's imgcodecs and videoio behind the table of api.hpp, so that only
-// the processes that decode or write a file load them (see streams/codecs.hpp).
+// the processes that decode a file load them (see streams/codecs.hpp).
 #include "codecs/api.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -14,14 +14,6 @@ bool read_image(const char* path, cv::Mat* out) {
         out->release();
     }
     return !out->empty();
-}
-
-bool write_image(const char* path, const cv::Mat* image) {
-    try {
-        return cv::imwrite(path, *image);
-    } catch (const cv::Exception&) {
-        return false;
-    }
 }
 
 void* video_open(const char* path) {
@@ -50,8 +42,8 @@ bool video_read(void* video, cv::Mat* frame) {
     }
 }
 
-const lnt::codecs::plugin_api api = {read_image,  write_image,       video_open,
-                                     video_close, video_frame_count, video_read};
+const lnt::codecs::plugin_api api = {read_image, video_open, video_close, video_frame_count,
+                                     video_read};
 
 } // namespace
 

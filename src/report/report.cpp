@@ -100,6 +100,14 @@ rgb_image overlay(const rgb_image& frame, const mask_image& mask, int horizon) {
 
 namespace {
 
+// " (the system's reason)" for an error code, as strerror words it.
+std::string reason(const std::error_code& ec) {
+    return ec ? " (" + ec.message() + ")" : "";
+}
+std::string reason_errno() {
+    return errno ? " (" + std::string(std::strerror(errno)) + ")" : "";
+}
+
 // Writes the PNG of `pixels` to `path`, or throws naming the file, `what` it holds and the
 // system's reason.
 void write_png(const std::string& path, int width, int height, int channels, const uint8_t* pixels,
@@ -109,10 +117,7 @@ void write_png(const std::string& path, int width, int height, int channels, con
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     if (out) out.write(png.data(), std::streamsize(png.size()));
     if (out) out.close();
-    if (!out) {
-        const std::string why = errno ? " (" + std::string(std::strerror(errno)) + ")" : "";
-        throw std::runtime_error(path + ": cannot write the " + what + why);
-    }
+    if (!out) throw std::runtime_error(path + ": cannot write the " + what + reason_errno());
 }
 
 } // namespace
@@ -124,18 +129,6 @@ void write_mask_png(const std::string& path, const mask_image& m) {
 void write_rgb_png(const std::string& path, const rgb_image& f) {
     write_png(path, f.width, f.height, 3, f.px.data(), "image");
 }
-
-namespace {
-
-// " (the system's reason)" for an error code, as strerror words it.
-std::string reason(const std::error_code& ec) {
-    return ec ? " (" + ec.message() + ")" : "";
-}
-std::string reason_errno() {
-    return errno ? " (" + std::string(std::strerror(errno)) + ")" : "";
-}
-
-} // namespace
 
 staged_dir::staged_dir(const std::string& out_dir, const std::string& name) : out_dir_(out_dir) {
     std::error_code ec;

@@ -59,10 +59,6 @@ cv::Mat read_image(const std::string& path) {
     return image;
 }
 
-bool write_image(const std::string& path, const cv::Mat& image) {
-    return load().write_image(path.c_str(), &image);
-}
-
 video::video(const std::string& path) : handle_(load().video_open(path.c_str())) {}
 
 video::~video() {

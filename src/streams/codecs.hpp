@@ -5,7 +5,7 @@
 // start, before main. Most lnt-sim processes never decode a file (a synthetic stream, a sweep
 // point, most test cases), so the two libraries live in a plugin (liblnt_codecs.so, built from
 // src/codecs/plugin.cpp) that these functions dlopen on their first call. Decoding is OpenCV's
-// own either way: these are cv::imread, cv::imwrite and cv::VideoCapture, nothing added.
+// own either way: these are cv::imread and cv::VideoCapture, nothing added.
 //
 // The plugin is looked for next to the running executable (where lnt-sim's build puts it), then
 // at its path in the build tree. When it cannot be loaded, the calls throw codecs::error naming
@@ -28,9 +28,6 @@ class error : public std::runtime_error {
 // cv::imread(path, cv::IMREAD_UNCHANGED); empty when the file cannot be decoded (a
 // cv::Exception from the decoder included).
 cv::Mat read_image(const std::string& path);
-
-// cv::imwrite; false when the image cannot be written (a cv::Exception included).
-bool write_image(const std::string& path, const cv::Mat& image);
 
 // cv::VideoCapture on a file.
 class video {
