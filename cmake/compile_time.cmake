@@ -21,12 +21,18 @@ endfunction()
 
 # lnt_cold_code(<targets...>): code that runs once a run or once a command (the command line,
 # reports, sweeps, configuration) is optimised less: Release -O1, Asan -O0 (still instrumented).
-# The simulation itself (models, variants, testbench, streams, the algorithm) keeps the build
-# type's level.
+# The simulation itself (models, variants, the testbench's run loop, streams, the algorithm)
+# keeps the build type's level.
+set(lnt_cold_options $<$<CONFIG:Release>:-O1> $<$<CONFIG:Asan>:-O0>)
 function(lnt_cold_code)
     foreach(target ${ARGN})
-        target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1> $<$<CONFIG:Asan>:-O0>)
+        target_compile_options(${target} PRIVATE ${lnt_cold_options})
     endforeach()
+endfunction()
+# lnt_cold_sources(<files...>): the same for sources of a library that is otherwise hot (call
+# it in the directory that adds them).
+function(lnt_cold_sources)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS "${lnt_cold_options}")
 endfunction()
 
 # Does `target` link SystemC, directly or through the libraries it links?

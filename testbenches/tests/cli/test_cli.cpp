@@ -1230,14 +1230,18 @@ std::multiset<shown_span> of_kinds(const std::multiset<shown_span>& spans,
 
 // Each level's trace.json (--trace-level alone: it implies --trace) is complete JSON holding
 // exactly the documented kinds the variant has, and is the next level's trace without the
-// kinds it leaves out: nothing else is dropped.
+// kinds it leaves out: nothing else is dropped. On 320 x 240 frames (a quarter of the default's
+// pixels, which every variant's partitions take, with the ROI moved inside): every kind still
+// occurs, in a third of the trace, whose parsing here was most of the test's time under ASan.
 TEST(Trace, EachLevelHoldsTheKindsDocumentedAndNoOthers) {
     temp_dir d;
     std::map<std::string, std::map<std::string, std::multiset<shown_span>>> spans;
     for (const auto& [level, kinds] : level_kinds) {
         SCOPED_TRACE(level);
-        const result r = lnt_sim({"run", "--variant", "all", "--frames", "1", "--trace-level",
-                                  level, "--out", d / level});
+        const result r =
+            lnt_sim({"run", "--variant", "all", "--frames", "1", "--trace-level", level, "--set",
+                     "lnt.width=320", "--set", "lnt.height=240", "--set", "lnt.roi.row=40", "--set",
+                     "lnt.roi.col=16", "--set", "lnt.roi.rows_log2=5", "--out", d / level});
         ASSERT_EQ(r.code, 0) << describe(r);
         for (const auto& [variant, has] : variant_kinds) {
             std::set<std::string> seen, expected;
