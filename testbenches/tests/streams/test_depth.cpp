@@ -7,7 +7,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -22,13 +21,20 @@ std::size_t roi_keys(const rgb_image& image, const roi_geometry& roi) {
     const cv::Mat src(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.px.data()));
     cv::Mat dec;
     cv::pyrDown(src, dec);
-    std::set<int> keys;
-    for (int i = 0; i < (1 << roi.rows_log2); ++i)
-        for (int j = 0; j < (1 << roi.cols_log2); ++j) {
-            const cv::Vec3b z = dec.at<cv::Vec3b>(roi.row + i, roi.col + j);
-            keys.insert((z[0] >> roi.shift) << 10 | (z[1] >> roi.shift) << 5 | z[2] >> roi.shift);
+    // A flag per possible key (15 bits), not a std::set: this runs for some 850 depths, and
+    // unoptimised (the tests' -O0 under ASan) a set took most of the test's time.
+    std::vector<uint8_t> seen(1 << 15);
+    std::size_t keys = 0;
+    for (int i = 0; i < (1 << roi.rows_log2); ++i) {
+        const uint8_t* z = dec.ptr<uint8_t>(roi.row + i) + 3 * roi.col;
+        for (int j = 0; j < (1 << roi.cols_log2); ++j, z += 3) {
+            const int key =
+                (z[0] >> roi.shift) << 10 | (z[1] >> roi.shift) << 5 | z[2] >> roi.shift;
+            keys += seen[std::size_t(key)] == 0;
+            seen[std::size_t(key)] = 1;
         }
-    return keys.size();
+    }
+    return keys;
 }
 
 std::vector<frame> read_frames(const std::string& source, int n, stream_options o = {}) {
@@ -66,8 +72,9 @@ TEST(SyntheticDepth, EveryDepthUpToTheMaximumIsExact) {
     const roi_geometry roi;
     ASSERT_EQ(synthetic_max_depth(roi), 4096);
     std::vector<int> wrong;
+    synthetic_frame f; // assigned, not constructed, each time: it keeps its buffers
     for (int depth = 1; depth <= 4096; depth += depth < 300 ? 1 : 7) {
-        synthetic_frame f = base;
+        f = base;
         paint_depth_texture(f, 3, int(depth % 5), depth, roi);
         if (roi_keys(f.image, roi) != std::size_t(depth)) wrong.push_back(depth);
     }
