@@ -28,7 +28,7 @@ std::string file_identity(const std::string& path) {
     while (in) {
         in.read(block.data(), std::streamsize(block.size()));
         const std::size_t n = std::size_t(in.gcount());
-        h = stable_hash(std::string(block.data(), n), h);
+        h = stable_hash(block.data(), n, h);
         size += n;
     }
     return std::to_string(size) + ":" + hex(h);
@@ -41,9 +41,12 @@ std::string read_text(const std::string& path) {
 
 } // namespace
 
-uint64_t stable_hash(const std::string& bytes, uint64_t h) {
-    for (unsigned char c : bytes) {
-        h ^= c;
+uint64_t stable_hash(const char* bytes, std::size_t n, uint64_t h) {
+    // A pointer loop: every sweep hashes its own binary (binary_version), 40 MB under ASan,
+    // where the unoptimised cold code made a string iterator's calls half of a sweep's time.
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes);
+    for (const unsigned char* end = p + n; p != end; ++p) {
+        h ^= *p;
         h *= 0x100000001b3ull;
     }
     return h;

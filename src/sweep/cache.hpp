@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -13,7 +14,10 @@
 namespace lnt::sweep {
 
 // FNV-1a, 64 bits: stable across runs, machines and builds (std::hash is not).
-uint64_t stable_hash(const std::string& bytes, uint64_t h = 0xcbf29ce484222325ull);
+uint64_t stable_hash(const char* bytes, std::size_t n, uint64_t h = 0xcbf29ce484222325ull);
+inline uint64_t stable_hash(const std::string& bytes, uint64_t h = 0xcbf29ce484222325ull) {
+    return stable_hash(bytes.data(), bytes.size(), h);
+}
 std::string hex(uint64_t h);
 
 // What identifies an input: a synthetic stream its seed; a file its size and contents; a
