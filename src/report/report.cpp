@@ -1,5 +1,6 @@
 #include "report/report.hpp"
 
+#include "lnt/fnv1a.hpp"
 #include "report/png.hpp"
 
 #include <cerrno>
@@ -17,8 +18,7 @@ namespace fs = std::filesystem;
 namespace lnt::report {
 
 std::string mask_hash(const mask_image& m) {
-    uint64_t h = 0xcbf29ce484222325ull;
-    for (uint8_t v : m.px) h = (h ^ v) * 0x100000001b3ull;
+    const uint64_t h = fnv1a(m.px.data(), m.px.size());
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
     return buf;

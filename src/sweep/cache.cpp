@@ -22,13 +22,13 @@ namespace {
 std::string file_identity(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path + ": cannot read");
-    uint64_t h = stable_hash("");
+    uint64_t h = fnv1a_basis;
     uint64_t size = 0;
     std::vector<char> block(1 << 16);
     while (in) {
         in.read(block.data(), std::streamsize(block.size()));
         const std::size_t n = std::size_t(in.gcount());
-        h = stable_hash(block.data(), n, h);
+        h = fnv1a(block.data(), n, h);
         size += n;
     }
     return std::to_string(size) + ":" + hex(h);
@@ -40,17 +40,6 @@ std::string read_text(const std::string& path) {
 }
 
 } // namespace
-
-uint64_t stable_hash(const char* bytes, std::size_t n, uint64_t h) {
-    // A pointer loop: every sweep hashes its own binary (binary_version), 40 MB under ASan,
-    // where the unoptimised cold code made a string iterator's calls half of a sweep's time.
-    const auto* p = reinterpret_cast<const unsigned char*>(bytes);
-    for (const unsigned char* end = p + n; p != end; ++p) {
-        h ^= *p;
-        h *= 0x100000001b3ull;
-    }
-    return h;
-}
 
 std::string hex(uint64_t h) {
     char buf[17];

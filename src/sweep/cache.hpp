@@ -4,19 +4,19 @@
 // killed, finds every point that finished and only those.
 #pragma once
 
+#include "lnt/fnv1a.hpp"
+
 #include <nlohmann/json.hpp>
 
-#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
 
 namespace lnt::sweep {
 
-// FNV-1a, 64 bits: stable across runs, machines and builds (std::hash is not).
-uint64_t stable_hash(const char* bytes, std::size_t n, uint64_t h = 0xcbf29ce484222325ull);
-inline uint64_t stable_hash(const std::string& bytes, uint64_t h = 0xcbf29ce484222325ull) {
-    return stable_hash(bytes.data(), bytes.size(), h);
+// FNV-1a of a string (lnt/fnv1a.hpp).
+inline uint64_t stable_hash(const std::string& bytes, uint64_t h = fnv1a_basis) {
+    return fnv1a(bytes.data(), bytes.size(), h);
 }
 std::string hex(uint64_t h);
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "config/params.hpp"
+#include "lnt/fnv1a.hpp"
 #include "lnt/golden.hpp"
 #include "lnt/params.hpp"
 #include "streams/streams.hpp"
@@ -180,12 +181,6 @@ inline void check_stage_records(const variant_run& run, const std::vector<stream
 
 // A compact, exact text of a run: stage records, per-frame timing, masks and LUTs (hashed),
 // mismatches. Two runs are identical exactly when their summaries are.
-inline uint64_t fnv1a(const void* data, std::size_t n, uint64_t h = 1469598103934665603ull) {
-    const auto* p = static_cast<const uint8_t*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-    return h;
-}
-
 inline std::string summarize(const variant_run& r) {
     std::ostringstream o;
     for (const std::string& m : r.mismatches) o << "mismatch " << m << "\n";

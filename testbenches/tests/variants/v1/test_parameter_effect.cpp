@@ -16,6 +16,7 @@
 // SystemC elaborates once per process: the parameter list and every run come from forked
 // children (a fresh kernel each), two at a time; the parent never creates a SystemC object.
 #include "config/params.hpp"
+#include "lnt/fnv1a.hpp"
 #include "lnt/golden.hpp"
 #include "lnt/params.hpp"
 #include "models/microblaze/loop_costs.hpp"
@@ -105,12 +106,6 @@ std::vector<int64_t> fields(const sections& run, const std::string& section,
             if (w == word && in >> w) out.push_back(std::stoll(w));
     }
     return out;
-}
-
-uint64_t fnv1a(const void* data, std::size_t n, uint64_t h = 1469598103934665603ull) {
-    const auto* p = static_cast<const uint8_t*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-    return h;
 }
 
 std::string triple(const rgb3& v) {
