@@ -92,6 +92,9 @@ class coprocessor : public component {
     // Latches the oldest word of the input link into data_in, at the later of cycle() and the
     // cycle it is readable; cycle() moves past that edge.
     fsl_word latch();
+    // latch() of a word the input link handed over directly (fsl_link::direct_put), readable
+    // at `readable`.
+    void latch_direct(const sc_core::sc_time& readable);
 
     // The FSM latches no word before cycle `c`. The rule every co-processor follows: a word
     // may latch in the cycle of the last operation that reads the previous one (the slice's
@@ -126,6 +129,9 @@ class coprocessor : public component {
 
   private:
     void take() { on_word(latch()); }
+    // cycle() as a time; and the bookkeeping of a word latched from the link at `taken`.
+    const sc_core::sc_time& free_time();
+    void latched(const sc_core::sc_time& taken);
 
     std::unique_ptr<fsl_link> in_, out_;
     dsp48e1::pipeline_registers regs_;
@@ -146,7 +152,7 @@ class coprocessor : public component {
     cycle_counter cycles_in_; // cycles_in without a division, for the wait on every word
 };
 
-inline fsl_word coprocessor::latch() {
+inline const sc_core::sc_time& coprocessor::free_time() {
     // The FSM's free cycle as a time, moved on from the last one (short steps come from the
     // component's table; sc_time::from_value is out of line).
     if (cycle_ != time_cycle_) {
@@ -155,13 +161,25 @@ inline fsl_word coprocessor::latch() {
                           : cycles(cycle_);
         time_cycle_ = cycle_;
     }
-    sc_core::sc_time taken;
-    const fsl_word w = in_->take(cycle_time_, taken);
+    return cycle_time_;
+}
+
+inline void coprocessor::latched(const sc_core::sc_time& taken) {
     const uint64_t at = taken == cycle_time_ ? cycle_ : cycle_ + cycles_in_(taken - cycle_time_);
     if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
     cycle_ = at + 1;                              // data_in loads on this edge
     ++words_in_;
+}
+
+inline fsl_word coprocessor::latch() {
+    sc_core::sc_time taken;
+    const fsl_word w = in_->take(free_time(), taken);
+    latched(taken);
     return w;
+}
+
+inline void coprocessor::latch_direct(const sc_core::sc_time& readable) {
+    latched(in_->direct_take(readable, free_time()));
 }
 
 } // namespace lnt::models::coproc

@@ -35,6 +35,13 @@ class rgbfil : public coprocessor {
     static constexpr unsigned taps = 5;
     rgbfil(const sc_core::sc_module_name& name, const config::scope& params);
     static dsp48e1::attributes slice_attributes();
+    // The FSM's step for a tap word of filter_row that its PU's loop hands over itself
+    // (fsl_link::direct_put), readable at `readable`: latched and stepped as if taken from the
+    // FIFO.
+    void take_direct(uint32_t data, const sc_core::sc_time& readable) {
+        latch_direct(readable);
+        rgbfil::on_word({data, false});
+    }
 
   protected:
     void on_word(const fsl_word& w) override;

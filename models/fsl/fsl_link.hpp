@@ -117,6 +117,23 @@ class fsl_link : public component {
     // can take it) and the time it is readable; `taken` receives that time. The reader is
     // charged no instruction cycles (a co-processor latches data_in on the edge).
     fsl_word take(const sc_core::sc_time& ready, sc_core::sc_time& taken);
+
+    // A loop that steps writer and attached reader itself, word by word (PU0's S1 row with its
+    // RGBfil, variants/common/pu0_rgbfil.cpp): each word is handed over by the loop, so the
+    // FIFO stays empty and only the slots' free times and the statistics are kept. The times
+    // are put_at()'s and take()'s, the counts theirs. Whether it may be used now: a reader, no
+    // fault planted (its report needs the word in the FIFO), nothing in the FIFO, nobody waiting.
+    bool takes_direct() const {
+        return bool(reader_) && faults_.empty() && fifo_.empty() && !waiting_;
+    }
+    // The start of a put asked at `ready` (put_at's); the word is readable `latency_cycles`
+    // later (readable_after()).
+    sc_core::sc_time direct_put(const sc_core::sc_time& ready);
+    sc_core::sc_time readable_after(const sc_core::sc_time& start) const {
+        return start + cycles(latency_);
+    }
+    // The reader's take at `ready` of the word readable at `readable` (take()'s); returns when.
+    sc_core::sc_time direct_take(const sc_core::sc_time& readable, const sc_core::sc_time& ready);
     // For a writer that is not a thread (a co-processor's data_out): puts at `ready` or when
     // a slot is free, whichever is later, and returns that time. Throws config::error naming
     // the `depth` parameter when the FIFO is full in simulation order: the reader has not
@@ -161,6 +178,10 @@ class fsl_link : public component {
     // row takes hundreds of thousands of words a frame.
     void push(fsl_word w, const sc_core::sc_time& start, const sc_core::sc_time& asked);
     fsl_word pop(const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    // A put's counts (put number puts_, started at `start`, asked at `asked`), and a get's
+    // freed slot and stall: what the FIFO path and the direct one share.
+    void counted_put(const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    void freed_by_get(const sc_core::sc_time& start, const sc_core::sc_time& asked);
     void flip_planted(const sc_core::sc_time& start); // the fault planted for this put, if any
     [[noreturn]] void no_reader() const;
     [[noreturn]] void take_empty() const;
@@ -220,26 +241,51 @@ inline void fsl_link::push(fsl_word w, const sc_core::sc_time& start,
     if (puts_ >= depth_) freed_.pop_front();
     fifo_.push_back({pack(w), start + cycles(latency_)});
     if (!faults_.empty()) flip_planted(start);
-    ++puts_;
-    ++words_;
-    count_transaction(4);
-    const uint64_t stall = stall_cycles_(start - asked);
-    full_stall_ += stall;
-    add_stall_cycles(stall);
+    counted_put(start, asked);
     if (waiting_) written_.notify();
 }
 
-inline fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
-    const fsl_word w = unpack(fifo_.front().word);
-    fifo_.pop_front();
+inline void fsl_link::freed_by_get(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
     freed_.push_back(start + cycles(1)); // the read edge frees the slot
     if (start != asked) {
         const uint64_t stall = stall_cycles_(start - asked);
         empty_stall_ += stall;
         add_stall_cycles(stall);
     }
+}
+
+inline fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
+    const fsl_word w = unpack(fifo_.front().word);
+    fifo_.pop_front();
+    freed_by_get(start, asked);
     if (waiting_) read_.notify();
     return w;
+}
+
+inline void fsl_link::counted_put(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
+    ++puts_;
+    ++words_;
+    count_transaction(4);
+    const uint64_t stall = stall_cycles_(start - asked);
+    full_stall_ += stall;
+    add_stall_cycles(stall);
+}
+
+inline sc_core::sc_time fsl_link::direct_put(const sc_core::sc_time& ready) {
+    sc_core::sc_time start = ready;
+    if (puts_ >= depth_) {
+        start = std::max(start, freed_.front());
+        freed_.pop_front();
+    }
+    counted_put(start, ready);
+    return start;
+}
+
+inline sc_core::sc_time fsl_link::direct_take(const sc_core::sc_time& readable,
+                                              const sc_core::sc_time& ready) {
+    const sc_core::sc_time taken = std::max(ready, readable);
+    freed_by_get(taken, ready);
+    return taken;
 }
 
 inline sc_core::sc_time fsl_link::put_at(fsl_word w, const sc_core::sc_time& ready) {

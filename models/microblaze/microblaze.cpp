@@ -9,7 +9,7 @@
 namespace lnt::models {
 namespace {
 
-constexpr uint64_t milli = 1000;
+constexpr uint64_t milli = microblaze::milli_per_cycle;
 
 uint64_t to_milli(double cycles) {
     return static_cast<uint64_t>(std::llround(cycles * milli));
@@ -230,6 +230,10 @@ void microblaze::charge(const op_mix& mix, uint64_t times) {
 }
 
 void microblaze::charge(const op_mix& mix, uint64_t times, const cost_table& cost) {
+    spend(count_mix(mix, times, cost));
+}
+
+uint64_t microblaze::count_mix(const op_mix& mix, uint64_t times, const cost_table& cost) {
     uint64_t total = 0;
     for (std::size_t i = 0; i < op_count; ++i) {
         const uint64_t n = uint64_t{mix.n[i]} * times;
@@ -242,7 +246,33 @@ void microblaze::charge(const op_mix& mix, uint64_t times, const cost_table& cos
         const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[op::mul]} * times : 0;
         add_hazard(loads * load_use_milli_ + muls * mul_use_milli_);
     }
-    spend(total);
+    return total;
+}
+
+uint64_t microblaze::milli_of(const op_mix& mix) const {
+    uint64_t total = 0;
+    for (std::size_t i = 0; i < op_count; ++i) total += uint64_t{mix.n[i]} * cost_[i];
+    return total;
+}
+
+void microblaze::count_charge(const op_mix& mix, uint64_t times) {
+    count_mix(mix, times, cost_);
+}
+
+void microblaze::count_fsl(op o, uint64_t n, uint64_t m, uint64_t stall) {
+    const auto i = static_cast<std::size_t>(o);
+    *instr_[i] += n;
+    instructions_ += n;
+    class_milli_[i] += m;
+    *op_cycles_[i] = class_milli_[i] / milli;
+    fsl_stall_ += stall;
+    add_stall_cycles(stall);
+}
+
+void microblaze::settle(const sc_core::sc_time& now, uint64_t fraction, uint64_t busy) {
+    milli_ = fraction;
+    add_busy_cycles(busy);
+    time_.advance_to(now);
 }
 
 void microblaze::charge(op o, uint64_t n) {
@@ -371,16 +401,8 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
                             const op_mix& per_trip) {
     fsl_link& link = fsl_port(fsl_masters_, port, "master");
     // The trip's instructions are counted once for all trips; their time goes before each put.
-    uint64_t body = 0;
-    for (std::size_t i = 0; i < op_count; ++i) {
-        if (!per_trip.n[i]) continue;
-        count(static_cast<op>(i), uint64_t{per_trip.n[i]} * n, cost_[i]);
-        body += uint64_t{per_trip.n[i]} * cost_[i];
-    }
-    if (cfg_.pipeline == 5) {
-        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{per_trip[op::mul]} : 0;
-        add_hazard(n * (uint64_t{per_trip[op::load]} * load_use_milli_ + muls * mul_use_milli_));
-    }
+    count_mix(per_trip, n, cost_);
+    const uint64_t body = milli_of(per_trip);
     if (!link.has_reader()) {
         for (std::size_t k = 0; k < n; ++k) {
             spend(body);

@@ -170,6 +170,25 @@ class microblaze : public component {
     // the same times and counts as charge(per_trip) and put(port, words[k]) in turn.
     void put_stream(unsigned port, const uint32_t* words, std::size_t n, const op_mix& per_trip);
 
+    // ---- A firmware loop timed by its caller ------------------------------------------------
+    // For a loop that steps a thread-less co-processor itself, word by word (PU0's S1 row with
+    // its RGBfil, variants/common/pu0_rgbfil.cpp): the caller keeps the local time and the
+    // fraction of a cycle as charge(), put() and get() would move them, then hands over the
+    // counts those calls would have made and the end of the loop.
+    static constexpr uint64_t milli_per_cycle = 1000;
+    // One trip of `mix` in 1/1000 cycle, as charge() spends it.
+    uint64_t milli_of(const op_mix& mix) const;
+    // The fraction of a cycle charged and not yet on the timeline, in 1/1000 cycle.
+    uint64_t fraction_milli() const { return milli_; }
+    // What charge(mix, times) counts (instructions, their cycles, hazard stalls), not its time.
+    void count_charge(const op_mix& mix, uint64_t times);
+    // `n` FSL instructions of class `o` (op::fsl_put or op::fsl_get) that took `milli` in all,
+    // `stall` cycles of it beyond their nominal cycles.
+    void count_fsl(op o, uint64_t n, uint64_t milli, uint64_t stall);
+    // The loop ends at local time `now` with `fraction` (< milli_per_cycle) left over, after
+    // `busy` cycles (every cycle it advanced; none waited for an interrupt or event).
+    void settle(const sc_core::sc_time& now, uint64_t fraction, uint64_t busy);
+
     // Sleeps until an interrupt (the irq input high, or a latched raise_interrupt), then pays
     // the interrupt entry. Returns the cycle the PU woke at. The irq input is a level: while
     // the device holds it high every wait returns at once, so the firmware clears the device.
@@ -219,6 +238,8 @@ class microblaze : public component {
     void after_fsl(op o, const sc_core::sc_time& start, unsigned nominal_cycles);
     using cost_table = std::array<uint64_t, op_count>; // per instruction, 1/1000 cycle
     void charge(const op_mix& mix, uint64_t times, const cost_table& cost);
+    // charge()'s counts (instructions, their cycles, hazard stalls); returns its cost in 1/1000.
+    uint64_t count_mix(const op_mix& mix, uint64_t times, const cost_table& cost);
     void count(op o, uint64_t n, uint64_t milli);
     void add_hazard(uint64_t milli);
     void waited(const sc_core::sc_time& from);

@@ -7,7 +7,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
       dist(config::scope(reg, "v2"), p, bus, mb_processing_system::pu0_irqs({reg, "v2"})),
       ps(dist, bus) {
     const config::scope v2(reg, "v2");
-    rgbfil = make_pu0_rgbfil(v2, dist.pu0);
+    rgbfil = make_pu0_rgbfil(v2, dist.pu0, pu0_compute_);
     const config::scope pu1 = v2.sub("pu1");
     rgbm = std::make_unique<models::coproc::rgbm>("pu1_rgbm", pu1.sub("rgbm"));
     attach(ps.pu1(), pu1_coproc_compute::rgbm_port, *rgbm);

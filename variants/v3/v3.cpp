@@ -6,7 +6,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
     : sc_module(name),
       dist(config::scope(reg, "v3"), p, bus, cpe_processing_system::pu0_irqs({reg, "v3"})),
       ps(dist, bus) {
-    rgbfil = make_pu0_rgbfil(config::scope(reg, "v3"), dist.pu0);
+    rgbfil = make_pu0_rgbfil(config::scope(reg, "v3"), dist.pu0, pu0_compute_);
     dist.connect(bus);
     dist.check_elaborated({});
     ps.check_elaborated(dist.pu0);
