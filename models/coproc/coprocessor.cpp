@@ -30,7 +30,16 @@ void coprocessor::busy_until(uint64_t c) {
 
 void coprocessor::send(uint32_t data, bool end, uint64_t at) {
     const uint64_t want = std::max(at, out_free_);
-    const uint64_t sent = cycles_in_(out_->offer({data, end}, cycles(want)));
+    // The cycle as a time, stepped from the last word's (results leave a few cycles apart;
+    // sc_time::from_value and the conversion back of a far time are out of line or slow).
+    if (want != send_cycle_) {
+        send_time_ = want > send_cycle_ && want - send_cycle_ < 64
+                         ? send_time_ + cycles(want - send_cycle_)
+                         : cycles(want);
+        send_cycle_ = want;
+    }
+    const sc_core::sc_time start = out_->offer({data, end}, send_time_);
+    const uint64_t sent = start == send_time_ ? want : cycles_in_(start);
     out_stall_ += sent - want;
     out_free_ = sent + 1;
     ++words_out_;

@@ -140,7 +140,9 @@ class coprocessor : public component {
     uint64_t cycle_ = 0;
     uint64_t time_cycle_ = 0; // the cycle cycle_time_ is the start of
     sc_core::sc_time cycle_time_;
-    uint64_t out_free_ = 0; // first cycle data_out can take the next word
+    uint64_t out_free_ = 0;   // first cycle data_out can take the next word
+    uint64_t send_cycle_ = 0; // the cycle send_time_ is the start of
+    sc_core::sc_time send_time_;
     uint64_t calls_ = 0;
     uint64_t call_start_ = 0;
     uint64_t busy_total_ = 0;

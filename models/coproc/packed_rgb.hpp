@@ -26,20 +26,19 @@ class packed_rgb {
     template <class OnPixel>
     bool take(uint32_t data, OnPixel&& on_pixel) {
         const unsigned bytes = std::min(4u, 3 * (pixels_ - done_) - carried_);
-        for (unsigned k = 0; k < bytes; ++k) {
-            carry_ |= ((data >> (8 * k)) & 0xff) << (8 * carried_);
-            if (++carried_ < 3) continue;
-            on_pixel(done_++, carry_ & 0xff, (carry_ >> 8) & 0xff, carry_ >> 16);
-            carry_ = 0;
-            carried_ = 0;
-        }
+        const uint32_t used = bytes == 4 ? data : data & ((uint32_t{1} << (8 * bytes)) - 1);
+        carry_ |= uint64_t{used} << (8 * carried_);
+        carried_ += bytes;
+        for (; carried_ >= 3; carried_ -= 3, carry_ >>= 24)
+            on_pixel(done_++, uint32_t(carry_) & 0xff, uint32_t(carry_ >> 8) & 0xff,
+                     uint32_t(carry_ >> 16) & 0xff);
         return --words_left_ == 0;
     }
 
   private:
     uint32_t pixels_ = 0, done_ = 0, words_left_ = 0;
-    uint32_t carry_ = 0;   // bytes of a pixel not yet complete
-    unsigned carried_ = 0; // how many
+    uint64_t carry_ = 0;   // bytes not yet part of a pixel, the oldest in the low byte
+    unsigned carried_ = 0; // how many (at most 2 between words)
 };
 
 } // namespace lnt::models::coproc

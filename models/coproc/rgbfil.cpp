@@ -7,8 +7,8 @@ namespace lnt::models::coproc {
 namespace {
 namespace dsp = dsp48e1;
 
-// An operation's controls and C, set once: the loops below store only A and B into it. The
-// slice model reads the four control bytes as one word, which a store of one of them just
+// An operation's controls and C, set once; A and B come with each chain (slice::eval_chain).
+// The slice model reads the four control bytes as one word, which a store of one of them just
 // before cannot forward to (a stall of some 15 cycles, per operation).
 dsp::inputs operation(uint8_t opmode, uint64_t c = 0) {
     dsp::inputs op;
@@ -97,12 +97,9 @@ void rgbfil::group() {
     }
 }
 
-uint64_t rgbfil::chain(dsp::inputs& head, const ab_ports (&ports)[6], uint64_t at,
+uint64_t rgbfil::chain(const dsp::inputs& head, const ab_ports (&ports)[6], uint64_t at,
                        uint64_t& ready) {
-    head.a = ports[0].a;
-    head.b = ports[0].b;
-    issue(0, head, at, ready);
-    return slice(0).issue_each(accumulate_, ports + 1, 5, at, ready).p;
+    return slice(0).issue_chain(head, accumulate_, ports, 6, at, ready).p;
 }
 
 uint64_t rgbfil::vertical() {

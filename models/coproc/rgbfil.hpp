@@ -59,7 +59,8 @@ class rgbfil : public coprocessor {
     std::size_t column(int x) const; // reflect-101 at both ends
     // One chain of six operations from `at`: `head` (A:B from ports[0]), then P + A:B for
     // the others, back to back on the slice; returns P, `ready` its cycle.
-    uint64_t chain(dsp48e1::inputs& head, const ab_ports (&ports)[6], uint64_t at, uint64_t& ready);
+    uint64_t chain(const dsp48e1::inputs& head, const ab_ports (&ports)[6], uint64_t at,
+                   uint64_t& ready);
     void emit(uint8_t value, uint64_t ready);
 
     // The operations' inputs: P = A:B, P = P + A:B, P = C + A:B with C the rounding.

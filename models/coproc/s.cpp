@@ -106,6 +106,7 @@ void scorer::load_word(uint32_t data) {
         loading_.push_back(m);
         if (loading_.size() < pending_m_) return;
     }
+    count_remembered(); // the last models' (a row ends with its count; kept for any change)
     models_ = loading_;
     slots_a_pixel_ = (models_.size() + pipes() - 1) / pipes();
     // The operations a remembered verdict stands for, per slice: D 1, E 6, L 6, H 7 a model
@@ -139,20 +140,24 @@ void scorer::pixel(uint32_t index, uint32_t r, uint32_t g, uint32_t b, uint64_t 
         navigable = memo_.verdict(
             r, g, b,
             [&](uint32_t rs, uint32_t gs, uint32_t bs) { return evaluate(rs, gs, bs, first); },
-            [&] {
-                // A colour seen this frame: the same operations, remembered.
-                for (const auto& [slice, n] : remembered_ops_) count_ops(slice, n);
-            });
+            [&] { ++remembered_pixels_; }); // the same operations, counted at the row's end
     }
     const unsigned k = index % 4;
     if (navigable) out_word_ |= 0xffu << (8 * k);
     out_final_ = std::max(out_final_, f);
     const bool last = index + 1 == row_.pixels();
+    if (last) count_remembered(); // before the end signal reads the slices' counts
     if (k == 3 || last) {
         send(out_word_, last, out_final_ + 1);
         out_word_ = 0;
         out_final_ = 0;
     }
+}
+
+void scorer::count_remembered() {
+    if (!remembered_pixels_) return;
+    for (const auto& [slice, n] : remembered_ops_) count_ops(slice, n * remembered_pixels_);
+    remembered_pixels_ = 0;
 }
 
 bool scorer::evaluate(uint32_t r, uint32_t g, uint32_t b, uint64_t first_slot) {

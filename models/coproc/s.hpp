@@ -123,6 +123,10 @@ class scorer : public coprocessor {
     uint64_t slots_a_pixel_ = 0; // ceil(models / pipes), set as the models load
     // Per slice, the operations of a pixel whose verdict is remembered (count_ops).
     std::vector<std::pair<std::size_t, uint64_t>> remembered_ops_;
+    // Pixels with a remembered verdict whose operations are not yet counted: the counts are
+    // added once a row (count_remembered), not on each pixel.
+    uint64_t remembered_pixels_ = 0;
+    void count_remembered();
     unsigned pending_shift_ = 0, pending_m_ = 0, load_got_ = 0;
     std::array<uint32_t, model_words> words_{};
 

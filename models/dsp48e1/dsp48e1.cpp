@@ -943,12 +943,29 @@ slice::result slice::eval_missed(const inputs& op) {
 }
 
 outputs slice::eval_each(const inputs& op, const ab_ports* ports, std::size_t n) {
-    const uint32_t k = key(op.opmode, op.alumode, op.inmode, op.carryinsel);
-    decoded& cached = cache_[slot(k)];
     // Throws for an illegal tuple, before any operation.
-    const decoded& e =
-        cached.key == k ? cached : refill(cached, op.opmode, op.alumode, op.inmode, op.carryinsel);
+    const decoded& e = lookup(op);
     const result r = each_[&e - cache_](*this, e, op, ports, n);
+    outputs o;
+    o.p = r.p;
+    o.acout = ports[n - 1].a & 0x3FFFFFFF; // the last operation's A and B registers
+    o.bcout = ports[n - 1].b & 0x3FFFF;
+    unpack(o, r.flags);
+    return o;
+}
+
+outputs slice::eval_chain(const inputs& head, const inputs& op, const ab_ports* ports,
+                          std::size_t n) {
+    // Both tuples checked before any operation, the head's first; the two may share a cache
+    // slot, so each is looked up again where it is used.
+    lookup(head);
+    if (n > 1) lookup(op);
+    const decoded& h = lookup(head);
+    result r = each_[&h - cache_](*this, h, head, ports, 1);
+    if (n > 1) {
+        const decoded& e = lookup(op);
+        r = each_[&e - cache_](*this, e, op, ports + 1, n - 1);
+    }
     outputs o;
     o.p = r.p;
     o.acout = ports[n - 1].a & 0x3FFFFFFF; // the last operation's A and B registers

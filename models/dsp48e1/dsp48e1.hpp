@@ -240,6 +240,11 @@ class slice {
     // chain of operations sharing one configuration). Returns the last operation's outputs;
     // throws as eval() would, before any.
     outputs eval_each(const inputs& op, const ab_ports* ports, std::size_t n);
+    // `head` with A and B from ports[0], then n - 1 operations with `op`'s controls and other
+    // ports and A and B from ports[1 ..]: eval() of the first and eval_each() of the others
+    // in one call (a datapath's chain whose first operation loads P and the rest accumulate).
+    // Returns the last operation's outputs; throws as those would, before any operation.
+    outputs eval_chain(const inputs& head, const inputs& op, const ab_ports* ports, std::size_t n);
     // Why eval(op) would throw `illegal`, or empty when it would not.
     std::string check(const inputs& op) const;
 
@@ -335,6 +340,8 @@ class slice {
         batch_evaluator each;
     };
     result eval_missed(const inputs& op);
+    // The cached decoded tuple of `op`'s controls (refilled on a miss; throws for an illegal one).
+    const decoded& lookup(const inputs& op);
     static void unpack(outputs& o, uint64_t flags);
     // The cache key of a control tuple: the four control bytes side by side, unmasked, so a
     // control wider than its port never matches a (legal) cached tuple; and its cache slot.
@@ -434,6 +441,13 @@ inline void slice::unpack(outputs& o, uint64_t flags) {
         o.patternbdetect = (flags >> 48) & 1;
         o.overflow = (flags >> 56) & 1;
     }
+}
+
+inline const slice::decoded& slice::lookup(const inputs& op) {
+    const uint32_t k = key(op.opmode, op.alumode, op.inmode, op.carryinsel);
+    decoded& cached = cache_[slot(k)];
+    return cached.key == k ? cached
+                           : refill(cached, op.opmode, op.alumode, op.inmode, op.carryinsel);
 }
 
 // A cache hit costs a hash, a compare and a call of the tuple's evaluator; a miss (the first

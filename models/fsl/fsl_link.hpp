@@ -266,6 +266,7 @@ inline void fsl_link::counted_put(const sc_core::sc_time& start, const sc_core::
     ++puts_;
     ++words_;
     count_transaction(4);
+    if (start == asked) return;
     const uint64_t stall = stall_cycles_(start - asked);
     full_stall_ += stall;
     add_stall_cycles(stall);

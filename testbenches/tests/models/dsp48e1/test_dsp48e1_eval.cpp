@@ -408,3 +408,78 @@ TEST(eval, eval_each_is_eval_on_each_operand) {
     EXPECT_GT(ops, 100000u);
     EXPECT_GT(rejected, 1000u);
 }
+
+// eval_chain() is eval() of its head (A and B from the first ports) and then eval_each() of
+// the other operations: on every configuration, random heads and tuples (illegal ones among
+// them) and chains of 1 to 12, the same outputs and P stage as those calls, or the same
+// message (the head's first) with P unchanged.
+TEST(eval, eval_chain_is_eval_then_eval_each) {
+    std::mt19937_64 rng(2612);
+    unsigned chains = 0, rejected = 0;
+    for (const named& cfg : configurations()) {
+        SCOPED_TRACE(cfg.name);
+        const d::attributes at = transparent(cfg.attr, 1);
+        d::slice one(at), chain(at);
+        const std::vector<d::inputs> legal = legal_controls(one);
+        const std::vector<d::inputs> ordinary = ordinary_controls(one);
+        const auto pick = [&] {
+            d::inputs op;
+            switch (rng() % 6) {
+            case 0:
+                op = controls(static_cast<uint8_t>(rng() % 128), static_cast<uint8_t>(rng() % 16),
+                              static_cast<uint8_t>(rng() % 32), static_cast<uint8_t>(rng() % 8));
+                break;
+            case 1:
+                op = legal[rng() % legal.size()];
+                break;
+            default:
+                op = ordinary[rng() % ordinary.size()];
+            }
+            return with_data(rng, op);
+        };
+        const bool cascade_a = at.a_input == d::input_source::cascade;
+        const bool cascade_b = at.b_input == d::input_source::cascade;
+        for (int n = 0; n < 800; ++n) {
+            const d::inputs head = pick(), op = pick();
+            std::vector<d::slice::ab_ports> ports(1 + rng() % 12);
+            for (auto& p : ports) {
+                p.a = static_cast<uint32_t>(edgy(rng, 30));
+                p.b = static_cast<uint32_t>(edgy(rng, 18));
+            }
+            std::string why_one, why_chain;
+            const d::outputs want = attempt(
+                [&] {
+                    // Throws before any operation, as eval_chain promises: check both first.
+                    const std::string head_why = one.check(head);
+                    if (!head_why.empty()) throw d::illegal(head_why);
+                    if (ports.size() > 1) {
+                        const std::string op_why = one.check(op);
+                        if (!op_why.empty()) throw d::illegal(op_why);
+                    }
+                    d::inputs h = head;
+                    (cascade_a ? h.acin : h.a) = ports[0].a;
+                    (cascade_b ? h.bcin : h.b) = ports[0].b;
+                    d::outputs o = one.eval(h);
+                    if (ports.size() > 1) o = one.eval_each(op, ports.data() + 1, ports.size() - 1);
+                    return o;
+                },
+                why_one);
+            const d::outputs before = chain.p_reg();
+            const d::outputs got = attempt(
+                [&] { return chain.eval_chain(head, op, ports.data(), ports.size()); }, why_chain);
+            ASSERT_EQ(why_chain, why_one) << "chain " << n;
+            if (!why_one.empty()) {
+                ASSERT_TRUE(same(chain.p_reg(), before)) << "chain " << n;
+                ++rejected;
+                continue;
+            }
+            ASSERT_TRUE(same(got, want))
+                << "chain " << n << " " << describe(head) << " then " << describe(op)
+                << "\n  chain " << text(got) << "\n  eval " << text(want);
+            ASSERT_TRUE(same(chain.p_reg(), one.p_reg())) << "chain " << n;
+            ++chains;
+        }
+    }
+    EXPECT_GT(chains, 5000u);
+    EXPECT_GT(rejected, 300u);
+}
