@@ -13,6 +13,7 @@ coprocessor::coprocessor(const sc_core::sc_module_name& name, const config::scop
       words_out_(counter("words_out")), idle_cycles_(counter("idle_cycles")),
       out_stall_(counter("fsl_out_stall_cycles")), cycles_in_(clock_period()) {
     in_ = std::make_unique<fsl_link>("fsl_in", params.sub("fsl_in"));
+    input_clock_ = in_->clock_period() == clock_period();
     out_ = std::make_unique<fsl_link>("fsl_out", params.sub("fsl_out"));
     slices_.reserve(slices.size());
     for (std::size_t i = 0; i < slices.size(); ++i) {

@@ -132,6 +132,7 @@ class coprocessor : public component {
     // cycle() as a time; and the bookkeeping of a word latched from the link at `taken`.
     const sc_core::sc_time& free_time();
     void latched(const sc_core::sc_time& taken);
+    void latched_at(uint64_t at); // the same, latched at cycle `at`
 
     std::unique_ptr<fsl_link> in_, out_;
     dsp48e1::pipeline_registers regs_;
@@ -140,8 +141,9 @@ class coprocessor : public component {
     uint64_t cycle_ = 0;
     uint64_t time_cycle_ = 0; // the cycle cycle_time_ is the start of
     sc_core::sc_time cycle_time_;
-    uint64_t out_free_ = 0;   // first cycle data_out can take the next word
-    uint64_t send_cycle_ = 0; // the cycle send_time_ is the start of
+    bool input_clock_ = false; // the input link runs on this FSM's clock
+    uint64_t out_free_ = 0;    // first cycle data_out can take the next word
+    uint64_t send_cycle_ = 0;  // the cycle send_time_ is the start of
     sc_core::sc_time send_time_;
     uint64_t calls_ = 0;
     uint64_t call_start_ = 0;
@@ -167,7 +169,10 @@ inline const sc_core::sc_time& coprocessor::free_time() {
 }
 
 inline void coprocessor::latched(const sc_core::sc_time& taken) {
-    const uint64_t at = taken == cycle_time_ ? cycle_ : cycle_ + cycles_in_(taken - cycle_time_);
+    latched_at(taken == cycle_time_ ? cycle_ : cycle_ + cycles_in_(taken - cycle_time_));
+}
+
+inline void coprocessor::latched_at(uint64_t at) {
     if (!call_name_) idle_cycles_ += at - cycle_; // waiting for the next command
     cycle_ = at + 1;                              // data_in loads on this edge
     ++words_in_;
@@ -181,7 +186,13 @@ inline fsl_word coprocessor::latch() {
 }
 
 inline void coprocessor::latch_direct(const sc_core::sc_time& readable) {
-    latched(in_->direct_take(readable, free_time()));
+    uint64_t waited = 0;
+    const sc_core::sc_time taken = in_->direct_take(readable, free_time(), waited);
+    // On the input link's clock, the link's stall from cycle() is the wait in cycles.
+    if (input_clock_)
+        latched_at(cycle_ + waited);
+    else
+        latched(taken);
 }
 
 } // namespace lnt::models::coproc

@@ -132,8 +132,10 @@ class fsl_link : public component {
     sc_core::sc_time readable_after(const sc_core::sc_time& start) const {
         return start + cycles(latency_);
     }
-    // The reader's take at `ready` of the word readable at `readable` (take()'s); returns when.
-    sc_core::sc_time direct_take(const sc_core::sc_time& readable, const sc_core::sc_time& ready);
+    // The reader's take at `ready` of the word readable at `readable` (take()'s); returns when,
+    // and in `waited` how many of this link's cycles after `ready` that is (its empty stall).
+    sc_core::sc_time direct_take(const sc_core::sc_time& readable, const sc_core::sc_time& ready,
+                                 uint64_t& waited);
     // For a writer that is not a thread (a co-processor's data_out): puts at `ready` or when
     // a slot is free, whichever is later, and returns that time. Throws config::error naming
     // the `depth` parameter when the FIFO is full in simulation order: the reader has not
@@ -181,7 +183,7 @@ class fsl_link : public component {
     // A put's counts (put number puts_, started at `start`, asked at `asked`), and a get's
     // freed slot and stall: what the FIFO path and the direct one share.
     void counted_put(const sc_core::sc_time& start, const sc_core::sc_time& asked);
-    void freed_by_get(const sc_core::sc_time& start, const sc_core::sc_time& asked);
+    uint64_t freed_by_get(const sc_core::sc_time& start, const sc_core::sc_time& asked);
     void flip_planted(const sc_core::sc_time& start); // the fault planted for this put, if any
     [[noreturn]] void no_reader() const;
     [[noreturn]] void take_empty() const;
@@ -245,13 +247,14 @@ inline void fsl_link::push(fsl_word w, const sc_core::sc_time& start,
     if (waiting_) written_.notify();
 }
 
-inline void fsl_link::freed_by_get(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
+inline uint64_t fsl_link::freed_by_get(const sc_core::sc_time& start,
+                                       const sc_core::sc_time& asked) {
     freed_.push_back(start + cycles(1)); // the read edge frees the slot
-    if (start != asked) {
-        const uint64_t stall = stall_cycles_(start - asked);
-        empty_stall_ += stall;
-        add_stall_cycles(stall);
-    }
+    if (start == asked) return 0;
+    const uint64_t stall = stall_cycles_(start - asked);
+    empty_stall_ += stall;
+    add_stall_cycles(stall);
+    return stall;
 }
 
 inline fsl_word fsl_link::pop(const sc_core::sc_time& start, const sc_core::sc_time& asked) {
@@ -283,9 +286,9 @@ inline sc_core::sc_time fsl_link::direct_put(const sc_core::sc_time& ready) {
 }
 
 inline sc_core::sc_time fsl_link::direct_take(const sc_core::sc_time& readable,
-                                              const sc_core::sc_time& ready) {
+                                              const sc_core::sc_time& ready, uint64_t& waited) {
     const sc_core::sc_time taken = std::max(ready, readable);
-    freed_by_get(taken, ready);
+    waited = freed_by_get(taken, ready);
     return taken;
 }
 

@@ -276,9 +276,16 @@ void microblaze::settle(const sc_core::sc_time& now, uint64_t fraction, uint64_t
 }
 
 void microblaze::charge(op o, uint64_t n) {
-    op_mix mix;
-    mix.n[static_cast<std::size_t>(o)] = 1;
-    charge(mix, n);
+    // charge() of a one-class mix, without the loop over the classes (pu_ctx::flush charges
+    // the counted loads and stores this way before every FSL access).
+    if (!n) return;
+    const uint64_t cost = cost_[static_cast<std::size_t>(o)];
+    count(o, n, cost);
+    if (cfg_.pipeline == 5) {
+        if (o == op::load) add_hazard(n * load_use_milli_);
+        if (o == op::mul && cfg_.use_hw_mul) add_hazard(n * mul_use_milli_);
+    }
+    spend(n * cost);
 }
 
 void microblaze::charge_shift(unsigned amount, uint64_t n) {
