@@ -137,6 +137,12 @@ class pu_ctx {
         if (counter_.port_cycles) pu_.charge_cycles(counter_.port_cycles);
         counter_ = {};
     }
+    // Accesses counted elsewhere (a fused loop's), charged at the next flush with these.
+    void count(const access_counter& c) {
+        counter_.loads += c.loads;
+        counter_.stores += c.stores;
+        counter_.port_cycles += c.port_cycles;
+    }
     // FSL, after charging the accesses counted so far (they come before the put or get).
     void put(unsigned port, uint32_t data, bool control = false) {
         flush();
