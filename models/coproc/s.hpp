@@ -101,6 +101,13 @@ class scorer : public coprocessor {
     static std::vector<dsp48e1::attributes> slice_attributes(unsigned pipes);
 
     unsigned pipes() const { return unsigned(slice_count() / slices_per_pipe); }
+    // The FSM's step for a pixel word of score_row that its PU's loop hands over itself
+    // (fsl_link::direct_put), readable at `readable`: latched and stepped as if taken from the
+    // FIFO.
+    void take_direct(uint32_t data, const sc_core::sc_time& readable) {
+        latch_direct(readable);
+        scorer::on_word({data, false});
+    }
     // V: cycles from a slot's start to its sign (schedule above).
     unsigned verdict_cycles() const;
 

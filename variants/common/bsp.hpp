@@ -151,5 +151,4 @@ struct local_layout {
     void check_and_report(models::microblaze& pu, const std::string& size_key) const;
 };
 
-
 } // namespace lnt::variants

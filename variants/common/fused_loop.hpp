@@ -10,6 +10,7 @@
 // data and counts as the HAL calls (tests: variants pu0_rgbfil, v2 ps_coproc, fused vs hal).
 #pragma once
 
+#include "config/params.hpp"
 #include "models/fsl/fsl_link.hpp"
 #include "models/microblaze/microblaze.hpp"
 #include "variants/common/pu_context.hpp"
@@ -18,6 +19,17 @@
 #include <initializer_list>
 
 namespace lnt::variants {
+
+// `sim.fused_loops`: whether the PUs step their co-processors' row loops fused (fused_loop) or
+// through the HAL calls; the results are the same, the fused loops cheaper to simulate.
+inline bool fused_loops(config::registry& reg) {
+    return config::scope(reg, "sim")
+        .get_bool(
+            "fused_loops", true,
+            "PUs step their co-processors' row loops (S1's RGBfil, V2's S) in one loop with the "
+            "PU's time in locals instead of through put_stream/get/charge: the same cycles, "
+            "statistics and results (tested), about 1.2x faster to simulate; false for comparing");
+}
 
 class fused_loop {
   public:

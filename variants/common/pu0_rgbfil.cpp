@@ -41,7 +41,7 @@ void pu0_rgbfil_compute::decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&r
         ctx.charge(channel_setup);
         ctx.put(port[c], command_word(rgbfil::op_filter_row, uint32_t(width)), true);
         rgbfil* unit = units_[c];
-        if (path_ == path::fused && unit && unit->from_pu().takes_direct()) {
+        if (fused_ && unit && unit->from_pu().takes_direct()) {
             filter_fused(ctx, *unit, tap, width, c, out);
             ++fused_channels_;
         } else {

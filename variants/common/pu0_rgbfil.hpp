@@ -19,12 +19,11 @@ class pu0_rgbfil_compute : public pu0_compute {
     // FSL port of each channel's RGBfil: R, G, B.
     static constexpr unsigned port[3] = {0, 1, 2};
     // How PU0's loop reaches its RGBfil: `fused` steps PU, link and co-processor word by word
-    // in one loop with the PU's time in locals (the same times, data and counts as the HAL
-    // calls, much cheaper to simulate); `hal` goes through the PU's put_stream, get and charge.
-    // A fused row needs the link to take words directly (fsl_link::takes_direct: no fault
-    // planted); otherwise the row takes the HAL path.
-    enum class path { fused, hal };
-    explicit pu0_rgbfil_compute(path p = path::fused) : path_(p) {}
+    // in one loop (fused_loop.hpp: the same times, data and counts as the HAL calls, cheaper to
+    // simulate); otherwise through the PU's put_stream, get and charge. A fused row needs the
+    // link to take words directly (fsl_link::takes_direct: no fault planted); otherwise the
+    // row takes the HAL path.
+    explicit pu0_rgbfil_compute(bool fused = true) : fused_(fused) {}
     // `vsum` is not used: the vertical sums live in the co-processors' registers.
     void decimate_row(pu_ctx& ctx, const local_view<uint8_t> (&rows)[5], int width,
                       local_view<uint16_t> vsum, local_view<uint8_t> out) override;
@@ -41,7 +40,7 @@ class pu0_rgbfil_compute : public pu0_compute {
     void filter_fused(pu_ctx& ctx, models::coproc::rgbfil& unit, const taps& tap, int width,
                       unsigned c, const local_view<uint8_t>& out);
 
-    path path_;
+    bool fused_;
     std::array<models::coproc::rgbfil*, 3> units_{};
     uint64_t fused_channels_ = 0;
     std::vector<uint32_t> words_; // one burst of tap words, reused

@@ -2,6 +2,7 @@
 
 #include "models/coproc/hd.hpp"
 #include "models/coproc/s.hpp"
+#include "variants/common/fused_loop.hpp"
 
 #include <algorithm>
 #include <string>
@@ -66,8 +67,9 @@ bool aligned(const byte_view& v) {
 }
 } // namespace
 
-ps_coproc_compute::ps_coproc_compute(unsigned hd_port, unsigned s_port)
-    : hd_port_(hd_port), s_port_(s_port) {}
+ps_coproc_compute::ps_coproc_compute(unsigned hd_port, unsigned s_port, models::coproc::scorer& s,
+                                     bool fused)
+    : hd_port_(hd_port), s_port_(s_port), scorer_(s), fused_(fused) {}
 
 uint32_t ps_coproc_compute::nonground_row_sum(pu_ctx& ctx, byte_view row, int cols, int shift,
                                               const rgb3& mu_s, const rgb3& var_s) {
@@ -152,22 +154,49 @@ void ps_coproc_compute::score_row(pu_ctx& ctx, byte_view row, int width, int shi
     const auto out = reinterpret<uint32_t>(mask);
     // At most 64 pixels a call, so that the co-processor never holds more than 16 results.
     constexpr int chunk = 64;
-    for (int x0 = 0; x0 < width; x0 += chunk) {
-        const int n = std::min(chunk, width - x0);
-        const std::size_t first = std::size_t(x0) * 3 / 4, words = std::size_t(n) * 3 / 4;
-        in.at(first + words - 1); // bounds
-        ctx.charge(row_call);
-        ctx.put(s_port_, command_word(scorer::op_score_row, uint32_t(n)), true);
-        charge_port(ctx, in, words);
+    for (int x0 = 0; x0 < width; x0 += chunk)
+        score_call(ctx, in, std::size_t(x0) * 3 / 4, std::min(chunk, width - x0), out,
+                   std::size_t(x0 / 4));
+}
+
+void ps_coproc_compute::score_call(pu_ctx& ctx, const local_view<uint32_t>& in, std::size_t first,
+                                   int n, const local_view<uint32_t>& out, std::size_t out_word) {
+    const std::size_t words = std::size_t(n) * 3 / 4;
+    in.at(first + words - 1); // bounds
+    ctx.charge(row_call);
+    ctx.put(s_port_, command_word(scorer::op_score_row, uint32_t(n)), true);
+    charge_port(ctx, in, words);
+    const auto check = [&](const models::fsl_word& w, int j) {
+        if (w.control != (j + 1 == n / 4))
+            throw models::firmware_error("ps_coproc: S's mask words and end signal disagree");
+    };
+    models::fsl_link& link = scorer_.from_pu();
+    if (!fused_ || !link.takes_direct()) {
         ctx.put_stream(s_port_, in.at(first), words, put_word);
         for (int j = 0; j < n / 4; ++j) {
             const models::fsl_word w = ctx.get(s_port_);
             ctx.charge(get_word);
-            if (w.control != (j + 1 == n / 4))
-                throw models::firmware_error("ps_coproc: S's mask words and end signal disagree");
-            out.store(std::size_t(x0 / 4 + j), w.data);
+            check(w, j);
+            out.store(out_word + std::size_t(j), w.data);
         }
+        return;
     }
+    // The same loop fused (fused_loop.hpp): the puts, then the results.
+    fused_loop loop(ctx);
+    fused_loop::trip put_t = loop.costed(put_word), get_t = loop.costed(get_word);
+    const uint32_t* data = in.at(first);
+    for (std::size_t k = 0; k < words; ++k) {
+        const sc_core::sc_time start = loop.put(link, put_t);
+        scorer_.take_direct(data[k], link.readable_after(start));
+    }
+    for (int j = 0; j < n / 4; ++j) {
+        const models::fsl_word w = loop.get(scorer_.to_pu());
+        loop.charge(get_t);
+        check(w, j);
+        *out.at(out_word + std::size_t(j)) = w.data;
+        loop.stored(out, 1);
+    }
+    loop.settle({&put_t, &get_t});
 }
 
 } // namespace lnt::variants::v2

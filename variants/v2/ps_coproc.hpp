@@ -12,6 +12,7 @@
 // firmware's data (spec bounds, 320-column rows, 20-column strips) never does.
 #pragma once
 
+#include "models/coproc/s.hpp"
 #include "variants/common/processing_firmware.hpp"
 
 #include <cstdint>
@@ -21,8 +22,9 @@ namespace lnt::variants::v2 {
 
 class ps_coproc_compute : public ps_compute {
   public:
-    // FSL ports of the PU's HD and S co-processors.
-    ps_coproc_compute(unsigned hd_port, unsigned s_port);
+    // FSL ports of the PU's HD and S co-processors; `s` the S co-processor, whose rows the PU
+    // steps in a fused loop (fused_loop.hpp) when `fused` and its link allows it.
+    ps_coproc_compute(unsigned hd_port, unsigned s_port, models::coproc::scorer& s, bool fused);
 
     uint32_t nonground_row_sum(pu_ctx& ctx, byte_view row, int cols, int shift, const rgb3& mu_s,
                                const rgb3& var_s) override;
@@ -35,7 +37,14 @@ class ps_coproc_compute : public ps_compute {
     static bool model_words(const std::vector<score_model>& models, int64_t th,
                             std::vector<uint32_t>& words);
 
+    // One score_row call of `n` pixels from the row's `first` word into mask word `out_word`,
+    // fused or through the HAL.
+    void score_call(pu_ctx& ctx, const local_view<uint32_t>& in, std::size_t first, int n,
+                    const local_view<uint32_t>& out, std::size_t out_word);
+
     unsigned hd_port_, s_port_;
+    models::coproc::scorer& scorer_;
+    bool fused_;
     // What the co-processors hold.
     bool stats_loaded_ = false;
     int stats_shift_ = 0;

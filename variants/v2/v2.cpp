@@ -1,5 +1,7 @@
 #include "variants/v2/v2.hpp"
 
+#include "variants/common/fused_loop.hpp"
+
 namespace lnt::variants::v2 {
 
 platform::platform(const sc_core::sc_module_name& name, config::registry& reg, const lnt_params& p)
@@ -7,6 +9,8 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
       dist(config::scope(reg, "v2"), p, bus, mb_processing_system::pu0_irqs({reg, "v2"})),
       ps(dist, bus) {
     const config::scope v2(reg, "v2");
+    const bool fused = fused_loops(reg);
+    pu0_compute_ = pu0_rgbfil_compute(fused);
     rgbfil = make_pu0_rgbfil(v2, dist.pu0, pu0_compute_);
     const config::scope pu1 = v2.sub("pu1");
     rgbm = std::make_unique<models::coproc::rgbm>("pu1_rgbm", pu1.sub("rgbm"));
@@ -25,7 +29,8 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
             std::make_unique<models::coproc::scorer>((u + "_s").c_str(), v2.sub(u).sub("s")));
         attach(ps.ps(i), hd_port, *hd.back());
         attach(ps.ps(i), s_port, *scorer.back());
-        ps_compute_.push_back(std::make_unique<ps_coproc_compute>(hd_port, s_port));
+        ps_compute_.push_back(
+            std::make_unique<ps_coproc_compute>(hd_port, s_port, *scorer.back(), fused));
     }
     dist.connect(bus);
     dist.check_elaborated(ps.units());

@@ -83,6 +83,38 @@ TEST_P(every_variant, cycles_do_not_depend_on_the_quantum) {
     EXPECT_EQ(fine_text, dflt);
 }
 
+// The variants whose PUs step co-processor loops fused (sim.fused_loops, fused_loop.hpp): the
+// same stage records, frame timing, masks, LUTs and every component's statistics through the
+// HAL calls, to the cycle and the count.
+class fused_variant : public ::testing::TestWithParam<std::string> {};
+
+std::string summary_with_components(const stream_input& in, const std::vector<std::string>& sets,
+                                    const std::string& variant) {
+    config::registry reg;
+    const lnt_params p = params_with(reg, sets);
+    const variant_run run = run_variant(variant, reg, p, in.frames);
+    std::string s = summarize(run);
+    for (const models::stat_row& r : run.components)
+        s += "component " + r.component + " " + r.stat + " " + std::to_string(r.value) + "\n";
+    return s;
+}
+
+TEST_P(fused_variant, fused_loops_change_no_cycle_or_count) {
+    const stream_input in = synthetic_input(2);
+    const std::string variant = GetParam();
+    child_run hal([&] { return summary_with_components(in, {"sim.fused_loops=false"}, variant); });
+    const std::string fused = summary_with_components(in, {}, variant);
+    bool ok = false;
+    const std::string hal_text = hal.result(ok);
+    ASSERT_TRUE(ok) << hal_text;
+    EXPECT_TRUE(summary_mismatches(fused).empty()) << fused;
+    EXPECT_NE(fused.find("component " + variant + ".pu0_rgbfil_r words_in "), std::string::npos);
+    EXPECT_EQ(hal_text, fused);
+}
+
+INSTANTIATE_TEST_SUITE_P(registered, fused_variant, ::testing::Values("v2", "v3"),
+                         [](const auto& test) { return test.param; });
+
 // The masks read back from the model's DDR and the LUT from PU1's memory must equal the
 // independent implementation's expected results bit for bit (not only the golden model's).
 void check_set(const std::string& variant, const std::string& set) {

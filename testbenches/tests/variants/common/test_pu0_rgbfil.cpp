@@ -72,8 +72,8 @@ std::vector<row_case> random_rows() {
 // between the rows (loads at the 5-stage pipeline's fractional cost) so that the rows start at
 // varied fractions of a cycle.
 struct side : sc_core::sc_module {
-    side(const sc_core::sc_module_name& name, config::registry& reg, pu0_rgbfil_compute::path path)
-        : sc_module(name), compute(path),
+    side(const sc_core::sc_module_name& name, config::registry& reg, bool fused)
+        : sc_module(name), compute(fused),
           pu("pu0", config::scope(reg, basename() + std::string(".pu0"))),
           memory("data", config::scope(reg, basename() + std::string(".data"))),
           units(variants::make_pu0_rgbfil(config::scope(reg, basename()), pu, compute)),
@@ -122,8 +122,8 @@ void fused_matches_hal(const settings& sets, uint64_t fused_channels,
     for (const char* s : {"a", "b"})
         for (const auto& [k, v] : sets) reg.set(std::string(s) + "." + k, v, "test");
     models::apply_global_quantum(reg);
-    side fused("a", reg, pu0_rgbfil_compute::path::fused);
-    side hal("b", reg, pu0_rgbfil_compute::path::hal);
+    side fused("a", reg, true);
+    side hal("b", reg, false);
     const std::vector<row_case> cases = random_rows();
     fused.run(cases);
     hal.run(cases);
