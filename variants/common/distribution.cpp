@@ -1,5 +1,7 @@
 #include "variants/common/distribution.hpp"
 
+#include "variants/common/fused_loop.hpp"
+
 #include "variants/common/variant.hpp"
 
 #include <algorithm>
@@ -47,7 +49,7 @@ config::scope derived(const config::scope& s, const std::string& name,
 
 distribution_system::distribution_system(const config::scope& s, const lnt_params& p, bus_plan& bus,
                                          unsigned processing_irqs)
-    : scope_(s), p_(p),
+    : scope_(s), fused_loops_(variants::fused_loops(s.reg())), p_(p),
       ddr("ddr", derived(s, "ddr", {{"size_bytes", int64_t(ddr_bytes)}}, "the block's DDR map")),
       // Whole rows, strips and sub-images: 64-beat bursts (PG034 allows 2-256; timing-facts:
       // ~70 % of the bus at 16 beats, up to 99 % at 64).

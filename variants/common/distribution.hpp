@@ -101,12 +101,16 @@ class distribution_system {
     void check_elaborated(const std::vector<models::microblaze*>& units);
 
     const config::scope& scope() const { return scope_; }
+    // sim.fused_loops (fused_loop.hpp), declared for every variant: V2's and V3's PUs step their
+    // co-processors' rows fused; V1's PUs have no co-processors, so it changes nothing there.
+    bool fused_loops() const { return fused_loops_; }
     const address_map& map() const { return *map_; }
     const lnt_params& algorithm() const { return p_; }
 
   private:
     // Declared first: the components below are built from them.
     config::scope scope_;
+    bool fused_loops_;
     lnt_params p_;
     const address_map* map_ = nullptr;
 

@@ -26,9 +26,10 @@ inline bool fused_loops(config::registry& reg) {
     return config::scope(reg, "sim")
         .get_bool(
             "fused_loops", true,
-            "PUs step their co-processors' row loops (S1's RGBfil, V2's S) in one loop with the "
-            "PU's time in locals instead of through put_stream/get/charge: the same cycles, "
-            "statistics and results (tested), about 1.2x faster to simulate; false for comparing");
+            "PUs step their co-processors' row loops (V2's and V3's S1 with RGBfil, V2's S10 with "
+            "S) in one loop with the PU's time in locals instead of through put_stream/get/charge: "
+            "the same cycles, statistics and results (tested), faster to simulate; false for "
+            "comparing; V1 has no co-processors");
 }
 
 class fused_loop {

@@ -1,7 +1,5 @@
 #include "variants/v2/v2.hpp"
 
-#include "variants/common/fused_loop.hpp"
-
 namespace lnt::variants::v2 {
 
 platform::platform(const sc_core::sc_module_name& name, config::registry& reg, const lnt_params& p)
@@ -9,7 +7,7 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
       dist(config::scope(reg, "v2"), p, bus, mb_processing_system::pu0_irqs({reg, "v2"})),
       ps(dist, bus) {
     const config::scope v2(reg, "v2");
-    const bool fused = fused_loops(reg);
+    const bool fused = dist.fused_loops();
     pu0_compute_ = pu0_rgbfil_compute(fused);
     rgbfil = make_pu0_rgbfil(v2, dist.pu0, pu0_compute_);
     const config::scope pu1 = v2.sub("pu1");

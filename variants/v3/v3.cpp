@@ -1,14 +1,12 @@
 #include "variants/v3/v3.hpp"
 
-#include "variants/common/fused_loop.hpp"
-
 namespace lnt::variants::v3 {
 
 platform::platform(const sc_core::sc_module_name& name, config::registry& reg, const lnt_params& p)
     : sc_module(name),
       dist(config::scope(reg, "v3"), p, bus, cpe_processing_system::pu0_irqs({reg, "v3"})),
       ps(dist, bus) {
-    pu0_compute_ = pu0_rgbfil_compute(fused_loops(reg));
+    pu0_compute_ = pu0_rgbfil_compute(dist.fused_loops());
     rgbfil = make_pu0_rgbfil(config::scope(reg, "v3"), dist.pu0, pu0_compute_);
     dist.connect(bus);
     dist.check_elaborated({});

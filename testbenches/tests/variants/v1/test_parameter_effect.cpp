@@ -387,6 +387,9 @@ const std::vector<listed> no_effect = {
     {"sim.quantum_ns",
      "timing is quantum-independent by design: every PU syncs before each wait and bus access "
      "and resumes at the event's own time (test v1.quantum_changes_cycles_by_less_than_a_bound)"},
+    {"sim.fused_loops",
+     "V1's PUs have no co-processor loops to fuse; where V2 and V3 fuse them the results are the "
+     "same either way (test every_variant fused_variant.fused_loops_change_no_cycle_or_count)"},
     {"lnt.kmeans_max_iters", "K-means converges before the cap on both frames",
      below_cap("timing", "iters", nullptr)},
     {"lnt.w_cap", "no learned model's weight reaches the cap within 2 frames (no halving)",
