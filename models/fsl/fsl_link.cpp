@@ -28,9 +28,10 @@ fsl_link::fsl_link(const sc_core::sc_module_name& name, const config::scope& par
           "nget_cycles", 2, 1, 16,
           "cycles of a non-blocking get, success or not (timing-facts.md: MicroBlaze nget 1-2; "
           "the upper value)"))),
-      stall_cycles_(clock_period()), fifo_(depth_), freed_(depth_), words_(counter("words")),
-      full_stall_(counter("full_stall_cycles")), empty_stall_(counter("empty_stall_cycles")),
-      nput_fail_(counter("nput_failures")), nget_fail_(counter("nget_failures")) {}
+      stall_cycles_(clock_period()), one_cycle_(cycles(1)), fifo_(depth_), freed_(depth_),
+      words_(counter("words")), full_stall_(counter("full_stall_cycles")),
+      empty_stall_(counter("empty_stall_cycles")), nput_fail_(counter("nput_failures")),
+      nget_fail_(counter("nget_failures")) {}
 
 void fsl_link::flip_planted(const sc_core::sc_time& start) {
     const auto f = faults_.find(puts_);

@@ -127,11 +127,8 @@ class fsl_link : public component {
         return bool(reader_) && faults_.empty() && fifo_.empty() && !waiting_;
     }
     // The start of a put asked at `ready` (put_at's); the word is readable `latency_cycles`
-    // later (readable_after()).
+    // later.
     sc_core::sc_time direct_put(const sc_core::sc_time& ready);
-    sc_core::sc_time readable_after(const sc_core::sc_time& start) const {
-        return start + cycles(latency_);
-    }
     // The reader's take at `ready` of the word readable at `readable` (take()'s); returns when,
     // and in `waited` how many of this link's cycles after `ready` that is (its empty stall).
     sc_core::sc_time direct_take(const sc_core::sc_time& readable, const sc_core::sc_time& ready,
@@ -218,6 +215,7 @@ class fsl_link : public component {
         uint64_t head_ = 0, tail_ = 0;
     };
     cycle_counter stall_cycles_; // the link's clock
+    sc_core::sc_time one_cycle_; // cycles(1), on the word path
     ring<entry> fifo_;
     ring<sc_core::sc_time> freed_; // free times of slots not yet reused, oldest first
     uint64_t puts_ = 0;
@@ -249,7 +247,7 @@ inline void fsl_link::push(fsl_word w, const sc_core::sc_time& start,
 
 inline uint64_t fsl_link::freed_by_get(const sc_core::sc_time& start,
                                        const sc_core::sc_time& asked) {
-    freed_.push_back(start + cycles(1)); // the read edge frees the slot
+    freed_.push_back(start + one_cycle_); // the read edge frees the slot
     if (start == asked) return 0;
     const uint64_t stall = stall_cycles_(start - asked);
     empty_stall_ += stall;

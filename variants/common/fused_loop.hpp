@@ -34,9 +34,15 @@ inline bool fused_loops(config::registry& reg) {
 
 class fused_loop {
   public:
-    // Starts at the PU's local time; nothing may be pending in `ctx` (it was just flushed by
-    // an FSL access or is flushed here).
-    explicit fused_loop(pu_ctx& ctx) : ctx_(ctx), pu_(ctx.pu()) {
+    // Starts at the PU's local time, putting into `to` and getting from `from` (the
+    // co-processor's links); nothing may be pending in `ctx` (it was just flushed by an FSL
+    // access or is flushed here).
+    fused_loop(pu_ctx& ctx, models::fsl_link& to, models::fsl_link& from)
+        : ctx_(ctx), pu_(ctx.pu()), to_(to), from_(from), put_cycles_(to.put_cycles()),
+          get_cycles_(from.get_cycles()),
+          // put_stream's puts take the PU's cycles, get() the link's.
+          put_time_(pu_.cycles(put_cycles_)), latency_(to.cycles(to.latency_cycles())),
+          get_time_(from.cycles(get_cycles_)) {
         ctx.flush();
         now_ = pu_.now();
         fraction_ = pu_.fraction_milli();
@@ -78,38 +84,36 @@ class fused_loop {
         store_port_ += n * view.extra;
     }
 
-    // A put after the trip `body` (put_stream's word): returns its start, the word being the
-    // link's to hand over (readable at link.readable_after(start)).
-    sc_core::sc_time put(models::fsl_link& link, trip& body) {
+    // A put after the trip `body` (put_stream's word): returns when the word is readable, for
+    // the co-processor's take_direct.
+    sc_core::sc_time put(trip& body) {
         flush();
         charge(body);
-        const sc_core::sc_time start = link.direct_put(now_);
+        const sc_core::sc_time start = to_.direct_put(now_);
         if (start != now_) {
             const uint64_t waited = pu_.cycles_in(start - now_);
             put_stall_ += waited;
             put_milli_ += waited * milli;
             busy_ += waited;
         }
-        // put_stream's puts take the PU's cycles (get() the link's).
-        const uint64_t cycles = link.put_cycles();
-        put_milli_ += cycles * milli;
-        busy_ += cycles;
-        now_ = start + pu_.cycles(cycles);
+        put_milli_ += put_cycles_ * milli;
+        busy_ += put_cycles_;
+        now_ = start + put_time_;
         ++puts_;
-        return start;
+        return start + latency_;
     }
 
     // A blocking get of a word the co-processor has sent (in simulation order it is there).
-    models::fsl_word get(models::fsl_link& link) {
+    models::fsl_word get() {
         flush();
         const sc_core::sc_time asked = now_;
         sc_core::sc_time taken;
-        const models::fsl_word w = link.take(now_, taken);
-        now_ = taken + link.cycles(link.get_cycles());
+        const models::fsl_word w = from_.take(now_, taken);
+        now_ = taken + get_time_;
         const uint64_t took = pu_.cycles_in(now_ - asked);
         ++gets_;
         get_milli_ += took * milli;
-        get_stall_ += took > link.get_cycles() ? took - link.get_cycles() : 0;
+        get_stall_ += took > get_cycles_ ? took - get_cycles_ : 0;
         busy_ += took;
         return w;
     }
@@ -150,6 +154,9 @@ class fused_loop {
 
     pu_ctx& ctx_;
     models::microblaze& pu_;
+    models::fsl_link &to_, &from_;
+    const uint64_t put_cycles_, get_cycles_;
+    const sc_core::sc_time put_time_, latency_, get_time_;
     sc_core::sc_time now_;
     uint64_t fraction_ = 0, busy_ = 0;
     uint64_t stores_ = 0, store_port_ = 0, charged_stores_ = 0;

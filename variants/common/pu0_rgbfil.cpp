@@ -80,14 +80,12 @@ void pu0_rgbfil_compute::filter_fused(pu_ctx& ctx, models::coproc::rgbfil& unit,
                                       int width, unsigned c, const local_view<uint8_t>& out) {
     // filter_hal's loop (fused_loop.hpp).
     using models::coproc::rgbfil;
-    models::fsl_link& in = unit.from_pu();
-    models::fsl_link& back = unit.to_pu();
-    fused_loop loop(ctx);
+    fused_loop loop(ctx, unit.from_pu(), unit.to_pu());
     fused_loop::trip pack = loop.costed(pack_word), pair = loop.costed(group_pair),
                      unpack = loop.costed(unpack_word);
     int results = 0;
     const auto get_result = [&] {
-        const models::fsl_word w = loop.get(back);
+        const models::fsl_word w = loop.get();
         loop.charge(unpack);
         for (int k = 0; k < 4; ++k)
             *out.at(std::size_t(3 * (4 * results + k) + int(c))) = uint8_t(w.data >> (8 * k));
@@ -97,8 +95,7 @@ void pu0_rgbfil_compute::filter_fused(pu_ctx& ctx, models::coproc::rgbfil& unit,
     for (int g = 0; g < width / 4; g += 2) {
         for (int gg = g; gg < g + 2; ++gg)
             for (unsigned t = 0; t < rgbfil::taps; ++t) {
-                const sc_core::sc_time start = loop.put(in, pack);
-                unit.take_direct(tap_word(tap[t], gg), in.readable_after(start));
+                unit.take_direct(tap_word(tap[t], gg), loop.put(pack));
             }
         loop.charge(pair);
         if (g >= 4) get_result();

@@ -182,15 +182,14 @@ void ps_coproc_compute::score_call(pu_ctx& ctx, const local_view<uint32_t>& in, 
         return;
     }
     // The same loop fused (fused_loop.hpp): the puts, then the results.
-    fused_loop loop(ctx);
+    fused_loop loop(ctx, link, scorer_.to_pu());
     fused_loop::trip put_t = loop.costed(put_word), get_t = loop.costed(get_word);
     const uint32_t* data = in.at(first);
     for (std::size_t k = 0; k < words; ++k) {
-        const sc_core::sc_time start = loop.put(link, put_t);
-        scorer_.take_direct(data[k], link.readable_after(start));
+        scorer_.take_direct(data[k], loop.put(put_t));
     }
     for (int j = 0; j < n / 4; ++j) {
-        const models::fsl_word w = loop.get(scorer_.to_pu());
+        const models::fsl_word w = loop.get();
         loop.charge(get_t);
         check(w, j);
         *out.at(out_word + std::size_t(j)) = w.data;
