@@ -36,9 +36,15 @@ constexpr struct {
 
 rgbfil::rgbfil(const sc_core::sc_module_name& name, const config::scope& params)
     : coprocessor(name, params, {slice_attributes()}), first_(operation(first)),
-      accumulate_(operation(accumulate)), rounded_(operation(with_c, (uint64_t{128} << 24) | 128)) {
-    // C: the rounding, per lane.
+      accumulate_(operation(accumulate)),
+      // C: the rounding, per lane.
+      rounded_(operation(with_c, (uint64_t{128} << 24) | 128)), vertical_(planned(first_)),
+      horizontal_(planned(rounded_)) {}
+
+dsp::slice::chain rgbfil::planned(const dsp::inputs& head) {
+    // Before the slice model's own verdict on accumulating without P: this names the parameter.
     require_preg("the RGBfil co-processor's tap chains");
+    return slice(0).plan_chain(head, accumulate_);
 }
 
 dsp48e1::attributes rgbfil::slice_attributes() {
@@ -97,9 +103,9 @@ void rgbfil::group() {
     }
 }
 
-uint64_t rgbfil::chain(const dsp::inputs& head, const ab_ports (&ports)[6], uint64_t at,
-                       uint64_t& ready) {
-    return slice(0).issue_chain(head, accumulate_, ports, 6, at, ready).p;
+uint64_t rgbfil::chain(const dsp::slice::chain& plan, const dsp::inputs& head,
+                       const ab_ports (&ports)[6], uint64_t at, uint64_t& ready) {
+    return slice(0).issue_chain(plan, head, accumulate_, ports, 6, at, ready).p;
 }
 
 uint64_t rgbfil::vertical() {
@@ -118,7 +124,7 @@ uint64_t rgbfil::vertical() {
             const unsigned s = kernel_ops[k].shift;
             ports[k] = lanes(lo << s, hi << s);
         }
-        const uint64_t p = chain(first_, ports, at, ready);
+        const uint64_t p = chain(vertical_, first_, ports, at, ready);
         const std::size_t x = std::size_t(x0) + 2 * pair;
         vs_[x] = static_cast<uint32_t>(p & 0xffffff);
         vs_[x + 1] = static_cast<uint32_t>(p >> 24);
@@ -143,7 +149,7 @@ void rgbfil::horizontal(int j0, bool pair, uint64_t at) {
         ports[k] = lanes(lo, hi);
     }
     uint64_t ready = 0;
-    const uint64_t p = chain(rounded_, ports, at, ready);
+    const uint64_t p = chain(horizontal_, rounded_, ports, at, ready);
     emit(static_cast<uint8_t>((p & 0xffffff) >> 8), ready);
     if (pair) emit(static_cast<uint8_t>((p >> 24) >> 8), ready);
 }

@@ -59,12 +59,16 @@ class rgbfil : public coprocessor {
     std::size_t column(int x) const; // reflect-101 at both ends
     // One chain of six operations from `at`: `head` (A:B from ports[0]), then P + A:B for
     // the others, back to back on the slice; returns P, `ready` its cycle.
-    uint64_t chain(const dsp48e1::inputs& head, const ab_ports (&ports)[6], uint64_t at,
-                   uint64_t& ready);
+    uint64_t chain(const dsp48e1::slice::chain& plan, const dsp48e1::inputs& head,
+                   const ab_ports (&ports)[6], uint64_t at, uint64_t& ready);
+    dsp48e1::slice::chain planned(const dsp48e1::inputs& head);
     void emit(uint8_t value, uint64_t ready);
 
     // The operations' inputs: P = A:B, P = P + A:B, P = C + A:B with C the rounding.
     dsp48e1::inputs first_, accumulate_, rounded_;
+    // The vertical chains (first_, then accumulate_) and the horizontal (rounded_, then
+    // accumulate_), planned once.
+    dsp48e1::slice::chain vertical_, horizontal_;
     int width_ = 0;    // W of the row in progress; 0 when idle
     int group_ = 0;    // source group being received
     unsigned tap_ = 0; // next tap word of the group

@@ -954,18 +954,18 @@ outputs slice::eval_each(const inputs& op, const ab_ports* ports, std::size_t n)
     return o;
 }
 
-outputs slice::eval_chain(const inputs& head, const inputs& op, const ab_ports* ports,
-                          std::size_t n) {
-    // Both tuples checked before any operation, the head's first; the two may share a cache
-    // slot, so each is looked up again where it is used.
-    lookup(head);
-    if (n > 1) lookup(op);
-    const decoded& h = lookup(head);
-    result r = each_[&h - cache_](*this, h, head, ports, 1);
-    if (n > 1) {
-        const decoded& e = lookup(op);
-        r = each_[&e - cache_](*this, e, op, ports + 1, n - 1);
-    }
+slice::chain slice::plan_chain(const inputs& head, const inputs& op) {
+    const decoded& in_cache = lookup(head);
+    const decoded h = in_cache; // a copy: the op's lookup may take its cache slot
+    const batch_evaluator h_each = each_[&in_cache - cache_];
+    const decoded& e = lookup(op);
+    return chain(h, h_each, e, each_[&e - cache_]);
+}
+
+outputs slice::eval_chain(const chain& c, const inputs& head, const inputs& op,
+                          const ab_ports* ports, std::size_t n) {
+    result r = c.head_each_(*this, c.head_, head, ports, 1);
+    if (n > 1) r = c.op_each_(*this, c.op_, op, ports + 1, n - 1);
     outputs o;
     o.p = r.p;
     o.acout = ports[n - 1].a & 0x3FFFFFFF; // the last operation's A and B registers

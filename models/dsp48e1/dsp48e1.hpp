@@ -240,11 +240,17 @@ class slice {
     // chain of operations sharing one configuration). Returns the last operation's outputs;
     // throws as eval() would, before any.
     outputs eval_each(const inputs& op, const ab_ports* ports, std::size_t n);
+    // A datapath's chain of operations whose first (`head`) loads P and the others (`op`)
+    // accumulate: both control tuples decoded and checked once, for eval_chain().
+    class chain;
+    // Throws `illegal` as eval() of `head` and then of `op` would.
+    chain plan_chain(const inputs& head, const inputs& op);
     // `head` with A and B from ports[0], then n - 1 operations with `op`'s controls and other
-    // ports and A and B from ports[1 ..]: eval() of the first and eval_each() of the others
-    // in one call (a datapath's chain whose first operation loads P and the rest accumulate).
-    // Returns the last operation's outputs; throws as those would, before any operation.
-    outputs eval_chain(const inputs& head, const inputs& op, const ab_ports* ports, std::size_t n);
+    // ports and A and B from ports[1 ..], `head` and `op` having the controls `c` was planned
+    // for: eval() of the first and eval_each() of the others, in one call without looking
+    // the tuples up. Returns the last operation's outputs.
+    outputs eval_chain(const chain& c, const inputs& head, const inputs& op, const ab_ports* ports,
+                       std::size_t n);
     // Why eval(op) would throw `illegal`, or empty when it would not.
     std::string check(const inputs& op) const;
 
@@ -411,6 +417,15 @@ class slice {
     // eval_each()'s evaluator of each cached tuple, by the same slot (beside the cache: an
     // entry is 128 bytes without it).
     batch_evaluator each_[1u << cache_bits] = {};
+};
+
+class slice::chain {
+    friend class slice;
+    chain(const decoded& head, batch_evaluator head_each, const decoded& op,
+          batch_evaluator op_each)
+        : head_(head), op_(op), head_each_(head_each), op_each_(op_each) {}
+    decoded head_, op_; // copies: a tuple's decoding depends only on it and the attributes
+    batch_evaluator head_each_, op_each_;
 };
 
 // The flags word of a `result` into the outputs: CARRYOUT ... OVERFLOW are consecutive bytes of

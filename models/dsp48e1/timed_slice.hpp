@@ -56,15 +56,18 @@ class timed_slice {
         ready = start + n - 1 + latency_;
         return core_.eval_each(op, ports, n);
     }
-    // A chain (slice::eval_chain): `head` then n - 1 operations of `op`, issued back to back
-    // as issue() and issue_each() with that `at` would be.
-    outputs issue_chain(const inputs& head, const inputs& op, const slice::ab_ports* ports,
-                        std::size_t n, uint64_t at, uint64_t& ready) {
+    // A chain (slice::plan_chain, slice::eval_chain): `head` then n - 1 operations of `op`,
+    // issued back to back as issue() and issue_each() with that `at` would be.
+    outputs issue_chain(const slice::chain& c, const inputs& head, const inputs& op,
+                        const slice::ab_ports* ports, std::size_t n, uint64_t at, uint64_t& ready) {
         const uint64_t start = at > free_ ? at : free_;
         free_ = start + n;
         *ops_ += n;
         ready = start + n - 1 + latency_;
-        return core_.eval_chain(head, op, ports, n);
+        return core_.eval_chain(c, head, op, ports, n);
+    }
+    slice::chain plan_chain(const inputs& head, const inputs& op) {
+        return core_.plan_chain(head, op);
     }
     // The issue cycle `issue` would take, without issuing.
     uint64_t next_issue(uint64_t at) const { return at > free_ ? at : free_; }

@@ -409,10 +409,10 @@ TEST(eval, eval_each_is_eval_on_each_operand) {
     EXPECT_GT(rejected, 1000u);
 }
 
-// eval_chain() is eval() of its head (A and B from the first ports) and then eval_each() of
-// the other operations: on every configuration, random heads and tuples (illegal ones among
-// them) and chains of 1 to 12, the same outputs and P stage as those calls, or the same
-// message (the head's first) with P unchanged.
+// eval_chain() of a plan_chain() is eval() of its head (A and B from the first ports) and then
+// eval_each() of the other operations: on every configuration, random heads and tuples
+// (illegal ones among them) and chains of 1 to 12, the same outputs and P stage as those
+// calls, or plan_chain's same message (the head's first) with P unchanged.
 TEST(eval, eval_chain_is_eval_then_eval_each) {
     std::mt19937_64 rng(2612);
     unsigned chains = 0, rejected = 0;
@@ -446,16 +446,17 @@ TEST(eval, eval_chain_is_eval_then_eval_each) {
                 p.a = static_cast<uint32_t>(edgy(rng, 30));
                 p.b = static_cast<uint32_t>(edgy(rng, 18));
             }
+            const d::inputs other = with_data(rng, legal[rng() % legal.size()]);
             std::string why_one, why_chain;
             const d::outputs want = attempt(
                 [&] {
-                    // Throws before any operation, as eval_chain promises: check both first.
+                    // plan_chain throws for either tuple, the head's first, before any
+                    // operation.
                     const std::string head_why = one.check(head);
                     if (!head_why.empty()) throw d::illegal(head_why);
-                    if (ports.size() > 1) {
-                        const std::string op_why = one.check(op);
-                        if (!op_why.empty()) throw d::illegal(op_why);
-                    }
+                    const std::string op_why = one.check(op);
+                    if (!op_why.empty()) throw d::illegal(op_why);
+                    one.eval(other);
                     d::inputs h = head;
                     (cascade_a ? h.acin : h.a) = ports[0].a;
                     (cascade_b ? h.bcin : h.b) = ports[0].b;
@@ -466,7 +467,15 @@ TEST(eval, eval_chain_is_eval_then_eval_each) {
                 why_one);
             const d::outputs before = chain.p_reg();
             const d::outputs got = attempt(
-                [&] { return chain.eval_chain(head, op, ports.data(), ports.size()); }, why_chain);
+                [&] {
+                    // Planned afresh each time (a plan's tuples are copies: later lookups of
+                    // other tuples do not disturb it), and used on a slice whose cache has
+                    // moved on since: between, eval() of another tuple.
+                    const d::slice::chain plan = chain.plan_chain(head, op);
+                    chain.eval(other);
+                    return chain.eval_chain(plan, head, op, ports.data(), ports.size());
+                },
+                why_chain);
             ASSERT_EQ(why_chain, why_one) << "chain " << n;
             if (!why_one.empty()) {
                 ASSERT_TRUE(same(chain.p_reg(), before)) << "chain " << n;
