@@ -19,8 +19,14 @@ dsp::inputs operation(uint8_t opmode, uint64_t c = 0) {
 }
 
 // A:B from two 24-bit lanes: lane 1 in [47:24], lane 0 in [23:0].
-dsp::slice::ab_ports lanes(uint32_t lane0, uint32_t lane1) {
-    const uint64_t ab = (uint64_t{lane1} << 24) | lane0;
+constexpr uint64_t lanes(uint32_t lane0, uint32_t lane1) {
+    return (uint64_t{lane1} << 24) | lane0;
+}
+
+// The wiring's shift of both lanes at once (no lane reaches 2^22, so none carries into the
+// next), split into the A and B ports.
+dsp::slice::ab_ports shifted(uint64_t ab, unsigned shift) {
+    ab <<= shift;
     return {static_cast<uint32_t>(ab >> 18), static_cast<uint32_t>(ab & 0x3ffff)};
 }
 
@@ -116,14 +122,15 @@ uint64_t rgbfil::vertical() {
     const int x0 = group_ * 4;
     uint64_t ready = 0;
     for (unsigned pair = 0; pair < 2; ++pair) {
-        ab_ports ports[6];
-        for (unsigned k = 0; k < 6; ++k) {
-            const uint32_t word = words_[kernel_ops[k].tap];
-            const uint32_t lo = (word >> (16 * pair)) & 0xff;
-            const uint32_t hi = (word >> (16 * pair + 8)) & 0xff;
-            const unsigned s = kernel_ops[k].shift;
-            ports[k] = lanes(lo << s, hi << s);
+        // Each tap row's two columns of the pair, one a lane.
+        uint64_t tap[taps];
+        for (unsigned t = 0; t < taps; ++t) {
+            const uint32_t word = words_[t] >> (16 * pair);
+            tap[t] = lanes(word & 0xff, (word >> 8) & 0xff);
         }
+        ab_ports ports[6];
+        for (unsigned k = 0; k < 6; ++k)
+            ports[k] = shifted(tap[kernel_ops[k].tap], kernel_ops[k].shift);
         const uint64_t p = chain(vertical_, first_, ports, at, ready);
         const std::size_t x = std::size_t(x0) + 2 * pair;
         vs_[x] = static_cast<uint32_t>(p & 0xffffff);
@@ -138,16 +145,17 @@ void rgbfil::horizontal(int j0, bool pair, uint64_t at) {
     // Their sums are ready at `at`: each group's chains issue after the last group's, and the
     // columns an output reads end with the second chain's (or, at the borders, reflect into
     // the group's own).
-    ab_ports ports[6];
     const bool inside = 2 * j0 - 2 >= 0 && 2 * j0 + 4 < width_;
-    for (unsigned k = 0; k < 6; ++k) {
-        const int t = int(kernel_ops[k].tap);
-        const unsigned s = kernel_ops[k].shift;
-        const int x = 2 * j0 - 2 + t;
-        const uint32_t lo = (inside ? vs_[std::size_t(x)] : vs_[column(x)]) << s;
-        const uint32_t hi = pair ? (inside ? vs_[std::size_t(x + 2)] : vs_[column(x + 2)]) << s : 0;
-        ports[k] = lanes(lo, hi);
+    uint64_t tap[taps];
+    for (unsigned t = 0; t < taps; ++t) {
+        const int x = 2 * j0 - 2 + int(t);
+        const uint32_t lo = inside ? vs_[std::size_t(x)] : vs_[column(x)];
+        const uint32_t hi = pair ? (inside ? vs_[std::size_t(x + 2)] : vs_[column(x + 2)]) : 0;
+        tap[t] = lanes(lo, hi);
     }
+    ab_ports ports[6];
+    for (unsigned k = 0; k < 6; ++k)
+        ports[k] = shifted(tap[kernel_ops[k].tap], kernel_ops[k].shift);
     uint64_t ready = 0;
     const uint64_t p = chain(horizontal_, rounded_, ports, at, ready);
     emit(static_cast<uint8_t>((p & 0xffffff) >> 8), ready);
