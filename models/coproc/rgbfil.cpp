@@ -84,11 +84,7 @@ void rgbfil::on_word(const fsl_word& w) {
         out_word_ = 0;
         return;
     }
-    if (!width_) reject(w, "(no filter_row in progress)");
-    words_[tap_++] = w.data;
-    if (tap_ < taps) return;
-    tap_ = 0;
-    group();
+    tap_word(w.data);
 }
 
 void rgbfil::on_burst(std::size_t n) {

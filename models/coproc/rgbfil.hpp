@@ -40,7 +40,7 @@ class rgbfil : public coprocessor {
     // FIFO.
     void take_direct(uint32_t data, const sc_core::sc_time& readable) {
         latch_direct(readable);
-        rgbfil::on_word({data, false});
+        tap_word(data);
     }
 
   protected:
@@ -51,6 +51,14 @@ class rgbfil : public coprocessor {
     using ab_ports = dsp48e1::slice::ab_ports;
     // A group's five words are latched: its two vertical chains and the outputs they complete.
     void group();
+    // on_word() of a data word: into the tap registers; the fifth completes the group.
+    void tap_word(uint32_t data) {
+        if (!width_) reject({data, false}, "(no filter_row in progress)");
+        words_[tap_++] = data;
+        if (tap_ < taps) return;
+        tap_ = 0;
+        group();
+    }
     // Both chains of the group; returns the cycle the second's sums are ready.
     uint64_t vertical();
     // Outputs j0 (lane 0) and j0 + 1 (lane 1, when `pair`) from the vertical sums, which are
