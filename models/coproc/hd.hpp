@@ -60,6 +60,13 @@ class hd : public coprocessor {
     static constexpr unsigned stats_words = 4;
     hd(const sc_core::sc_module_name& name, const config::scope& params);
     static std::vector<dsp48e1::attributes> slice_attributes();
+    // The FSM's step for a pixel word of row_sum that its PU's loop hands over itself
+    // (fsl_link::direct_put), readable at `readable`: latched and stepped as if taken from the
+    // FIFO.
+    void take_direct(uint32_t data, const sc_core::sc_time& readable) {
+        latch_direct(readable);
+        hd::on_word({data, false});
+    }
 
   protected:
     void on_word(const fsl_word& w) override;

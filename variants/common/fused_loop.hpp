@@ -1,6 +1,6 @@
 // A firmware loop that steps a thread-less co-processor itself, word by word (PU0's S1 rows
-// with their RGBfil, V2's S10 rows with S): the PU's puts hand each word straight to the
-// co-processor's FSM (fsl_link::direct_put, the co-processor's take_direct), and its gets take
+// with their RGBfil, V2's S9 and S10 rows with HD and S): the PU's puts hand each word straight to
+// the co-processor's FSM (fsl_link::direct_put, the co-processor's take_direct), and its gets take
 // the results from the link. What the HAL calls the loop stands for do is written out here in
 // their order, with the PU's local time, its fraction of a cycle and its counts in locals:
 // pu_ctx::flush before each FSL access (the view stores counted since), put_stream's trips and
@@ -26,8 +26,9 @@ inline bool fused_loops(config::registry& reg) {
     return config::scope(reg, "sim")
         .get_bool(
             "fused_loops", true,
-            "PUs step their co-processors' row loops (V2's and V3's S1 with RGBfil, V2's S10 with "
-            "S) in one loop with the PU's time in locals instead of through put_stream/get/charge: "
+            "PUs step their co-processors' row loops (V2's and V3's S1 with RGBfil, V2's S9 and "
+            "S10 with HD and S) in one loop with the PU's time in locals instead of through "
+            "put_stream/get/charge: "
             "the same cycles, statistics and results (tested), faster to simulate; false for "
             "comparing; V1 has no co-processors");
 }

@@ -67,9 +67,9 @@ bool aligned(const byte_view& v) {
 }
 } // namespace
 
-ps_coproc_compute::ps_coproc_compute(unsigned hd_port, unsigned s_port, models::coproc::scorer& s,
-                                     bool fused)
-    : hd_port_(hd_port), s_port_(s_port), scorer_(s), fused_(fused) {}
+ps_coproc_compute::ps_coproc_compute(unsigned hd_port, unsigned s_port, models::coproc::hd& h,
+                                     models::coproc::scorer& s, bool fused)
+    : hd_port_(hd_port), s_port_(s_port), hd_(h), scorer_(s), fused_(fused) {}
 
 uint32_t ps_coproc_compute::nonground_row_sum(pu_ctx& ctx, byte_view row, int cols, int shift,
                                               const rgb3& mu_s, const rgb3& var_s) {
@@ -94,8 +94,20 @@ uint32_t ps_coproc_compute::nonground_row_sum(pu_ctx& ctx, byte_view row, int co
     words.at(n - 1); // bounds
     ctx.put(hd_port_, command_word(hd::op_row_sum, uint32_t(cols)), true);
     charge_port(ctx, words, n);
-    ctx.put_stream(hd_port_, words.at(0), n, put_word);
-    const models::fsl_word sum = ctx.get(hd_port_);
+    models::fsl_word sum;
+    models::fsl_link& link = hd_.from_pu();
+    if (fused_ && link.takes_direct()) {
+        // The same loop fused (fused_loop.hpp).
+        fused_loop loop(ctx, link, hd_.to_pu());
+        fused_loop::trip put_t = loop.costed(put_word);
+        const uint32_t* data = words.at(0);
+        for (std::size_t k = 0; k < n; ++k) hd_.take_direct(data[k], loop.put(put_t));
+        sum = loop.get();
+        loop.settle({&put_t});
+    } else {
+        ctx.put_stream(hd_port_, words.at(0), n, put_word);
+        sum = ctx.get(hd_port_);
+    }
     if (!sum.control)
         throw models::firmware_error("ps_coproc: HD's row sum came without the end signal");
     return sum.data;

@@ -12,6 +12,7 @@
 // firmware's data (spec bounds, 320-column rows, 20-column strips) never does.
 #pragma once
 
+#include "models/coproc/hd.hpp"
 #include "models/coproc/s.hpp"
 #include "variants/common/processing_firmware.hpp"
 
@@ -22,9 +23,10 @@ namespace lnt::variants::v2 {
 
 class ps_coproc_compute : public ps_compute {
   public:
-    // FSL ports of the PU's HD and S co-processors; `s` the S co-processor, whose rows the PU
-    // steps in a fused loop (fused_loop.hpp) when `fused` and its link allows it.
-    ps_coproc_compute(unsigned hd_port, unsigned s_port, models::coproc::scorer& s, bool fused);
+    // FSL ports of the PU's HD and S co-processors, and the two, whose rows the PU steps in a
+    // fused loop (fused_loop.hpp) when `fused` and their input link allows it.
+    ps_coproc_compute(unsigned hd_port, unsigned s_port, models::coproc::hd& h,
+                      models::coproc::scorer& s, bool fused);
 
     uint32_t nonground_row_sum(pu_ctx& ctx, byte_view row, int cols, int shift, const rgb3& mu_s,
                                const rgb3& var_s) override;
@@ -43,6 +45,7 @@ class ps_coproc_compute : public ps_compute {
                     const local_view<uint32_t>& out, std::size_t out_word);
 
     unsigned hd_port_, s_port_;
+    models::coproc::hd& hd_;
     models::coproc::scorer& scorer_;
     bool fused_;
     // What the co-processors hold.

@@ -27,8 +27,8 @@ platform::platform(const sc_core::sc_module_name& name, config::registry& reg, c
             std::make_unique<models::coproc::scorer>((u + "_s").c_str(), v2.sub(u).sub("s")));
         attach(ps.ps(i), hd_port, *hd.back());
         attach(ps.ps(i), s_port, *scorer.back());
-        ps_compute_.push_back(
-            std::make_unique<ps_coproc_compute>(hd_port, s_port, *scorer.back(), fused));
+        ps_compute_.push_back(std::make_unique<ps_coproc_compute>(hd_port, s_port, *hd.back(),
+                                                                  *scorer.back(), fused));
     }
     dist.connect(bus);
     dist.check_elaborated(ps.units());
