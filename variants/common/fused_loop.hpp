@@ -7,7 +7,7 @@
 // puts (microblaze::put_stream, fsl_link::put_burst), get() (fsl_link::get,
 // microblaze::after_fsl) and charge() (microblaze::spend). settle() hands the counts and the
 // time to the PU; the link and the co-processor keep their own as they go. The same times,
-// data and counts as the HAL calls (tests: variants pu0_rgbfil, v2 ps_coproc, fused vs hal).
+// data and counts as the HAL calls (tests pu0_rgbfil.*, every_variant fused_variant.*).
 #pragma once
 
 #include "config/params.hpp"
