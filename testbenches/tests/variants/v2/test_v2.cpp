@@ -20,8 +20,10 @@ std::map<std::pair<std::string, std::string>, uint64_t> stats_of(const variant_r
     return stats;
 }
 
-variant_run run_v2(const std::vector<streams::frame>& in, const std::vector<std::string>& faults) {
+variant_run run_v2(const std::vector<streams::frame>& in, const std::vector<std::string>& faults,
+                   const std::vector<std::string>& sets = {}) {
     config::registry reg;
+    for (const std::string& s : sets) reg.set_override(s);
     testbench::run_options o;
     for (const std::string& s : faults) o.faults.push_back(testbench::parse_fault(s));
     std::size_t next = 0;
@@ -98,6 +100,34 @@ TEST(v2, a_flipped_rgbfil_word_corrupts_the_decimated_pixels_it_feeds) {
     ASSERT_FALSE(run.mismatches.empty());
     EXPECT_NE(run.mismatches.front().find("S1: decimated frame element 10 "), std::string::npos)
         << run.mismatches.front();
+}
+
+TEST(v2, a_flipped_result_word_gives_the_same_run_with_fused_loops_and_without) {
+    // A fault on a co-processor's data_out is planted where the fused loops also pass (the
+    // co-processor's send), so the rows stay fused; a fault on an input link makes them take
+    // the HAL path. Either way, every count and the corrupted mask are those of the HAL run.
+    const stream_input in = synthetic_input(1);
+    for (const char* fault : {"fsl:v2.pu0_rgbfil_g.fsl_out:3@20", "fsl:v2.pu2_s.fsl_out:5@40",
+                              "fsl:v2.pu3_hd.fsl_in:9@30"}) {
+        SCOPED_TRACE(fault);
+        const auto summary = [&](const std::vector<std::string>& sets) {
+            const variant_run run = run_v2(in.frames, {fault}, sets);
+            std::string s = summarize(run) + "outcome " + run.outcome + "\n";
+            for (const auto& f : run.faults)
+                s += std::string("fired ") + (f.fired ? "yes" : "no") + "\n";
+            for (const models::stat_row& r : run.components)
+                s += r.component + " " + r.stat + " " + std::to_string(r.value) + "\n";
+            return s;
+        };
+        child_run hal([&] { return summary({"sim.fused_loops=false"}); });
+        child_run fused([&] { return summary({}); });
+        bool ok_hal = false, ok_fused = false;
+        const std::string hal_text = hal.result(ok_hal), fused_text = fused.result(ok_fused);
+        ASSERT_TRUE(ok_hal) << hal_text;
+        ASSERT_TRUE(ok_fused) << fused_text;
+        EXPECT_NE(fused_text.find("fired yes"), std::string::npos) << fused_text;
+        EXPECT_EQ(fused_text, hal_text);
+    }
 }
 
 TEST(v2, an_unknown_fsl_link_lists_the_links) {
