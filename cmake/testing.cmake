@@ -17,7 +17,10 @@ endfunction()
 # lnt_add_gtest(<name> LABEL <label> SOURCES <files...> LIBS <targets...> [SYSTEMC]
 #               [PROPERTIES <property> <value>...])
 #   Builds test_<name>; CTest names each case <name>.<Suite>.<Case> and labels it <label>;
-#   PROPERTIES are more test properties of every case (FIXTURES_REQUIRED, ...).
+#   PROPERTIES are more test properties of every case (FIXTURES_REQUIRED, ...). COST: a fresh
+#   build has no timings yet, and ctest -j starts the cases in descending COST, then in order;
+#   the long cases get one so that they start first and do not run alone at the end (the
+#   sanitizer suite ended with v1_parameters' 61 s on one core).
 #   SYSTEMC: link the SystemC test main (sc_main running the tests, SystemC warnings and errors
 #   turned into test failures) instead of gtest_main.
 function(lnt_add_gtest name)

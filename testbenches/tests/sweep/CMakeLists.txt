@@ -21,7 +21,7 @@ add_test(NAME sweep_slurm.stop
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh stop ${lnt_slurm_dir})
 set_tests_properties(sweep_slurm.stop PROPERTIES FIXTURES_CLEANUP slurm LABELS sweep)
 lnt_add_gtest(sweep_slurm LABEL sweep SOURCES test_sweep_slurm.cpp
-              PROPERTIES FIXTURES_REQUIRED slurm)
+              PROPERTIES FIXTURES_REQUIRED slurm COST 200)
 target_compile_definitions(test_sweep_slurm PRIVATE LNT_SIM_BINARY="$<TARGET_FILE:lnt-sim>"
                                                     LNT_SLURM_DIR="${lnt_slurm_dir}")
 add_dependencies(test_sweep_slurm lnt-sim)
