@@ -945,13 +945,7 @@ slice::result slice::eval_missed(const inputs& op) {
 outputs slice::eval_each(const inputs& op, const ab_ports* ports, std::size_t n) {
     // Throws for an illegal tuple, before any operation.
     const decoded& e = lookup(op);
-    const result r = each_[&e - cache_](*this, e, op, ports, n);
-    outputs o;
-    o.p = r.p;
-    o.acout = ports[n - 1].a & 0x3FFFFFFF; // the last operation's A and B registers
-    o.bcout = ports[n - 1].b & 0x3FFFF;
-    unpack(o, r.flags);
-    return o;
+    return outputs_of(each_[&e - cache_](*this, e, op, ports, n), ports[n - 1]);
 }
 
 slice::chain slice::plan_chain(const inputs& head, const inputs& op) {
@@ -966,12 +960,7 @@ outputs slice::eval_chain(const chain& c, const inputs& head, const inputs& op,
                           const ab_ports* ports, std::size_t n) {
     result r = c.head_each_(*this, c.head_, head, ports, 1);
     if (n > 1) r = c.op_each_(*this, c.op_, op, ports + 1, n - 1);
-    outputs o;
-    o.p = r.p;
-    o.acout = ports[n - 1].a & 0x3FFFFFFF; // the last operation's A and B registers
-    o.bcout = ports[n - 1].b & 0x3FFFF;
-    unpack(o, r.flags);
-    return o;
+    return outputs_of(r, ports[n - 1]);
 }
 
 } // namespace lnt::models::dsp48e1

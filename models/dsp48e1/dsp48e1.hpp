@@ -349,6 +349,9 @@ class slice {
     // The cached decoded tuple of `op`'s controls (refilled on a miss; throws for an illegal one).
     const decoded& lookup(const inputs& op);
     static void unpack(outputs& o, uint64_t flags);
+    // The outputs of an evaluation whose (last) operation had A and B `last`: ACOUT and BCOUT
+    // are them, the A and B registers being transparent.
+    static outputs outputs_of(const result& r, const ab_ports& last);
     // The cache key of a control tuple: the four control bytes side by side, unmasked, so a
     // control wider than its port never matches a (legal) cached tuple; and its cache slot.
     static uint32_t key(uint8_t op, uint8_t alu, uint8_t inmode, uint8_t cis) {
@@ -458,6 +461,15 @@ inline void slice::unpack(outputs& o, uint64_t flags) {
     }
 }
 
+inline outputs slice::outputs_of(const result& r, const ab_ports& last) {
+    outputs o;
+    o.p = r.p;
+    o.acout = last.a & 0x3FFFFFFF;
+    o.bcout = last.b & 0x3FFFF;
+    unpack(o, r.flags);
+    return o;
+}
+
 inline const slice::decoded& slice::lookup(const inputs& op) {
     const uint32_t k = key(op.opmode, op.alumode, op.inmode, op.carryinsel);
     decoded& cached = cache_[slot(k)];
@@ -472,12 +484,7 @@ inline outputs slice::eval(const inputs& op) {
     const uint32_t k = key(op.opmode, op.alumode, op.inmode, op.carryinsel);
     const decoded& e = cache_[slot(k)];
     const result r = e.key == k ? e.run(*this, e, op) : eval_missed(op);
-    outputs o;
-    o.p = r.p;
-    o.acout = op.*a_port_ & 0x3FFFFFFF; // ACOUT, BCOUT: the A and B registers are transparent
-    o.bcout = op.*b_port_ & 0x3FFFF;
-    unpack(o, r.flags);
-    return o;
+    return outputs_of(r, {op.*a_port_, op.*b_port_});
 }
 
 } // namespace lnt::models::dsp48e1

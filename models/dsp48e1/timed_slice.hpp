@@ -39,10 +39,7 @@ class timed_slice {
     // One operation at the first cycle >= `at` the slice is free; `ready` receives the cycle
     // its result is usable.
     outputs issue(const inputs& op, uint64_t at, uint64_t& ready) {
-        const uint64_t start = at > free_ ? at : free_;
-        free_ = start + 1;
-        ++*ops_;
-        ready = start + latency_;
+        book(at, 1, ready);
         return core_.eval(op);
     }
     // `n` operations of one configuration (slice::eval_each), issued back to back from the
@@ -50,20 +47,14 @@ class timed_slice {
     // `ready` receives the cycle the last one's result is usable.
     outputs issue_each(const inputs& op, const slice::ab_ports* ports, std::size_t n, uint64_t at,
                        uint64_t& ready) {
-        const uint64_t start = at > free_ ? at : free_;
-        free_ = start + n;
-        *ops_ += n;
-        ready = start + n - 1 + latency_;
+        book(at, n, ready);
         return core_.eval_each(op, ports, n);
     }
     // A chain (slice::plan_chain, slice::eval_chain): `head` then n - 1 operations of `op`,
     // issued back to back as issue() and issue_each() with that `at` would be.
     outputs issue_chain(const slice::chain& c, const inputs& head, const inputs& op,
                         const slice::ab_ports* ports, std::size_t n, uint64_t at, uint64_t& ready) {
-        const uint64_t start = at > free_ ? at : free_;
-        free_ = start + n;
-        *ops_ += n;
-        ready = start + n - 1 + latency_;
+        book(at, n, ready);
         return core_.eval_chain(c, head, op, ports, n);
     }
     slice::chain plan_chain(const inputs& head, const inputs& op) {
@@ -87,6 +78,15 @@ class timed_slice {
     const slice& core() const { return core_; }
 
   private:
+    // `n` operations back to back from the first cycle >= `at` the slice is free: counted, the
+    // slice busy through the last, `ready` the cycle the last one's result is usable.
+    void book(uint64_t at, std::size_t n, uint64_t& ready) {
+        const uint64_t start = next_issue(at);
+        free_ = start + n;
+        *ops_ += n;
+        ready = start + n - 1 + latency_;
+    }
+
     slice core_;
     unsigned latency_;
     uint64_t free_ = 0;

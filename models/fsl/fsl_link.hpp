@@ -118,8 +118,8 @@ class fsl_link : public component {
     // charged no instruction cycles (a co-processor latches data_in on the edge).
     fsl_word take(const sc_core::sc_time& ready, sc_core::sc_time& taken);
 
-    // A loop that steps writer and attached reader itself, word by word (PU0's S1 row with its
-    // RGBfil, variants/common/pu0_rgbfil.cpp): each word is handed over by the loop, so the
+    // A loop that steps writer and attached reader itself, word by word (a PU's loop with its
+    // co-processor, variants/common/fused_loop.hpp): each word is handed over by the loop, so the
     // FIFO stays empty and only the slots' free times and the statistics are kept. The times
     // are put_at()'s and take()'s, the counts theirs. Whether it may be used now: a reader, no
     // fault planted (its report needs the word in the FIFO), nothing in the FIFO, nobody waiting.

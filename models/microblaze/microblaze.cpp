@@ -241,18 +241,26 @@ uint64_t microblaze::count_mix(const op_mix& mix, uint64_t times, const cost_tab
         count(static_cast<op>(i), n, cost[i]);
         total += n * cost[i];
     }
-    if (cfg_.pipeline == 5) {
-        const uint64_t loads = uint64_t{mix[op::load]} * times;
-        const uint64_t muls = cfg_.use_hw_mul ? uint64_t{mix[op::mul]} * times : 0;
-        add_hazard(loads * load_use_milli_ + muls * mul_use_milli_);
-    }
+    if (cfg_.pipeline == 5)
+        add_hazard(hazard_milli(uint64_t{mix[op::load]} * times, uint64_t{mix[op::mul]} * times));
     return total;
+}
+
+uint64_t microblaze::hazard_milli(uint64_t loads, uint64_t muls) const {
+    // 5-stage only: load-use, and multiply-use where the hardware multiplier is.
+    if (cfg_.pipeline != 5) return 0;
+    return loads * load_use_milli_ + (cfg_.use_hw_mul ? muls * mul_use_milli_ : 0);
 }
 
 uint64_t microblaze::milli_of(const op_mix& mix) const {
     uint64_t total = 0;
     for (std::size_t i = 0; i < op_count; ++i) total += uint64_t{mix.n[i]} * cost_[i];
     return total;
+}
+
+microblaze::trip_time microblaze::trip_time_of(const op_mix& mix) const {
+    const uint64_t m = milli_of(mix), whole = m / milli;
+    return {whole, m % milli, cycles(whole), cycles(whole + 1)};
 }
 
 void microblaze::count_charge(const op_mix& mix, uint64_t times) {
@@ -281,10 +289,8 @@ void microblaze::charge(op o, uint64_t n) {
     if (!n) return;
     const uint64_t cost = cost_[static_cast<std::size_t>(o)];
     count(o, n, cost);
-    if (cfg_.pipeline == 5) {
-        if (o == op::load) add_hazard(n * load_use_milli_);
-        if (o == op::mul && cfg_.use_hw_mul) add_hazard(n * mul_use_milli_);
-    }
+    if (o == op::load || o == op::mul)
+        add_hazard(hazard_milli(o == op::load ? n : 0, o == op::mul ? n : 0));
     spend(n * cost);
 }
 
@@ -390,10 +396,7 @@ fsl_link& microblaze::fsl_port(std::array<fsl_link*, 16>& ports, unsigned i, con
 
 void microblaze::after_fsl(op o, const sc_core::sc_time& start, unsigned nominal_cycles) {
     const uint64_t took = cycles_of_(time_.now() - start);
-    count(o, 1, took * milli);
-    const uint64_t stall = took > nominal_cycles ? took - nominal_cycles : 0;
-    fsl_stall_ += stall;
-    add_stall_cycles(stall);
+    count_fsl(o, 1, took * milli, took > nominal_cycles ? took - nominal_cycles : 0);
     add_busy_cycles(took);
 }
 
@@ -409,8 +412,8 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
     fsl_link& link = fsl_port(fsl_masters_, port, "master");
     // The trip's instructions are counted once for all trips; their time goes before each put.
     count_mix(per_trip, n, cost_);
-    const uint64_t body = milli_of(per_trip);
     if (!link.has_reader()) {
+        const uint64_t body = milli_of(per_trip);
         for (std::size_t k = 0; k < n; ++k) {
             spend(body);
             put(port, words[k]);
@@ -423,24 +426,10 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
     const sc_core::sc_time put_time = cycles(put_cycles);
     sc_core::sc_time now = time_.now();
     uint64_t busy = 0, stall = 0, put_milli = 0;
-    // The trip's instructions before a put, and the put's own cycles after it. The trip is
-    // split once into whole cycles and a fraction: with the fraction kept below a cycle (as
-    // spend() keeps milli_), a trip adds one cycle more when the fractions carry, which is
-    // spend()'s division without dividing on every word.
-    const uint64_t body_cycles = body / milli, body_fraction = body % milli;
-    const sc_core::sc_time body_time = cycles(body_cycles), carried_time = cycles(body_cycles + 1);
+    // The trip's instructions before a put, and the put's own cycles after it.
+    const trip_time trip = trip_time_of(per_trip);
     uint64_t fraction = milli_;
-    const auto before_put = [&] {
-        fraction += body_fraction;
-        if (fraction >= milli) {
-            fraction -= milli;
-            busy += body_cycles + 1;
-            now += carried_time;
-        } else {
-            busy += body_cycles;
-            now += body_time;
-        }
-    };
+    const auto before_put = [&] { trip.step(now, fraction, busy); };
     const auto after_put = [&](const sc_core::sc_time& start) {
         if (start != now) {
             const uint64_t waited = cycles_of_(start - now);
@@ -468,19 +457,8 @@ void microblaze::put_stream(unsigned port, const uint32_t* words, std::size_t n,
             after_put(link.put_at({words[k], false}, now));
         }
     }
-    milli_ = fraction;
-    busy += n * put_cycles + stall;
-    // put_milli is the puts' cycles in total; count() takes a per-instruction cost, so add
-    // the instructions and their cycles directly.
-    const auto i = static_cast<std::size_t>(op::fsl_put);
-    *instr_[i] += n;
-    instructions_ += n;
-    class_milli_[i] += put_milli;
-    *op_cycles_[i] = class_milli_[i] / milli;
-    fsl_stall_ += stall;
-    add_stall_cycles(stall);
-    add_busy_cycles(busy);
-    time_.advance_to(now);
+    count_fsl(op::fsl_put, n, put_milli, stall);
+    settle(now, fraction, busy + n * put_cycles + stall);
 }
 
 fsl_word microblaze::get(unsigned port) {

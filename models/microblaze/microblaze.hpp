@@ -171,13 +171,34 @@ class microblaze : public component {
     void put_stream(unsigned port, const uint32_t* words, std::size_t n, const op_mix& per_trip);
 
     // ---- A firmware loop timed by its caller ------------------------------------------------
-    // For a loop that steps a thread-less co-processor itself, word by word (PU0's S1 row with
-    // its RGBfil, variants/common/pu0_rgbfil.cpp): the caller keeps the local time and the
-    // fraction of a cycle as charge(), put() and get() would move them, then hands over the
-    // counts those calls would have made and the end of the loop.
+    // For a loop that steps a thread-less co-processor itself, word by word
+    // (variants/common/fused_loop.hpp), and for put_stream's own loop: the caller keeps the
+    // local time and the fraction of a cycle as charge(), put() and get() would move them, then
+    // hands over the counts those calls would have made and the end of the loop.
     static constexpr uint64_t milli_per_cycle = 1000;
     // One trip of `mix` in 1/1000 cycle, as charge() spends it.
     uint64_t milli_of(const op_mix& mix) const;
+    // A trip's time split once into whole cycles and a fraction: with the fraction kept below a
+    // cycle (as spend() keeps it), a trip takes one cycle more when the fractions carry, which
+    // is spend()'s division without dividing on every trip.
+    struct trip_time {
+        uint64_t whole, part;           // cycles, and the fraction in 1/1000
+        sc_core::sc_time time, carried; // `whole` cycles, and one more
+        // One trip from local time `now` with `fraction` (< milli_per_cycle) not yet on it;
+        // `busy` counts the cycles.
+        void step(sc_core::sc_time& now, uint64_t& fraction, uint64_t& busy) const {
+            fraction += part;
+            if (fraction >= milli_per_cycle) {
+                fraction -= milli_per_cycle;
+                busy += whole + 1;
+                now += carried;
+            } else {
+                busy += whole;
+                now += time;
+            }
+        }
+    };
+    trip_time trip_time_of(const op_mix& mix) const;
     // The fraction of a cycle charged and not yet on the timeline, in 1/1000 cycle.
     uint64_t fraction_milli() const { return milli_; }
     // What charge(mix, times) counts (instructions, their cycles, hazard stalls), not its time.
@@ -240,6 +261,8 @@ class microblaze : public component {
     void charge(const op_mix& mix, uint64_t times, const cost_table& cost);
     // charge()'s counts (instructions, their cycles, hazard stalls); returns its cost in 1/1000.
     uint64_t count_mix(const op_mix& mix, uint64_t times, const cost_table& cost);
+    // The average hazard stalls of `loads` LMB loads and `muls` multiplies, in 1/1000 cycle.
+    uint64_t hazard_milli(uint64_t loads, uint64_t muls) const;
     void count(op o, uint64_t n, uint64_t milli);
     void add_hazard(uint64_t milli);
     void waited(const sc_core::sc_time& from);

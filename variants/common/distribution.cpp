@@ -1,7 +1,6 @@
 #include "variants/common/distribution.hpp"
 
 #include "variants/common/fused_loop.hpp"
-
 #include "variants/common/variant.hpp"
 
 #include <algorithm>

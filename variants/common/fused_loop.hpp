@@ -27,10 +27,10 @@ inline bool fused_loops(config::registry& reg) {
         .get_bool(
             "fused_loops", true,
             "PUs step their co-processors' row loops (V2's and V3's S1 with RGBfil, V2's S9 and "
-            "S10 with HD and S) in one loop with the PU's time in locals instead of through "
-            "put_stream/get/charge: "
-            "the same cycles, statistics and results (tested), faster to simulate; false for "
-            "comparing; V1 has no co-processors");
+            "S10 "
+            "with HD and S) in one loop with the PU's time in locals instead of through "
+            "put_stream/get/charge: the same cycles, statistics and results (tested), faster to "
+            "simulate; false for comparing; V1 has no co-processors");
 }
 
 class fused_loop {
@@ -51,29 +51,17 @@ class fused_loop {
     fused_loop(const fused_loop&) = delete;
     fused_loop& operator=(const fused_loop&) = delete;
 
-    // A mix the loop charges again and again: its cost split once into whole cycles and a
-    // fraction (as put_stream splits its trip), its trips counted.
+    // A mix the loop charges again and again: its time split once (as put_stream splits its
+    // trip), its trips counted.
     struct trip {
         const op_mix& mix;
-        uint64_t cycles, fraction;
-        sc_core::sc_time time, carried; // `cycles`, and one more for a carried fraction
+        models::microblaze::trip_time time;
         uint64_t count = 0;
     };
-    trip costed(const op_mix& mix) const {
-        const uint64_t m = pu_.milli_of(mix);
-        return {mix, m / milli, m % milli, pu_.cycles(m / milli), pu_.cycles(m / milli + 1)};
-    }
+    trip costed(const op_mix& mix) const { return {mix, pu_.trip_time_of(mix)}; }
     // spend() of the trip's cost, without its division.
     void charge(trip& t) {
-        fraction_ += t.fraction;
-        if (fraction_ >= milli) {
-            fraction_ -= milli;
-            busy_ += t.cycles + 1;
-            now_ += t.carried;
-        } else {
-            busy_ += t.cycles;
-            now_ += t.time;
-        }
+        t.time.step(now_, fraction_, busy_);
         ++t.count;
     }
 

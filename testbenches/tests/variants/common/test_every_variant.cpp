@@ -92,11 +92,7 @@ std::string summary_with_components(const stream_input& in, const std::vector<st
                                     const std::string& variant) {
     config::registry reg;
     const lnt_params p = params_with(reg, sets);
-    const variant_run run = run_variant(variant, reg, p, in.frames);
-    std::string s = summarize(run);
-    for (const models::stat_row& r : run.components)
-        s += "component " + r.component + " " + r.stat + " " + std::to_string(r.value) + "\n";
-    return s;
+    return summarize_with_components(run_variant(variant, reg, p, in.frames));
 }
 
 TEST_P(fused_variant, fused_loops_change_no_cycle_or_count) {

@@ -206,6 +206,14 @@ inline std::string summarize(const variant_run& r) {
     return o.str();
 }
 
+// summarize() and every component's statistics, one line each.
+inline std::string summarize_with_components(const variant_run& r) {
+    std::string s = summarize(r);
+    for (const models::stat_row& row : r.components)
+        s += "component " + row.component + " " + row.stat + " " + std::to_string(row.value) + "\n";
+    return s;
+}
+
 // Runs `body` in a forked child (a fresh SystemC kernel) while the caller goes on; result()
 // returns what the body returned, or fails the test if the child threw or died. Fork happens
 // before the parent creates any SystemC object.

@@ -112,11 +112,9 @@ TEST(v2, a_flipped_result_word_gives_the_same_run_with_fused_loops_and_without) 
         SCOPED_TRACE(fault);
         const auto summary = [&](const std::vector<std::string>& sets) {
             const variant_run run = run_v2(in.frames, {fault}, sets);
-            std::string s = summarize(run) + "outcome " + run.outcome + "\n";
+            std::string s = summarize_with_components(run) + "outcome " + run.outcome + "\n";
             for (const auto& f : run.faults)
                 s += std::string("fired ") + (f.fired ? "yes" : "no") + "\n";
-            for (const models::stat_row& r : run.components)
-                s += r.component + " " + r.stat + " " + std::to_string(r.value) + "\n";
             return s;
         };
         child_run hal([&] { return summary({"sim.fused_loops=false"}); });
